@@ -1,0 +1,14 @@
+#include "common/core/check.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace granair::core {
+
+void assert_fail(const char* expr, std::source_location where) {
+    std::fprintf(stderr, "granair: internal error: assertion '%s' failed at %s:%u (%s)\n", expr,
+                 where.file_name(), static_cast<unsigned>(where.line()), where.function_name());
+    std::abort();
+}
+
+}  // namespace granair::core

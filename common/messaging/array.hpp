@@ -1,0 +1,51 @@
+#pragma once
+// A bulk array travelling as its own frame (envelope.proto): a name, a dtype, count x
+// components values, little-endian. An Array shares its bytes: sending one hands the buffer to
+// ZeroMQ without copying, and a received one is read where ZeroMQ put it.
+#include <bit>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "granair/v1/envelope.pb.h"
+
+namespace granair::messaging {
+
+static_assert(std::endian::native == std::endian::little,
+              "granair's wire arrays are little-endian; a big-endian host needs byte swapping "
+              "in Array (not implemented)");
+
+class Array {
+public:
+    Array() = default;
+    // Takes the vector (no copy). size must be a multiple of components.
+    static Array f64(std::string name, std::vector<double>&& values, std::uint32_t components);
+    static Array u64(std::string name, std::vector<std::uint64_t>&& values);
+    // Shares bytes kept alive by `owner`; used by the receiver (owner = the ZeroMQ message).
+    static Array view(v1::ArrayDescriptor descriptor, std::shared_ptr<const void> owner,
+                      const void* data, std::size_t bytes);
+
+    const v1::ArrayDescriptor& descriptor() const { return descriptor_; }
+    const std::string& name() const { return descriptor_.name(); }
+    std::uint64_t count() const { return descriptor_.count(); }
+    std::uint32_t components() const { return descriptor_.components(); }
+    std::size_t bytes() const { return bytes_; }
+    const void* data() const { return data_; }
+    const std::shared_ptr<const void>& owner() const { return owner_; }
+
+    // Typed views; throw core::Error if the dtype differs.
+    std::span<const double> as_f64() const;
+    std::span<const std::uint64_t> as_u64() const;
+
+    static std::size_t element_size(v1::DType dtype);
+
+private:
+    v1::ArrayDescriptor descriptor_;
+    std::shared_ptr<const void> owner_;
+    const void* data_ = nullptr;
+    std::size_t bytes_ = 0;
+};
+
+}  // namespace granair::messaging

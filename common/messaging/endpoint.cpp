@@ -1,0 +1,264 @@
+#include "common/messaging/endpoint.hpp"
+
+#include <google/protobuf/message_lite.h>
+
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include <chrono>
+
+namespace granair::messaging {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// ZeroMQ frees a zero-copy frame by calling this with the heap-held owner.
+void release_owner(void* /*data*/, void* hint) {
+    delete static_cast<std::shared_ptr<const void>*>(hint);
+}
+
+zmq::socket_ref ref(void* s) { return zmq::socket_ref(zmq::from_handle, s); }
+
+}  // namespace
+
+ChannelStats& ChannelStats::operator+=(const ChannelStats& o) {
+    messages_sent += o.messages_sent;
+    messages_received += o.messages_received;
+    bytes_sent += o.bytes_sent;
+    bytes_received += o.bytes_received;
+    messaging_s += o.messaging_s;
+    serialization_s += o.serialization_s;
+    return *this;
+}
+
+struct Context::Impl {
+    zmq::context_t ctx;
+};
+Context::Context() : impl_(std::make_unique<Impl>()) {}
+Context::~Context() = default;
+void* Context::handle() { return impl_->ctx.handle(); }
+
+Endpoint::Endpoint(void* socket, bool router, std::string endpoint, std::string sender)
+    : socket_(socket), router_(router), endpoint_(std::move(endpoint)), sender_(std::move(sender)) {}
+
+Endpoint::Endpoint(Endpoint&& o) noexcept { *this = std::move(o); }
+Endpoint& Endpoint::operator=(Endpoint&& o) noexcept {
+    if (this != &o) {
+        close();
+        socket_ = o.socket_;
+        o.socket_ = nullptr;
+        router_ = o.router_;
+        endpoint_ = std::move(o.endpoint_);
+        sender_ = std::move(o.sender_);
+        run_id_ = std::move(o.run_id_);
+        sent_seq_ = std::move(o.sent_seq_);
+        received_seq_ = std::move(o.received_seq_);
+        stats_ = o.stats_;
+    }
+    return *this;
+}
+Endpoint::~Endpoint() { close(); }
+
+void Endpoint::close() {
+    if (socket_) {
+        zmq_close(socket_);
+        socket_ = nullptr;
+    }
+}
+
+namespace {
+void* make_socket(Context& context, int type) {
+    void* s = zmq_socket(context.handle(), type);
+    core::check(s != nullptr, "cannot create a ZeroMQ socket: ", zmq_strerror(zmq_errno()));
+    // Linger bounds how long closing waits to deliver what is queued (a final Bye).
+    ref(s).set(zmq::sockopt::linger, 2000);
+    return s;
+}
+}  // namespace
+
+Endpoint Endpoint::bind_router(Context& context, const std::string& endpoint,
+                               std::string sender_name) {
+    void* s = make_socket(context, ZMQ_ROUTER);
+    ref(s).set(zmq::sockopt::router_mandatory, 1);  // sending to a gone peer is an error
+    if (zmq_bind(s, endpoint.c_str()) != 0) {
+        std::string why = zmq_strerror(zmq_errno());
+        zmq_close(s);
+        throw core::Error("cannot bind the coordinator endpoint '" + endpoint + "': " + why);
+    }
+    std::string real = ref(s).get(zmq::sockopt::last_endpoint);
+    return Endpoint(s, true, real, std::move(sender_name));
+}
+
+Endpoint Endpoint::connect_dealer(Context& context, const std::string& endpoint,
+                                  const std::string& identity, std::string sender_name) {
+    void* s = make_socket(context, ZMQ_DEALER);
+    ref(s).set(zmq::sockopt::routing_id, identity);
+    if (zmq_connect(s, endpoint.c_str()) != 0) {
+        std::string why = zmq_strerror(zmq_errno());
+        zmq_close(s);
+        throw core::Error("cannot connect to '" + endpoint + "': " + why);
+    }
+    return Endpoint(s, false, endpoint, std::move(sender_name));
+}
+
+void Endpoint::forget_peer(const std::string& peer) {
+    sent_seq_.erase(peer);
+    received_seq_.erase(peer);
+}
+
+bool Endpoint::send(v1::MessageType type, const google::protobuf::MessageLite& payload,
+                    std::int64_t tick, std::vector<Array> arrays, const std::string& peer) {
+    const auto t0 = Clock::now();
+    std::string body;
+    payload.SerializeToString(&body);
+    stats_.serialization_s += seconds_since(t0);
+    return send_encoded(type, body, tick, arrays, peer);
+}
+
+bool Endpoint::forward(const Message& message, const std::string& peer) {
+    return send_encoded(message.type(), message.payload, message.tick(), message.arrays, peer);
+}
+
+bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::int64_t tick,
+                            const std::vector<Array>& arrays, const std::string& peer) {
+    const auto t0 = Clock::now();
+    v1::Envelope env;
+    env.set_protocol_major(kProtocolMajor);
+    env.set_protocol_minor(kProtocolMinor);
+    env.set_type(type);
+    env.set_run_id(run_id_);
+    env.set_sender(sender_);
+    env.set_tick(tick);
+    env.set_sequence(sent_seq_[router_ ? peer : std::string()] + 1);
+    env.set_payload_length(body.size());
+    env.set_payload_checksum(checksum(body, arrays));
+    for (const auto& a : arrays) *env.add_arrays() = a.descriptor();
+    std::string head = env.SerializeAsString();
+    stats_.serialization_s += seconds_since(t0);
+
+    const auto t1 = Clock::now();
+    auto sock = ref(socket_);
+    std::size_t bytes = head.size() + body.size();
+    try {
+        if (router_) sock.send(zmq::buffer(peer), zmq::send_flags::sndmore);
+        sock.send(zmq::buffer(head), zmq::send_flags::sndmore);
+        sock.send(zmq::buffer(body),
+                  arrays.empty() ? zmq::send_flags::none : zmq::send_flags::sndmore);
+        for (std::size_t i = 0; i < arrays.size(); ++i) {
+            // Zero copy: ZeroMQ keeps the array's owner alive until the bytes are out.
+            auto* hint = new std::shared_ptr<const void>(arrays[i].owner());
+            zmq::message_t frame(const_cast<void*>(arrays[i].data()), arrays[i].bytes(),
+                                 release_owner, hint);
+            bytes += arrays[i].bytes();
+            sock.send(frame, i + 1 < arrays.size() ? zmq::send_flags::sndmore
+                                                   : zmq::send_flags::none);
+        }
+    } catch (const zmq::error_t& e) {
+        stats_.messaging_s += seconds_since(t1);
+        if (e.num() == EHOSTUNREACH) return false;
+        throw core::Error(core::detail::concat("cannot send ", type_name(type), " on '",
+                                               endpoint_, "': ", e.what()));
+    }
+    stats_.messaging_s += seconds_since(t1);
+    ++sent_seq_[router_ ? peer : std::string()];
+    ++stats_.messages_sent;
+    stats_.bytes_sent += bytes;
+    return true;
+}
+
+void Endpoint::send_raw(const std::vector<std::string>& frames, const std::string& peer) {
+    auto sock = ref(socket_);
+    if (router_) sock.send(zmq::buffer(peer), zmq::send_flags::sndmore);
+    for (std::size_t i = 0; i < frames.size(); ++i)
+        sock.send(zmq::buffer(frames[i]),
+                  i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+}
+
+Received Endpoint::receive(std::chrono::milliseconds timeout) {
+    Received r;
+    zmq::pollitem_t item{socket_, 0, ZMQ_POLLIN, 0};
+    if (zmq::poll(&item, 1, timeout) == 0) return r;  // timeout
+
+    const auto t0 = Clock::now();
+    std::vector<zmq::message_t> frames;
+    (void)zmq::recv_multipart(ref(socket_), std::back_inserter(frames));
+    stats_.messaging_s += seconds_since(t0);
+    ++stats_.messages_received;
+    for (const auto& f : frames) stats_.bytes_received += f.size();
+
+    const auto t1 = Clock::now();
+    std::size_t first = 0;
+    if (router_) {
+        if (frames.empty()) {
+            r.status = ReceiveStatus::malformed;
+            r.error = "an empty message";
+            return r;
+        }
+        r.peer = frames[0].to_string();
+        first = 1;
+    }
+    auto malformed = [&](std::string why) {
+        r.status = ReceiveStatus::malformed;
+        r.error = std::move(why);
+        stats_.serialization_s += seconds_since(t1);
+        return r;
+    };
+    const std::size_t n = frames.size() - first;
+    if (n < 2)
+        return malformed(core::detail::concat(n, " frame(s), expected an envelope and a payload"));
+    Message& m = r.message;
+    if (!m.envelope.ParseFromArray(frames[first].data(), static_cast<int>(frames[first].size())))
+        return malformed(core::detail::concat("an envelope of ", frames[first].size(),
+                                              " bytes that does not parse"));
+    const auto& env = m.envelope;
+    const std::string what = type_name(env.type()) + " from '" + env.sender() + "'";
+    if (env.type() != v1::HELLO && env.protocol_major() != kProtocolMajor)
+        return malformed(core::detail::concat(what, " speaks protocol ", env.protocol_major(), ".",
+                                              env.protocol_minor(), ", this process speaks ",
+                                              kProtocolMajor, ".", kProtocolMinor));
+    if (!v1::MessageType_IsValid(env.type()) || env.type() == v1::MESSAGE_TYPE_UNSPECIFIED)
+        return malformed(core::detail::concat("a message of unknown type ",
+                                              static_cast<int>(env.type()), " from '",
+                                              env.sender(), "'"));
+    if (frames[first + 1].size() != env.payload_length())
+        return malformed(core::detail::concat(what, " with a payload of ",
+                                              frames[first + 1].size(), " bytes, the envelope says ",
+                                              env.payload_length(), " (truncated?)"));
+    if (static_cast<std::size_t>(env.arrays_size()) != n - 2)
+        return malformed(core::detail::concat(what, " with ", n - 2, " array frame(s), the "
+                                              "envelope declares ", env.arrays_size()));
+    m.payload = frames[first + 1].to_string();
+    for (int i = 0; i < env.arrays_size(); ++i) {
+        const auto& d = env.arrays(i);
+        auto& f = frames[first + 2 + static_cast<std::size_t>(i)];
+        const std::size_t esize = Array::element_size(d.dtype());
+        const std::size_t want = d.count() * d.components() * esize;
+        if (esize == 0 || d.components() == 0 || f.size() != want)
+            return malformed(core::detail::concat(
+                what, ": array '", d.name(), "' has ", f.size(), " bytes, its descriptor (",
+                v1::DType_Name(d.dtype()), ", ", d.count(), " x ", d.components(), ") needs ",
+                want));
+        auto owner = std::make_shared<zmq::message_t>(std::move(f));
+        const void* data = owner->data();
+        const std::size_t size = owner->size();
+        m.arrays.push_back(Array::view(d, std::shared_ptr<const void>(owner, owner.get()), data,
+                                       size));
+    }
+    const std::uint64_t sum = checksum(m.payload, m.arrays);
+    if (sum != env.payload_checksum())
+        return malformed(core::detail::concat(what, " at tick ", env.tick(),
+                                              " fails its checksum (corrupted bytes)"));
+    auto& last = received_seq_[r.peer];
+    if (env.sequence() != last + 1)
+        return malformed(core::detail::concat(what, " has sequence number ", env.sequence(),
+                                              ", expected ", last + 1, " (a message was lost)"));
+    last = env.sequence();
+    stats_.serialization_s += seconds_since(t1);
+    r.status = ReceiveStatus::message;
+    return r;
+}
+
+}  // namespace granair::messaging

@@ -1,0 +1,116 @@
+#pragma once
+// Endpoint: one ZeroMQ socket speaking the granair envelope protocol.
+//
+// The coordinator binds one ROUTER; each node connects DEALERs (one for commands and data,
+// one for heartbeats). send() frames a payload and its arrays (envelope.proto), numbering
+// messages per peer; receive() waits up to a timeout and returns a message, a timeout, or a
+// malformed message with the reason (bad frames, envelope, length, checksum, sequence gap) —
+// expected communication outcomes are values, not exceptions (STYLE.md 7).
+// An Endpoint belongs to one thread. Linger is always set, so closing never blocks for long.
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/messaging/message.hpp"
+
+namespace google::protobuf {
+class MessageLite;
+}
+
+namespace granair::messaging {
+
+// Counters of one endpoint. messaging_s is time inside ZeroMQ calls (not waiting for a message
+// to arrive); serialization_s is time encoding and decoding protobuf and checksumming.
+struct ChannelStats {
+    std::uint64_t messages_sent = 0;
+    std::uint64_t messages_received = 0;
+    std::uint64_t bytes_sent = 0;
+    std::uint64_t bytes_received = 0;
+    double messaging_s = 0;
+    double serialization_s = 0;
+    ChannelStats& operator+=(const ChannelStats& o);
+};
+
+enum class ReceiveStatus { message, timeout, malformed };
+
+struct Received {
+    ReceiveStatus status = ReceiveStatus::timeout;
+    std::string peer;   // ROUTER: the sending connection's routing id
+    Message message;    // valid when status == message
+    std::string error;  // malformed: what was wrong
+};
+
+// One ZeroMQ context per process.
+class Context {
+public:
+    Context();
+    ~Context();
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
+    void* handle();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+class Endpoint {
+public:
+    // Binds a ROUTER at `endpoint` ("ipc:///tmp/x/c.sock", "tcp://127.0.0.1:*" for an
+    // ephemeral port). Throws core::Error naming the endpoint if it cannot bind.
+    static Endpoint bind_router(Context& context, const std::string& endpoint,
+                                std::string sender_name);
+    // Connects a DEALER with routing id `identity`. ZeroMQ reconnects by itself, so the
+    // peer may bind before or after.
+    static Endpoint connect_dealer(Context& context, const std::string& endpoint,
+                                   const std::string& identity, std::string sender_name);
+
+    Endpoint(Endpoint&&) noexcept;
+    Endpoint& operator=(Endpoint&&) noexcept;
+    ~Endpoint();
+
+    // The endpoint actually bound or connected (the real port for "tcp://...:*").
+    const std::string& endpoint() const { return endpoint_; }
+    void set_run_id(std::string run_id) { run_id_ = std::move(run_id); }
+    const std::string& sender_name() const { return sender_; }
+
+    // Sends one message. `peer` is the routing id on a ROUTER (ignored on a DEALER).
+    // Returns false if the peer is not connected (ROUTER); arrays are not copied.
+    bool send(v1::MessageType type, const google::protobuf::MessageLite& payload,
+              std::int64_t tick, std::vector<Array> arrays = {}, const std::string& peer = {});
+
+    // Re-sends a received message to `peer` under this endpoint's envelope (new sender and
+    // sequence number); the payload and arrays are passed on without copying.
+    bool forward(const Message& message, const std::string& peer = {});
+
+    // Sends frames exactly as given, without an envelope: only for conformance tests that
+    // must put malformed bytes on the wire.
+    void send_raw(const std::vector<std::string>& frames, const std::string& peer = {});
+
+    Received receive(std::chrono::milliseconds timeout);
+
+    const ChannelStats& stats() const { return stats_; }
+
+    // Forgets the sequence counters of a peer (it reconnected under a new identity).
+    void forget_peer(const std::string& peer);
+
+private:
+    Endpoint(void* socket, bool router, std::string endpoint, std::string sender);
+    void close();
+    bool send_encoded(v1::MessageType type, const std::string& body, std::int64_t tick,
+                      const std::vector<Array>& arrays, const std::string& peer);
+
+    void* socket_ = nullptr;  // zmq socket
+    bool router_ = false;
+    std::string endpoint_;
+    std::string sender_;
+    std::string run_id_;
+    std::map<std::string, std::uint64_t> sent_seq_;      // per peer
+    std::map<std::string, std::uint64_t> received_seq_;  // per peer
+    ChannelStats stats_;
+};
+
+}  // namespace granair::messaging

@@ -1,0 +1,61 @@
+#include "common/messaging/message.hpp"
+
+#include <xxhash.h>
+
+#include <google/protobuf/message_lite.h>
+
+#include <memory>
+
+namespace granair::messaging {
+
+std::string type_name(v1::MessageType type) {
+    const std::string& n = v1::MessageType_Name(type);
+    return n.empty() ? "type " + std::to_string(static_cast<int>(type)) : n;
+}
+
+void Message::parse_into(google::protobuf::MessageLite& out) const {
+    if (!out.ParseFromString(payload)) {
+        throw ProtocolError(core::detail::concat("node '", sender(), "' sent a ",
+                                                 type_name(type()), " whose payload (",
+                                                 payload.size(), " bytes) does not parse"));
+    }
+}
+
+const Array* Message::find(const std::string& name) const {
+    for (const auto& a : arrays)
+        if (a.name() == name) return &a;
+    return nullptr;
+}
+
+const Array& Message::array(const std::string& name, v1::DType dtype, std::uint32_t components,
+                            std::int64_t expected_count) const {
+    const Array* a = find(name);
+    auto fail = [&](const std::string& what) {
+        throw ProtocolError(core::detail::concat("node '", sender(), "' sent a ",
+                                                 type_name(type()), " at tick ", tick(), " ",
+                                                 what));
+    };
+    if (!a) fail("without the array '" + name + "'");
+    if (a->descriptor().dtype() != dtype)
+        fail("whose array '" + name + "' has dtype " + v1::DType_Name(a->descriptor().dtype()) +
+             ", expected " + v1::DType_Name(dtype));
+    if (a->components() != components)
+        fail(core::detail::concat("whose array '", name, "' has ", a->components(),
+                                  " components, expected ", components));
+    if (expected_count >= 0 && a->count() != static_cast<std::uint64_t>(expected_count))
+        fail(core::detail::concat("whose array '", name, "' has ", a->count(),
+                                  " elements, expected ", expected_count));
+    return *a;
+}
+
+std::uint64_t checksum(const std::string& payload, const std::vector<Array>& arrays) {
+    std::unique_ptr<XXH3_state_t, decltype(&XXH3_freeState)> state(XXH3_createState(),
+                                                                     &XXH3_freeState);
+    core::check(state != nullptr, "out of memory for the checksum state");
+    XXH3_64bits_reset(state.get());
+    XXH3_64bits_update(state.get(), payload.data(), payload.size());
+    for (const auto& a : arrays) XXH3_64bits_update(state.get(), a.data(), a.bytes());
+    return XXH3_64bits_digest(state.get());
+}
+
+}  // namespace granair::messaging

@@ -1,0 +1,59 @@
+#pragma once
+// One protocol message: envelope, payload bytes and bulk arrays (envelope.proto).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/core/check.hpp"
+#include "common/messaging/array.hpp"
+#include "granair/v1/envelope.pb.h"
+
+namespace google::protobuf {
+class MessageLite;
+}
+
+namespace granair::messaging {
+
+// The protocol version this build speaks.
+inline constexpr std::uint32_t kProtocolMajor = v1::PROTOCOL_MAJOR;
+inline constexpr std::uint32_t kProtocolMinor = 0;
+
+// Printable names ("ADVANCE") for logs and errors.
+std::string type_name(v1::MessageType type);
+
+// A message that breaks the protocol (bad frames, wrong content): the coordinator ends the
+// run naming the sender; a node reports it as an Error.
+class ProtocolError : public core::Error {
+public:
+    using core::Error::Error;
+};
+
+struct Message {
+    v1::Envelope envelope;
+    std::string payload;        // serialized payload message (frame 1)
+    std::vector<Array> arrays;  // frames 2..
+
+    v1::MessageType type() const { return envelope.type(); }
+    std::int64_t tick() const { return envelope.tick(); }
+    const std::string& sender() const { return envelope.sender(); }
+
+    // Parses the payload as P; throws ProtocolError naming the sender if it does not parse.
+    template <typename P>
+    P parse() const {
+        P p;
+        parse_into(p);
+        return p;
+    }
+    void parse_into(google::protobuf::MessageLite& out) const;
+
+    // The array called `name`, checked: dtype, components and (if expected_count >= 0) count.
+    // Throws ProtocolError naming the sender, the message and what does not match.
+    const Array& array(const std::string& name, v1::DType dtype, std::uint32_t components,
+                       std::int64_t expected_count = -1) const;
+    const Array* find(const std::string& name) const;
+};
+
+// XXH3-64 (seed 0) over the payload then every array, as the envelope's checksum.
+std::uint64_t checksum(const std::string& payload, const std::vector<Array>& arrays);
+
+}  // namespace granair::messaging

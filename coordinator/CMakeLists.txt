@@ -1,0 +1,7 @@
+# coordinator: owns the clock, the nodes' lifecycle and every output file.
+add_library(coordinator_lib STATIC session.cpp child_process.cpp progress_line.cpp summary.cpp)
+target_link_libraries(coordinator_lib PUBLIC granair_config granair_messaging granair_io
+                      PRIVATE nlohmann_json::nlohmann_json granair_warnings)
+
+add_executable(coordinator main.cpp)
+target_link_libraries(coordinator PRIVATE coordinator_lib CLI11::CLI11 granair_warnings)

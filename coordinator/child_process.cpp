@@ -1,0 +1,82 @@
+#include "coordinator/child_process.hpp"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <thread>
+
+#include "common/core/check.hpp"
+
+namespace granair::coordinator {
+
+ChildProcess::ChildProcess(std::vector<std::string> argv) : argv_(std::move(argv)) {
+    core::check(!argv_.empty(), "no program to start");
+    std::vector<char*> args;
+    for (auto& a : argv_) args.push_back(a.data());
+    args.push_back(nullptr);
+    // A pipe with close-on-exec tells the parent whether exec succeeded.
+    int fds[2];
+    core::check(::pipe2(fds, O_CLOEXEC) == 0, "pipe: ", std::strerror(errno));
+    const pid_t parent = ::getpid();
+    pid_ = ::fork();
+    core::check(pid_ >= 0, "cannot start '", argv_[0], "': fork: ", std::strerror(errno));
+    if (pid_ == 0) {
+        ::close(fds[0]);
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
+        ::execv(args[0], args.data());
+        const int err = errno;
+        [[maybe_unused]] auto n = ::write(fds[1], &err, sizeof err);
+        ::_exit(127);
+    }
+    ::close(fds[1]);
+    int err = 0;
+    const auto n = ::read(fds[0], &err, sizeof err);
+    ::close(fds[0]);
+    if (n == static_cast<ssize_t>(sizeof err)) {
+        int status = 0;
+        ::waitpid(pid_, &status, 0);
+        pid_ = -1;
+        throw core::Error(std::string("cannot start '") + argv_[0] + "': " + std::strerror(err));
+    }
+}
+
+ChildProcess::~ChildProcess() {
+    if (pid_ > 0 && !status_) wait_or_kill(std::chrono::milliseconds(2000));
+}
+
+std::optional<int> ChildProcess::poll() {
+    if (status_ || pid_ <= 0) return status_;
+    int status = 0;
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) status_ = status;
+    return status_;
+}
+
+std::string ChildProcess::describe_exit() const {
+    if (!status_) return "is running";
+    const int s = *status_;
+    if (WIFEXITED(s)) return "exited with code " + std::to_string(WEXITSTATUS(s));
+    if (WIFSIGNALED(s))
+        return "was killed by signal " + std::to_string(WTERMSIG(s)) + " (" +
+               ::strsignal(WTERMSIG(s)) + ")";
+    return "ended (status " + std::to_string(s) + ")";
+}
+
+void ChildProcess::wait_or_kill(std::chrono::milliseconds grace) {
+    const auto deadline = std::chrono::steady_clock::now() + grace;
+    while (!poll() && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));  // polling a pid, no socket
+    if (!status_ && pid_ > 0) {
+        ::kill(pid_, SIGKILL);
+        int status = 0;
+        if (::waitpid(pid_, &status, 0) == pid_) status_ = status;
+    }
+}
+
+}  // namespace granair::coordinator

@@ -1,0 +1,97 @@
+// coordinator: runs a granair scene. See `coordinator --help`.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+
+#include "common/config/scene_loader.hpp"
+#include "common/core/log.hpp"
+#include "coordinator/session.hpp"
+
+namespace {
+std::string exe_dir() {
+    std::error_code ec;
+    auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+    return ec ? std::string(".") : p.parent_path().string();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace granair;
+    CLI::App app{
+        "granair coordinator: runs a gas-solid scene. It reads the scene file, starts the "
+        "nodes the scene needs (a dem-node; a cfd-node only if the scene has a 'gas' section), "
+        "drives them on the coupling schedule over ZeroMQ, and writes DIR/summary.json, "
+        "DIR/results.h5 and DIR/results.xdmf (open it in ParaView).\n\n"
+        "Exit codes: 0 done; 2 bad scene or arguments (no node started); 3 a node or the "
+        "protocol failed; 4 interrupted (SIGINT/SIGTERM). The scene format is in "
+        "docs/scene.md (or --scene-reference).",
+        "coordinator"};
+    std::string scene_path, out_dir = "out", trace_dir, progress = "auto";
+    std::vector<std::string> overrides;
+    coordinator::SessionOptions opt;
+    opt.dem_command = exe_dir() + "/dem-node";
+    opt.cfd_command = exe_dir() + "/cfd-node";
+    bool check_only = false, reference = false, quiet = false;
+    app.add_option("scene", scene_path, "the scene file (YAML), e.g. configs/die_filling.yaml");
+    app.add_option("--set", overrides,
+                   "override a scene key: --set dem.dt=1e-6 --set coupling.order=parallel "
+                   "(repeatable; the value is YAML, so lists work: --set dem.gravity=[0,0,0])")
+        ->take_all();
+    app.add_option("--out", out_dir, "output directory (created if missing)")
+        ->capture_default_str();
+    app.add_option("--dem-node", opt.dem_command,
+                   "the dem-node program, with arguments separated by spaces")
+        ->capture_default_str();
+    app.add_option("--cfd-node", opt.cfd_command,
+                   "the cfd-node program, with arguments separated by spaces")
+        ->capture_default_str();
+    app.add_option("--trace", trace_dir,
+                   "give each started node --trace DIR/<name>.trace (protocol trace, JSON lines)");
+    app.add_option("--progress", progress, "progress line: auto (on a terminal), always, never")
+        ->check(CLI::IsMember({"auto", "always", "never"}))
+        ->capture_default_str();
+    app.add_flag("--quiet", quiet, "log only warnings and errors (nodes too)");
+    app.add_flag("--check", check_only, "validate the scene (and --set overrides) and exit");
+    app.add_flag("--scene-reference", reference,
+                 "print the scene reference (every key, unit, default, range) as Markdown");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int r = app.exit(e);
+        return r == 0 ? 0 : coordinator::exit_bad_input;
+    }
+    core::set_log_prefix("coordinator");
+    if (quiet) core::set_log_level(core::LogLevel::warn);
+    if (reference) {
+        std::cout << config::scene_reference_markdown();
+        return 0;
+    }
+    if (scene_path.empty()) {
+        std::cerr << "coordinator: error: no scene file given (try configs/die_filling.yaml, "
+                     "or --help)\n";
+        return coordinator::exit_bad_input;
+    }
+    config::Scene scene;
+    try {
+        scene = config::load_scene(scene_path, overrides);
+    } catch (const core::InputError& e) {
+        std::cerr << "coordinator: error: " << e.what() << "\n";
+        return coordinator::exit_bad_input;
+    }
+    if (check_only) {
+        std::cout << scene_path << ": ok (" << scene.end_tick << " ticks, "
+                  << (scene.gas ? "with gas" : "vacuum") << ")\n";
+        return 0;
+    }
+    opt.out_dir = out_dir;
+    opt.trace_dir = trace_dir;
+    opt.quiet_nodes = quiet;
+    opt.progress = progress == "always"  ? coordinator::ProgressMode::always
+                   : progress == "never" ? coordinator::ProgressMode::never
+                                         : coordinator::ProgressMode::automatic;
+    coordinator::install_interrupt_handlers();
+    return coordinator::run_session(scene, opt);
+}

@@ -1,0 +1,830 @@
+#include "coordinator/session.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <random>
+#include <set>
+
+#include "common/core/check.hpp"
+#include "common/core/log.hpp"
+#include "common/io/results_writer.hpp"
+#include "common/messaging/endpoint.hpp"
+#include "common/messaging/grid_spec.hpp"
+#include "coordinator/child_process.hpp"
+#include "coordinator/progress_line.hpp"
+#include "coordinator/summary.hpp"
+#include "granair/v1/exchange.pb.h"
+#include "granair/v1/session.pb.h"
+
+namespace granair::coordinator {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using messaging::Message;
+using messaging::type_name;
+
+std::atomic<int> g_interrupt_signal{0};
+extern "C" void on_interrupt(int sig) { g_interrupt_signal = sig; }
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// The run ends early; status says how ("failed", "interrupted").
+class RunError : public core::Error {
+public:
+    RunError(const std::string& message, std::string status = "failed")
+        : core::Error(message), status_(std::move(status)) {}
+    const std::string& status() const { return status_; }
+
+private:
+    std::string status_;
+};
+
+const char* role_label(v1::Role r) { return r == v1::ROLE_DEM ? "dem" : "cfd"; }
+
+std::vector<std::string> split_words(const std::string& s) {
+    std::vector<std::string> out;
+    std::string cur;
+    for (char c : s) {
+        if (c == ' ' || c == '\t') {
+            if (!cur.empty()) out.push_back(std::move(cur));
+            cur.clear();
+        } else {
+            cur += c;
+        }
+    }
+    if (!cur.empty()) out.push_back(std::move(cur));
+    return out;
+}
+
+std::string make_run_id() {
+    std::random_device rd;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%08x%08x", rd(), rd());
+    return buf;
+}
+
+// One node taking part in the run, as the coordinator sees it.
+struct Node {
+    v1::Role role = v1::ROLE_UNSPECIFIED;
+    std::string name;      // from Hello
+    std::string identity;  // routing id of its command connection
+    long pid = 0;
+    std::string host, software;
+    std::unique_ptr<ChildProcess> child;  // when the coordinator started it
+    bool connected = false;               // Welcome sent
+    bool gone = false;                    // said Bye, failed or died
+    Clock::time_point last_heard{};       // any message, heartbeats included
+    Clock::time_point last_progress{};    // (tick, substep) last changed
+    std::int64_t hb_tick = -1, hb_substep = -1;
+    std::int64_t tick = 0;                // tick reached (last Advanced)
+    std::string doing = "starting";       // what it is expected to do, for messages
+    bool busy = false;                    // inside an Advance
+    std::optional<v1::NodeCounters> counters;  // from Bye
+    double compute_s = 0;                 // summed from Advanced
+    std::int64_t steps = 0;
+    std::uint64_t messages_to = 0, messages_from = 0, bytes_to = 0, bytes_from = 0;
+    // Data received during the current Advance.
+    std::optional<Message> particle_state, fields;
+
+    std::string label() const {
+        std::string s = "node '" + name + "'";
+        if (pid > 0) s += " (pid " + std::to_string(pid) + ")";
+        return s;
+    }
+};
+
+struct Event {
+    Node* node = nullptr;
+    Message message;
+};
+
+class Session {
+public:
+    Session(const config::Scene& scene, const SessionOptions& opt)
+        : scene_(scene), opt_(opt), run_id_(make_run_id()) {}
+
+    int run() {
+        const auto started = Clock::now();
+        std::string status = "done", error;
+        int code = exit_done;
+        try {
+            prepare_output();
+            open_endpoint();
+            start_nodes();
+            handshake();
+            setup_nodes();
+            drive();
+            shutdown_nodes("done", 10s);
+        } catch (const RunError& e) {
+            status = e.status();
+            error = e.what();
+            code = status == "interrupted" ? exit_interrupted : exit_failed;
+        } catch (const std::exception& e) {
+            status = "failed";
+            error = e.what();
+            code = exit_failed;
+        }
+        progress_.finish();
+        if (code != exit_done) {
+            core::log_error(error);
+            shutdown_nodes(error, 3s);
+        }
+        reap_children();
+        if (results_) {
+            try {
+                results_->close();
+            } catch (const std::exception& e) {
+                core::log_error(e.what());
+            }
+        }
+        write_summary(status, error, seconds(Clock::now() - started));
+        if (code == exit_done)
+            core::log_info("done: ", scene_.duration, " s simulated in ",
+                           seconds(Clock::now() - started), " s; results in ", opt_.out_dir);
+        return code;
+    }
+
+private:
+    // ---------------------------------------------------------------- set-up
+    void prepare_output() {
+        std::error_code ec;
+        std::filesystem::create_directories(opt_.out_dir, ec);
+        core::check(!ec, "cannot create the output directory '", opt_.out_dir,
+                    "': ", ec.message());
+        results_ = std::make_unique<io::ResultsWriter>(opt_.out_dir);
+    }
+
+    bool needs_gas() const { return scene_.gas.has_value(); }
+
+    void open_endpoint() {
+        std::string ep;
+        if (scene_.nodes.launch == config::Launch::external) {
+            ep = scene_.nodes.endpoint;
+        } else if (scene_.nodes.transport == config::Transport::tcp) {
+            ep = "tcp://127.0.0.1:*";
+        } else {
+            char dir[] = "/tmp/granair-XXXXXX";
+            core::check(::mkdtemp(dir) != nullptr, "cannot create a directory for the ipc "
+                        "endpoint: ", std::strerror(errno));
+            ipc_dir_ = dir;
+            ep = "ipc://" + ipc_dir_ + "/coordinator.sock";
+        }
+        endpoint_ = std::make_unique<messaging::Endpoint>(
+            messaging::Endpoint::bind_router(context_, ep, "coordinator"));
+        endpoint_->set_run_id(run_id_);
+        core::log_info("run ", run_id_, ": scene '", scene_.name, "', coordinator at ",
+                       endpoint_->endpoint());
+    }
+
+    void start_nodes() {
+        expected_.insert(v1::ROLE_DEM);
+        if (needs_gas()) expected_.insert(v1::ROLE_CFD);
+        if (scene_.nodes.launch == config::Launch::external) {
+            core::log_info("waiting for ", expected_.size() == 2 ? "a dem-node and a cfd-node"
+                                                                 : "a dem-node",
+                           " to connect to ", endpoint_->endpoint(), " (nodes.handshake_timeout ",
+                           scene_.nodes.handshake_timeout, " s)");
+            return;
+        }
+        for (v1::Role role : expected_) {
+            const std::string& cmd = role == v1::ROLE_DEM ? opt_.dem_command : opt_.cfd_command;
+            auto argv = split_words(cmd);
+            core::check(!argv.empty(), "no program for the ", role_label(role), " node");
+            argv.insert(argv.end(), {"--connect", endpoint_->endpoint(), "--name",
+                                     role_label(role)});
+            if (!opt_.trace_dir.empty())
+                argv.insert(argv.end(),
+                            {"--trace", opt_.trace_dir + "/" + role_label(role) + ".trace"});
+            if (opt_.quiet_nodes) argv.push_back("--quiet");
+            spawned_.push_back(std::make_unique<ChildProcess>(argv));
+            core::log_info("started ", role_label(role), " node: ", argv[0], " (pid ",
+                           spawned_.back()->pid(), ")");
+        }
+    }
+
+    // ---------------------------------------------------------------- events
+    Node* node_by_identity(const std::string& identity) {
+        for (auto& n : nodes_)
+            if (n->identity == identity) return n.get();
+        return nullptr;
+    }
+
+    void check_interrupt() {
+        if (int sig = g_interrupt_signal.load())
+            throw RunError(core::detail::concat("interrupted by signal ", sig, " (",
+                                                ::strsignal(sig), ") at tick ", clock_tick_),
+                           "interrupted");
+    }
+
+    // Spawned children that exited before they said Hello.
+    void check_spawned() {
+        for (auto& c : spawned_) {
+            if (c->poll()) {
+                Node* owner = nullptr;
+                for (auto& n : nodes_)
+                    if (n->child.get() == c.get()) owner = n.get();
+                if (owner && owner->gone) continue;
+                std::string who = owner ? owner->label()
+                                        : "the node program '" + c->program() + "' (pid " +
+                                              std::to_string(c->pid()) + ")";
+                std::string when = owner ? " at tick " + std::to_string(owner->tick) + ", while " +
+                                               owner->doing
+                                         : " before its handshake";
+                throw RunError(who + " " + c->describe_exit() + when);
+            }
+        }
+    }
+
+    void check_liveness() {
+        const auto now = Clock::now();
+        const auto silence = std::chrono::duration<double>(scene_.nodes.heartbeat_timeout);
+        const auto stall = std::chrono::duration<double>(scene_.nodes.progress_timeout);
+        for (auto& n : nodes_) {
+            if (!n->connected || n->gone) continue;
+            if (now - n->last_heard > silence)
+                throw RunError(core::detail::concat(
+                    n->label(), " sent nothing, not even a heartbeat, for ",
+                    seconds(now - n->last_heard), " s (nodes.heartbeat_timeout ",
+                    scene_.nodes.heartbeat_timeout, " s) at tick ", n->tick, ", while ", n->doing,
+                    ": it is dead or frozen"));
+            if (n->busy && now - n->last_progress > stall)
+                throw RunError(core::detail::concat(
+                    n->label(), " made no progress for ", seconds(now - n->last_progress),
+                    " s (nodes.progress_timeout ", scene_.nodes.progress_timeout,
+                    " s) at tick ", n->hb_tick, ", substep ", n->hb_substep, ", while ", n->doing,
+                    ": it is hung"));
+        }
+    }
+
+    void send_heartbeats() {
+        const auto now = Clock::now();
+        if (now < next_heartbeat_) return;
+        next_heartbeat_ = now + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(scene_.nodes.heartbeat_interval));
+        v1::Heartbeat hb;
+        hb.set_tick(clock_tick_);
+        for (auto& n : nodes_)
+            if (n->connected && !n->gone) endpoint_->send(v1::HEARTBEAT, hb, clock_tick_, {},
+                                                          n->identity + ".hb");
+    }
+
+    void on_heartbeat(Node& n, const Message& m) {
+        const auto hb = m.parse<v1::Heartbeat>();
+        if (hb.tick() != n.hb_tick || hb.substep() != n.hb_substep) {
+            n.hb_tick = hb.tick();
+            n.hb_substep = hb.substep();
+            n.last_progress = Clock::now();
+        }
+    }
+
+    // The next message from a node, handling heartbeats and liveness on the way; an event
+    // with node == nullptr means a Hello was handled (a node joined or was refused).
+    // Throws RunError on every fault; `deadline` bounds the wait ("what" names the phase).
+    Event next_event(std::optional<Clock::time_point> deadline, const std::string& what) {
+        while (true) {
+            check_interrupt();
+            check_spawned();
+            check_liveness();
+            send_heartbeats();
+            if (deadline && Clock::now() > *deadline) throw RunError(what);
+            auto r = endpoint_->receive(20ms);
+            if (r.status == messaging::ReceiveStatus::timeout) continue;
+            const bool hb_peer = r.peer.size() > 3 && r.peer.ends_with(".hb");
+            Node* n = node_by_identity(hb_peer ? r.peer.substr(0, r.peer.size() - 3) : r.peer);
+            if (r.status == messaging::ReceiveStatus::malformed) {
+                if (!n) {
+                    core::log_warn("ignored a malformed message from an unknown peer: ", r.error);
+                    continue;
+                }
+                n->gone = true;  // it broke the protocol: it is not asked to shut down politely
+                throw RunError(core::detail::concat(n->label(), " sent a malformed message at tick ",
+                                                    n->tick, ", while ", n->doing, ": ", r.error));
+            }
+            if (n) {
+                n->last_heard = Clock::now();
+                ++n->messages_from;
+                for (const auto& a : r.message.arrays) n->bytes_from += a.bytes();
+                n->bytes_from += r.message.payload.size();
+            }
+            if (hb_peer) {
+                if (n && r.message.type() == v1::HEARTBEAT) on_heartbeat(*n, r.message);
+                continue;
+            }
+            if (r.message.type() == v1::HELLO) {
+                on_hello(r.peer, r.message);
+                return {};  // node == nullptr: a Hello was handled
+            }
+            if (!n) {
+                core::log_warn("ignored a ", type_name(r.message.type()), " from unknown peer '",
+                               r.peer, "'");
+                continue;
+            }
+            if (r.message.type() == v1::ERROR) {
+                const auto e = r.message.parse<v1::Error>();
+                n->gone = true;
+                throw RunError(core::detail::concat(n->label(), " failed at tick ", e.tick(),
+                                                    ", while ", n->doing, ": ", e.reason()));
+            }
+            return {n, std::move(r.message)};
+        }
+    }
+
+    void send(Node& n, v1::MessageType type, const google::protobuf::MessageLite& payload) {
+        if (!endpoint_->send(type, payload, clock_tick_, {}, n.identity))
+            throw RunError(n.label() + " is no longer connected (sending " + type_name(type) +
+                           ")");
+        ++n.messages_to;
+    }
+
+    void forward(Node& to, const Message& m) {
+        if (!endpoint_->forward(m, to.identity))
+            throw RunError(to.label() + " is no longer connected (forwarding " +
+                           type_name(m.type()) + ")");
+        ++to.messages_to;
+        for (const auto& a : m.arrays) to.bytes_to += a.bytes();
+    }
+
+    [[noreturn]] void unexpected(const Node& n, const Message& m, const std::string& expected) {
+        throw RunError(core::detail::concat(n.label(), " sent an unexpected ", type_name(m.type()),
+                                            " at tick ", m.tick(), " while the coordinator "
+                                            "expected ", expected));
+    }
+
+    // ---------------------------------------------------------------- handshake
+    void on_hello(const std::string& peer, const Message& m) {
+        const auto hello = m.parse<v1::Hello>();
+        auto reject = [&](const std::string& reason) {
+            v1::Reject rj;
+            rj.set_reason(reason);
+            endpoint_->send(v1::REJECT, rj, clock_tick_, {}, peer);
+            endpoint_->forget_peer(peer);
+            core::log_warn("refused node '", hello.node_name(), "': ", reason);
+        };
+        if (hello.protocol_major() != messaging::kProtocolMajor ||
+            m.envelope.protocol_major() != messaging::kProtocolMajor) {
+            const std::string reason = core::detail::concat(
+                "node '", hello.node_name(), "' speaks protocol ", hello.protocol_major(), ".",
+                hello.protocol_minor(), ", this coordinator speaks protocol ",
+                messaging::kProtocolMajor, ".", messaging::kProtocolMinor);
+            reject(reason);
+            // A node of another major version cannot take part: the run cannot go on.
+            throw RunError(reason);
+        }
+        if (handshake_done_) return reject("the run has already started");
+        if (!expected_.count(hello.role()))
+            return reject(std::string("this scene needs no node of role ") +
+                          v1::Role_Name(hello.role()));
+        for (auto& n : nodes_) {
+            if (n->role == hello.role())
+                return reject(std::string("a ") + role_label(hello.role()) +
+                              " node has already joined ('" + n->name + "')");
+        }
+        auto node = std::make_unique<Node>();
+        node->role = hello.role();
+        node->name = hello.node_name().empty() ? role_label(hello.role()) : hello.node_name();
+        node->identity = peer;
+        node->pid = hello.pid();
+        node->host = hello.host();
+        node->software = hello.software();
+        for (auto& c : spawned_)
+            if (c->pid() == hello.pid() && !c->exited()) {
+                // Adopt the child: its exit is now this node's.
+                node->child = std::move(c);
+            }
+        std::erase_if(spawned_, [](const auto& c) { return !c; });
+        node->last_heard = node->last_progress = Clock::now();
+        node->doing = "setting up";
+        v1::Welcome w;
+        w.set_run_id(run_id_);
+        w.set_heartbeat_interval_s(scene_.nodes.heartbeat_interval);
+        w.set_coordinator_timeout_s(scene_.nodes.heartbeat_timeout);
+        node->connected = true;
+        ++node->messages_from;
+        core::log_info(node->label(), " joined: ", node->software, " on ", node->host);
+        Node& ref = *node;
+        nodes_.push_back(std::move(node));
+        send(ref, v1::WELCOME, w);
+    }
+
+    void handshake() {
+        const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                 std::chrono::duration<double>(
+                                                     scene_.nodes.handshake_timeout));
+        while (nodes_.size() < expected_.size()) {
+            std::string missing;
+            for (v1::Role r : expected_) {
+                bool have = false;
+                for (auto& n : nodes_) have = have || n->role == r;
+                if (!have) missing += std::string(missing.empty() ? "" : " or ") +
+                                      role_label(r) + " node";
+            }
+            auto ev = next_event(deadline, core::detail::concat(
+                                               "no ", missing, " said Hello at ",
+                                               endpoint_->endpoint(), " within ",
+                                               scene_.nodes.handshake_timeout,
+                                               " s (nodes.handshake_timeout)"));
+            if (ev.node) unexpected(*ev.node, ev.message, "HELLO from the other nodes");
+        }
+        handshake_done_ = true;
+    }
+
+    Node& node(v1::Role role) {
+        for (auto& n : nodes_)
+            if (n->role == role) return *n;
+        throw RunError(std::string("no ") + role_label(role) + " node");
+    }
+
+    v1::Schedule schedule() const {
+        v1::Schedule s;
+        s.set_dem_dt_s(scene_.dem.dt);
+        s.set_coupling_interval(scene_.coupling.interval);
+        s.set_cfd_steps_per_interval(scene_.cfd_steps_per_interval);
+        s.set_end_tick(scene_.end_tick);
+        s.set_order(scene_.coupling.order == config::CouplingOrder::serial ? v1::SERIAL
+                                                                           : v1::PARALLEL);
+        return s;
+    }
+
+    core::GridShape gas_grid() const {
+        core::GridShape g;
+        const auto& grid = scene_.gas->grid;
+        for (int a = 0; a < 3; ++a) g.cells[a] = grid.cells[a];
+        g.origin = grid.box.min;
+        g.spacing = grid.spacing();
+        return g;
+    }
+
+    void setup_nodes() {
+        for (auto& n : nodes_) {
+            v1::Setup s;
+            *s.mutable_schedule() = schedule();
+            s.set_gas_coupled(needs_gas());
+            if (n->role == v1::ROLE_DEM) {
+                auto* d = s.mutable_dem();
+                *d->mutable_gravity() = messaging::to_proto(scene_.dem.gravity);
+                const auto& p = scene_.dem.particles;
+                auto* ps = d->mutable_particles();
+                ps->set_count(static_cast<std::uint64_t>(p.count));
+                ps->set_radius(p.radius);
+                ps->set_density(p.density);
+                *ps->mutable_region()->mutable_min() = messaging::to_proto(p.region.min);
+                *ps->mutable_region()->mutable_max() = messaging::to_proto(p.region.max);
+                ps->set_seed(p.seed);
+                if (needs_gas()) *d->mutable_coupling_grid() = messaging::to_proto(gas_grid());
+            } else {
+                auto* c = s.mutable_cfd();
+                c->set_density(scene_.gas->density);
+                c->set_viscosity(scene_.gas->viscosity);
+                *c->mutable_gravity() = messaging::to_proto(scene_.dem.gravity);
+                *c->mutable_grid() = messaging::to_proto(gas_grid());
+            }
+            send(*n, v1::SETUP, s);
+        }
+        const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                 std::chrono::duration<double>(
+                                                     scene_.nodes.handshake_timeout));
+        std::set<Node*> waiting;
+        for (auto& n : nodes_) waiting.insert(n.get());
+        while (!waiting.empty()) {
+            auto ev = next_event(deadline, "the nodes did not finish their setup within " +
+                                               std::to_string(scene_.nodes.handshake_timeout) +
+                                               " s (nodes.handshake_timeout)");
+            if (!ev.node) continue;
+            if (ev.message.type() != v1::READY || !waiting.count(ev.node))
+                unexpected(*ev.node, ev.message, "READY");
+            const auto ready = ev.message.parse<v1::Ready>();
+            if (ev.node->role == v1::ROLE_DEM) particle_count_ = ready.particle_count();
+            ev.node->doing = "waiting";
+            waiting.erase(ev.node);
+        }
+    }
+
+    // ---------------------------------------------------------------- coupling
+    // Sends Advance to each node of `batch` (with its inputs forwarded first), then collects
+    // every reply until each has answered Advanced{target}.
+    struct Step {
+        Node* node;
+        std::int64_t substeps;
+        bool want_state, want_fields;
+        const Message* input;  // forwarded before the Advance, or null
+    };
+
+    void advance(std::vector<Step> batch, std::int64_t target) {
+        std::set<Node*> waiting;
+        for (auto& s : batch) {
+            Node& n = *s.node;
+            if (s.input) forward(n, *s.input);
+            v1::Advance a;
+            a.set_target_tick(target);
+            a.set_substeps(s.substeps);
+            a.set_send_particle_state(s.want_state);
+            a.set_send_fields(s.want_fields);
+            n.particle_state.reset();
+            n.fields.reset();
+            n.doing = core::detail::concat("advancing to tick ", target);
+            n.busy = s.substeps > 0;
+            n.last_progress = Clock::now();
+            send(n, v1::ADVANCE, a);
+            waiting.insert(&n);
+        }
+        while (!waiting.empty()) {
+            auto ev = next_event(std::nullopt, "");
+            if (!ev.node) continue;
+            Node& n = *ev.node;
+            const Message& m = ev.message;
+            if (!waiting.count(&n)) unexpected(n, m, "nothing from this node");
+            const std::string expected = "data or ADVANCED for tick " + std::to_string(target);
+            switch (m.type()) {
+                case v1::PARTICLE_STATE: {
+                    if (n.role != v1::ROLE_DEM) unexpected(n, m, expected);
+                    const auto ps = m.parse<v1::ParticleState>();
+                    if (ps.tick() != target)
+                        throw RunError(core::detail::concat(n.label(), " sent particles of tick ",
+                                                            ps.tick(), " while advancing to tick ",
+                                                            target));
+                    n.particle_state = m;
+                    break;
+                }
+                case v1::GRID_FIELDS: {
+                    const auto f = m.parse<v1::GridFields>();
+                    if (f.tick() != target)
+                        throw RunError(core::detail::concat(n.label(), " sent fields of tick ",
+                                                            f.tick(), " while advancing to tick ",
+                                                            target));
+                    n.fields = m;
+                    break;
+                }
+                case v1::ADVANCED: {
+                    const auto done = m.parse<v1::Advanced>();
+                    if (done.tick_reached() != target)
+                        throw RunError(core::detail::concat(
+                            n.label(), " replied tick ", done.tick_reached(),
+                            " to 'advance to tick ", target, "' (from tick ", n.tick, ")"));
+                    const Step& s = *std::find_if(batch.begin(), batch.end(),
+                                                  [&](const Step& x) { return x.node == &n; });
+                    if (s.want_state && !n.particle_state)
+                        throw RunError(n.label() + " answered ADVANCED without the particle "
+                                                   "state it was asked for");
+                    if (s.want_fields && !n.fields)
+                        throw RunError(n.label() + " answered ADVANCED without the fields it "
+                                                   "was asked for");
+                    n.tick = target;
+                    n.busy = false;
+                    n.doing = "waiting";
+                    n.compute_s += done.compute_s();
+                    n.steps += done.substeps_done();
+                    waiting.erase(&n);
+                    break;
+                }
+                default:
+                    unexpected(n, m, expected);
+            }
+        }
+    }
+
+    bool particle_output_due(std::int64_t t) const {
+        const auto k = scene_.output.particle_interval;
+        return k > 0 && (t % k == 0 || t == scene_.end_tick);
+    }
+    bool field_output_due(std::int64_t t) const {
+        const auto k = scene_.output.field_interval;
+        return needs_gas() && k > 0 && (t % k == 0 || t == scene_.end_tick);
+    }
+
+    void drive() {
+        Node& dem = node(v1::ROLE_DEM);
+        Node* cfd = needs_gas() ? &node(v1::ROLE_CFD) : nullptr;
+        const auto n = scene_.coupling.interval;
+        const auto m = scene_.cfd_steps_per_interval;
+        const bool serial = scene_.coupling.order == config::CouplingOrder::serial;
+        progress_.start(opt_.progress, scene_.duration, scene_.end_tick);
+
+        // Tick 0: the initial state, then the gas's initial fields from the DEM's.
+        advance({{&dem, 0, true, cfd != nullptr, nullptr}}, 0);
+        record(0);
+        std::optional<Message> dem_fields = std::move(dem.fields);
+        std::optional<Message> cfd_fields;
+        if (cfd) {
+            advance({{cfd, 0, false, true, &*dem_fields}}, 0);
+            cfd_fields = std::move(cfd->fields);
+            record_fields(0, dem_fields, cfd_fields);
+        }
+
+        for (std::int64_t t = 0; t < scene_.end_tick; t += n) {
+            const std::int64_t target = t + n;
+            clock_tick_ = t;
+            // The state at output ticks, and at the end for the summary.
+            const bool state = particle_output_due(target) || target == scene_.end_tick;
+            if (!cfd) {
+                advance({{&dem, n, state, false, nullptr}}, target);
+            } else if (serial) {
+                // DEM with the gas's newest fields, then the gas with the DEM's newest.
+                advance({{&dem, n, state, true, &*cfd_fields}}, target);
+                dem_fields = std::move(dem.fields);
+                advance({{cfd, m, false, true, &*dem_fields}}, target);
+                cfd_fields = std::move(cfd->fields);
+            } else {
+                // Both at once, each with the other's fields of the previous interval.
+                advance({{&dem, n, state, true, &*cfd_fields}, {cfd, m, false, true, &*dem_fields}},
+                        target);
+                dem_fields = std::move(dem.fields);
+                cfd_fields = std::move(cfd->fields);
+            }
+            clock_tick_ = target;
+            if (state) record(target);
+            if (cfd && field_output_due(target)) record_fields(target, dem_fields, cfd_fields);
+            progress_.update(target);
+        }
+        progress_.finish();
+        sim_ticks_reached_ = scene_.end_tick;
+    }
+
+    void record(std::int64_t tick) {
+        Node& dem = node(v1::ROLE_DEM);
+        if (!dem.particle_state) return;
+        const Message& m = *dem.particle_state;
+        const auto ps = m.parse<v1::ParticleState>();
+        const auto count = static_cast<std::int64_t>(ps.count());
+        io::ParticleFrameView f;
+        f.tick = tick;
+        f.time = static_cast<double>(tick) * scene_.dem.dt;
+        f.count = ps.count();
+        f.id = m.array("id", v1::UINT64, 1, count).as_u64().data();
+        f.position = m.array("position", v1::FLOAT64, 3, count).as_f64().data();
+        f.velocity = m.array("velocity", v1::FLOAT64, 3, count).as_f64().data();
+        f.angular_velocity = m.array("angular_velocity", v1::FLOAT64, 3, count).as_f64().data();
+        f.radius = m.array("radius", v1::FLOAT64, 1, count).as_f64().data();
+        if (particle_output_due(tick)) results_->write_particles(f);
+        last_state_ = m;
+    }
+
+    void record_fields(std::int64_t tick, const std::optional<Message>& dem_fields,
+                       const std::optional<Message>& cfd_fields) {
+        if (!field_output_due(tick)) return;
+        const auto g = gas_grid();
+        io::FieldFrameView f;
+        f.tick = tick;
+        f.time = static_cast<double>(tick) * scene_.dem.dt;
+        for (int a = 0; a < 3; ++a) f.cells[a] = g.cells[a];
+        f.origin = g.origin;
+        f.spacing = g.spacing;
+        for (const auto* src : {&dem_fields, &cfd_fields}) {
+            if (!*src) continue;
+            for (const auto& a : (*src)->arrays) {
+                if (a.descriptor().dtype() != v1::FLOAT64 ||
+                    a.count() != static_cast<std::uint64_t>(g.count()))
+                    continue;
+                f.fields.push_back({a.name(), static_cast<int>(a.components()),
+                                    a.as_f64().data()});
+            }
+        }
+        results_->write_fields(f);
+    }
+
+    // ---------------------------------------------------------------- shutdown
+    void shutdown_nodes(const std::string& reason, Clock::duration grace) {
+        if (!endpoint_) return;
+        v1::Shutdown s;
+        s.set_reason(reason);
+        std::set<Node*> waiting;
+        for (auto& n : nodes_) {
+            if (!n->connected || n->gone) continue;
+            n->doing = "shutting down";
+            if (endpoint_->send(v1::SHUTDOWN, s, clock_tick_, {}, n->identity)) {
+                ++n->messages_to;
+                waiting.insert(n.get());
+            }
+        }
+        const auto deadline = Clock::now() + grace;
+        while (!waiting.empty() && Clock::now() < deadline) {
+            auto r = endpoint_->receive(20ms);
+            if (r.status != messaging::ReceiveStatus::message) continue;
+            Node* n = node_by_identity(r.peer);
+            if (!n || !waiting.count(n)) continue;
+            ++n->messages_from;
+            if (r.message.type() == v1::BYE) {
+                n->counters = r.message.parse<v1::Bye>().counters();
+                n->gone = true;
+                waiting.erase(n);
+            }
+            for (auto& c : spawned_) (void)c->poll();
+        }
+        for (Node* n : waiting)
+            core::log_warn(n->label(), " did not acknowledge the shutdown in time");
+    }
+
+    void reap_children() {
+        for (auto& n : nodes_)
+            if (n->child) n->child->wait_or_kill(2s);
+        for (auto& c : spawned_) c->wait_or_kill(500ms);
+        if (!ipc_dir_.empty()) {
+            std::error_code ec;
+            std::filesystem::remove_all(ipc_dir_, ec);
+        }
+    }
+
+    void write_summary(const std::string& status, const std::string& error, double wall_s) {
+        SummaryData d;
+        d.status = status;
+        d.error = error;
+        d.run_id = run_id_;
+        d.scene = scene_.name;
+        d.scene_file = scene_.source;
+        d.sim_time_target_s = scene_.duration;
+        d.sim_time_reached_s = static_cast<double>(sim_ticks_reached_ ? sim_ticks_reached_
+                                                                      : last_completed_tick()) *
+                               scene_.dem.dt;
+        d.ticks_reached = sim_ticks_reached_ ? sim_ticks_reached_ : last_completed_tick();
+        d.wall_time_s = wall_s;
+        d.coupling_order = scene_.coupling.order == config::CouplingOrder::serial ? "serial"
+                                                                                  : "parallel";
+        d.coupling_interval = scene_.coupling.interval;
+        d.cfd_steps_per_interval = scene_.cfd_steps_per_interval;
+        d.particle_count = particle_count_;
+        if (endpoint_) d.coordinator = endpoint_->stats();
+        for (auto& n : nodes_) {
+            NodeSummary s;
+            s.name = n->name;
+            s.role = role_label(n->role);
+            s.pid = n->pid;
+            s.host = n->host;
+            s.software = n->software;
+            if (n->child && n->child->exited()) s.exit = n->child->describe_exit();
+            s.compute_s = n->compute_s;
+            s.steps = n->steps;
+            s.counters = n->counters;
+            s.coordinator_messages_to = n->messages_to;
+            s.coordinator_messages_from = n->messages_from;
+            d.nodes.push_back(std::move(s));
+        }
+        if (last_state_) {
+            const auto& pos = last_state_->array("position", v1::FLOAT64, 3).as_f64();
+            core::Vec3 mean = core::Vec3::Zero();
+            const std::size_t np = pos.size() / 3;
+            for (std::size_t i = 0; i < np; ++i)
+                mean += core::Vec3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+            if (np) mean /= static_cast<double>(np);
+            d.mean_position = mean;
+            d.final_tick = last_state_->parse<v1::ParticleState>().tick();
+        }
+        d.results_file = results_ ? results_->h5_path() : "";
+        try {
+            write_summary_json(opt_.out_dir + "/summary.json", d);
+        } catch (const std::exception& e) {
+            core::log_error(e.what());
+        }
+    }
+
+    std::int64_t last_completed_tick() const {
+        std::int64_t t = scene_.end_tick;
+        for (auto& n : nodes_) t = std::min(t, n->tick);
+        return nodes_.empty() ? 0 : t;
+    }
+
+    const config::Scene& scene_;
+    const SessionOptions& opt_;
+    std::string run_id_;
+    messaging::Context context_;
+    std::unique_ptr<messaging::Endpoint> endpoint_;
+    std::string ipc_dir_;
+    std::set<v1::Role> expected_;
+    std::vector<std::unique_ptr<ChildProcess>> spawned_;  // not yet adopted by a Node
+    std::vector<std::unique_ptr<Node>> nodes_;
+    bool handshake_done_ = false;
+    std::int64_t clock_tick_ = 0;
+    std::int64_t sim_ticks_reached_ = 0;
+    std::uint64_t particle_count_ = 0;
+    Clock::time_point next_heartbeat_{};
+    std::unique_ptr<io::ResultsWriter> results_;
+    std::optional<Message> last_state_;
+    ProgressLine progress_;
+};
+
+}  // namespace
+
+void install_interrupt_handlers() {
+    struct sigaction sa {};
+    sa.sa_handler = on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    std::signal(SIGPIPE, SIG_IGN);
+}
+
+int run_session(const config::Scene& scene, const SessionOptions& options) {
+    Session s(scene, options);
+    return s.run();
+}
+
+}  // namespace granair::coordinator

@@ -1,0 +1,73 @@
+#include "coordinator/summary.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "common/core/check.hpp"
+
+namespace granair::coordinator {
+
+void write_summary_json(const std::string& path, const SummaryData& d) {
+    using nlohmann::json;
+    json j;
+    j["status"] = d.status;
+    if (!d.error.empty()) j["error"] = d.error;
+    j["run_id"] = d.run_id;
+    j["scene"] = d.scene;
+    j["scene_file"] = d.scene_file;
+    j["sim_time_target_s"] = d.sim_time_target_s;
+    j["sim_time_reached_s"] = d.sim_time_reached_s;
+    j["ticks_reached"] = d.ticks_reached;
+    j["wall_time_s"] = d.wall_time_s;
+    j["coupling"] = {{"order", d.coupling_order},
+                     {"interval", d.coupling_interval},
+                     {"cfd_steps_per_interval", d.cfd_steps_per_interval}};
+    json particles = {{"count", d.particle_count}};
+    if (d.final_tick >= 0) particles["final_tick"] = d.final_tick;
+    if (d.mean_position)
+        particles["mean_position"] = {d.mean_position->x(), d.mean_position->y(),
+                                      d.mean_position->z()};
+    j["particles"] = particles;
+    j["results_file"] = d.results_file;
+    const auto& c = d.coordinator;
+    j["coordinator"] = {{"messages_sent", c.messages_sent},
+                        {"messages_received", c.messages_received},
+                        {"bytes_sent", c.bytes_sent},
+                        {"bytes_received", c.bytes_received},
+                        {"messaging_s", c.messaging_s},
+                        {"serialization_s", c.serialization_s}};
+    j["nodes"] = json::array();
+    for (const auto& n : d.nodes) {
+        json e = {{"name", n.name},         {"role", n.role},
+                  {"pid", n.pid},           {"host", n.host},
+                  {"software", n.software}, {"compute_s", n.compute_s},
+                  {"steps", n.steps},       {"coordinator_messages_to", n.coordinator_messages_to},
+                  {"coordinator_messages_from", n.coordinator_messages_from}};
+        if (!n.exit.empty()) e["exit"] = n.exit;
+        if (n.counters) {
+            const auto& k = *n.counters;
+            e["compute_s"] = k.compute_s();
+            e["steps"] = k.steps();
+            e["messages_sent"] = k.messages_sent();
+            e["messages_received"] = k.messages_received();
+            e["bytes_sent"] = k.bytes_sent();
+            e["bytes_received"] = k.bytes_received();
+            e["messaging_s"] = k.messaging_s();
+            e["serialization_s"] = k.serialization_s();
+            e["wall_s"] = k.wall_s();
+        }
+        j["nodes"].push_back(e);
+    }
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp);
+        core::check(out.good(), "cannot write '", tmp, "'");
+        out << j.dump(2) << "\n";
+        core::check(out.good(), "cannot write '", tmp, "'");
+    }
+    core::check(std::rename(tmp.c_str(), path.c_str()) == 0, "cannot rename '", tmp, "' to '",
+                path, "'");
+}
+
+}  // namespace granair::coordinator

@@ -1,0 +1,47 @@
+#pragma once
+// summary.json: what a run did, for people and scripts. Keys (all times in seconds):
+//   status ("done", "failed", "interrupted"), error (when not done), run_id, scene,
+//   scene_file, sim_time_target_s, sim_time_reached_s, ticks_reached, wall_time_s,
+//   coupling {order, interval, cfd_steps_per_interval}, particles {count, final_tick,
+//   mean_position}, results_file,
+//   coordinator {messages_sent, messages_received, bytes_sent, bytes_received, messaging_s,
+//   serialization_s},
+//   nodes [{name, role, pid, host, software, exit, compute_s, steps, messages_sent,
+//   messages_received, bytes_sent, bytes_received, messaging_s, serialization_s, wall_s}]
+// A node's counters are its own (sent in Bye); a node that never said Bye (it failed) has
+// only what the coordinator saw (compute_s and steps from its Advanced replies, and
+// coordinator_messages_to / _from).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/core/types.hpp"
+#include "common/messaging/endpoint.hpp"
+#include "granair/v1/session.pb.h"
+
+namespace granair::coordinator {
+
+struct NodeSummary {
+    std::string name, role, host, software, exit;
+    long pid = 0;
+    double compute_s = 0;
+    std::int64_t steps = 0;
+    std::optional<v1::NodeCounters> counters;
+    std::uint64_t coordinator_messages_to = 0, coordinator_messages_from = 0;
+};
+
+struct SummaryData {
+    std::string status, error, run_id, scene, scene_file, coupling_order, results_file;
+    double sim_time_target_s = 0, sim_time_reached_s = 0, wall_time_s = 0;
+    std::int64_t ticks_reached = 0, coupling_interval = 0, cfd_steps_per_interval = 0;
+    std::uint64_t particle_count = 0;
+    std::int64_t final_tick = -1;
+    std::optional<core::Vec3> mean_position;
+    messaging::ChannelStats coordinator;
+    std::vector<NodeSummary> nodes;
+};
+
+// Writes atomically (temp file + rename). Throws core::Error naming the path.
+void write_summary_json(const std::string& path, const SummaryData& data);
+
+}  // namespace granair::coordinator

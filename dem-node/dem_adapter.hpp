@@ -1,0 +1,31 @@
+#pragma once
+// DemSolver: the dem-node's adapter between the protocol (NodeSolver, protobuf messages) and
+// the physics (DemModel, Eigen). The only dem-node code that sees protocol types.
+#include <memory>
+#include <optional>
+
+#include "common/node/node_solver.hpp"
+#include "dem-node/physics/dem_model.hpp"
+
+namespace granair::dem {
+
+class DemSolver final : public node::NodeSolver {
+public:
+    v1::Role role() const override { return v1::ROLE_DEM; }
+    v1::Capabilities capabilities() const override;
+    v1::Ready setup(const v1::Setup& setup) override;
+    void accept(const messaging::Message& message) override;
+    void advance(const v1::Advance& request, node::Progress& progress) override;
+    void outputs(const v1::Advance& request, node::Outbox& out) override;
+    std::int64_t tick() const override { return tick_; }
+    std::int64_t steps() const override { return steps_; }
+
+private:
+    std::unique_ptr<DemModel> model_;
+    std::optional<GridShape> coupling_grid_;  // set when the scene has gas
+    double dt_ = 0;
+    std::int64_t tick_ = 0;
+    std::int64_t steps_ = 0;
+};
+
+}  // namespace granair::dem

@@ -1,0 +1,11 @@
+# Test suites. CTest labels: unit, protocol, system (validation, stability come with physics).
+foreach(d unit/config unit/io unit/messaging)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
+  add_subdirectory(support)
+  add_subdirectory(protocol)
+  add_subdirectory(system)
+endif()

@@ -1,0 +1,492 @@
+// Integration tests of the coupling protocol: the coordinator with real dem-node / cfd-node
+// processes, or with fault_node (an independent node implementation that misbehaves on
+// request), over real ipc:// and tcp:// sockets. Every test runs in its own temp dir with
+// its own endpoint, waits on conditions (process exit, file content), never on sleeps, and
+// checks at the end that no node process is left behind.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/support/test_support.hpp"
+
+namespace granair::testing {
+namespace {
+
+using nlohmann::json;
+
+// A small scene: 64 particles, dt 1e-5 s. `gas` adds a 4x4x4 gas grid.
+std::string scene_text(bool gas, const std::string& extra = "") {
+    std::string s = R"(scene:
+  name: protocol
+  duration: 0.0006
+dem:
+  dt: 1.0e-5
+  particles:
+    count: 64
+    radius: 1.0e-4
+    density: 2500
+    region: {min: [0, 0, 0.002], max: [0.002, 0.002, 0.004]}
+coupling:
+  interval: 10
+output:
+  particle_interval: 20
+  field_interval: 20
+)";
+    if (gas)
+        s += R"(gas:
+  dt: 1.0e-5
+  grid: {cells: [4, 4, 4], min: [0, 0, 0], max: [0.002, 0.002, 0.004]}
+)";
+    return s + extra;
+}
+
+struct RunResult {
+    std::optional<int> code;  // nullopt: did not end in time
+    double seconds = 0;
+    std::string log;
+    json summary;
+};
+
+class ProtocolTest : public ::testing::Test {
+protected:
+    std::string write_scene(const std::string& text) {
+        const std::string p = dir_ / "scene.yaml";
+        write_file(p, text);
+        return p;
+    }
+    std::vector<std::string> coordinator_argv(const std::string& scene,
+                                              std::vector<std::string> extra = {}) {
+        std::vector<std::string> a = {bin("coordinator"), scene,           "--out",
+                                      dir_ / "out",       "--progress",    "never",
+                                      "--trace",          dir_.path()};
+        a.insert(a.end(), extra.begin(), extra.end());
+        return a;
+    }
+    RunResult finish(Process& p, std::chrono::milliseconds timeout) {
+        RunResult r;
+        const auto t0 = std::chrono::steady_clock::now();
+        r.code = p.wait(timeout);
+        r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        r.log = p.log();
+        const std::string s = read_file(dir_ / "out/summary.json");
+        if (!s.empty()) r.summary = json::parse(s);
+        return r;
+    }
+    RunResult run(const std::string& scene, std::vector<std::string> extra = {},
+                  std::chrono::milliseconds timeout = 60s) {
+        Process p(coordinator_argv(scene, std::move(extra)), dir_ / "coordinator.log");
+        return finish(p, timeout);
+    }
+    // Every node the summary lists has exited (and been reaped).
+    void expect_no_node_left(const RunResult& r) {
+        ASSERT_TRUE(r.summary.contains("nodes")) << r.log;
+        for (const auto& n : r.summary["nodes"]) {
+            const auto pid = n["pid"].get<long>();
+            EXPECT_FALSE(process_exists(static_cast<pid_t>(pid)))
+                << "node " << n["name"] << " (pid " << pid << ") is still running";
+        }
+    }
+    // The JSON lines of a node's trace.
+    std::vector<json> trace(const std::string& node) {
+        std::vector<json> lines;
+        std::istringstream in(read_file(dir_ / (node + ".trace")));
+        for (std::string line; std::getline(in, line);)
+            if (!line.empty()) lines.push_back(json::parse(line));
+        return lines;
+    }
+    long traced_pid(const std::string& node) {
+        auto t = trace(node);
+        return t.empty() ? -1 : t.front().value("pid", -1L);
+    }
+    bool trace_has(const std::string& node, const std::string& dir, const std::string& type,
+                   std::int64_t min_tick) {
+        for (const auto& l : trace(node))
+            if (l["dir"] == dir && l.value("type", "") == type &&
+                l.value("target_tick", l.value("tick", -1L)) >= min_tick)
+                return true;
+        return false;
+    }
+    TempDir dir_;
+};
+
+// ---------------------------------------------------------------- handshake
+
+TEST_F(ProtocolTest, HandshakeThenSetupThenShutdownInThatOrder) {
+    const auto r = run(write_scene(scene_text(true)));
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(r.summary["status"], "done");
+    for (const std::string node : {"dem", "cfd"}) {
+        std::vector<std::string> seq;
+        for (const auto& l : trace(node))
+            if (l["dir"] != "start") seq.push_back(l["dir"].get<std::string>() + " " +
+                                                   l["type"].get<std::string>());
+        ASSERT_GE(seq.size(), 5u);
+        EXPECT_EQ(seq[0], "send HELLO");
+        EXPECT_EQ(seq[1], "recv WELCOME");
+        EXPECT_EQ(seq[2], "recv SETUP");
+        EXPECT_EQ(seq[3], "send READY");
+        EXPECT_EQ(seq[seq.size() - 2], "recv SHUTDOWN");
+        EXPECT_EQ(seq.back(), "send BYE");
+    }
+    expect_no_node_left(r);
+}
+
+TEST_F(ProtocolTest, NodeOfAnotherMajorVersionIsRefusedNamingBothVersions) {
+    const std::string ep = "ipc://" + (dir_ / "c.sock");
+    const auto scene = write_scene(scene_text(false, "nodes: {launch: external, endpoint: " + ep +
+                                                         ", handshake_timeout: 20}\n"));
+    Process coord(coordinator_argv(scene), dir_ / "coordinator.log");
+    Process node({bin("fault_node"), "--connect", ep, "--role", "dem", "--name", "dem",
+                  "--protocol-major", "2"},
+                 dir_ / "node.log");
+    const auto node_code = node.wait(20s);
+    const auto r = finish(coord, 20s);
+    ASSERT_EQ(node_code, 3) << node.log();  // rejected
+    EXPECT_NE(node.log().find("speaks protocol 2.0, this coordinator speaks protocol 1.0"),
+              std::string::npos)
+        << node.log();
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("speaks protocol 2.0"), std::string::npos) << r.log;
+    EXPECT_EQ(r.summary["status"], "failed");
+}
+
+TEST_F(ProtocolTest, MissingNodeEndsTheRunAtTheHandshakeDeadline) {
+    const std::string ep = "ipc://" + (dir_ / "c.sock");
+    const auto r = run(write_scene(scene_text(false, "nodes: {launch: external, endpoint: " + ep +
+                                                         ", handshake_timeout: 1}\n")),
+                       {}, 20s);
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("said Hello"), std::string::npos) << r.log;
+    // The deadline is 1 s; allow 2 s for process start-up and teardown on a loaded machine.
+    EXPECT_LT(r.seconds, 3.0);
+}
+
+// ---------------------------------------------------------------- message order
+
+struct OrderCase {
+    std::string order;
+    int interval;   // DEM steps per coupling interval
+    int cfd_steps;  // CFD steps per interval
+};
+
+class MessageOrder : public ProtocolTest, public ::testing::WithParamInterface<OrderCase> {};
+
+TEST_P(MessageOrder, EveryMessageInOrderWithTheRightTicks) {
+    const auto c = GetParam();
+    const int intervals = 3;
+    const double dt = 1e-5;
+    std::ostringstream s;
+    s.precision(17);
+    s << "scene: {name: order, duration: " << dt * c.interval * intervals << "}\n"
+      << "dem:\n  dt: " << dt << "\n  particles: {count: 8, radius: 1.0e-4, density: 2500, "
+      << "region: {min: [0, 0, 0.002], max: [0.002, 0.002, 0.004]}}\n"
+      << "gas:\n  dt: " << dt * c.interval / c.cfd_steps
+      << "\n  grid: {cells: [2, 2, 2], min: [0, 0, 0], max: [0.002, 0.002, 0.004]}\n"
+      << "coupling: {interval: " << c.interval << ", order: " << c.order << "}\n";
+    const auto r = run(write_scene(s.str()));
+    ASSERT_EQ(r.code, 0) << r.log;
+    const bool serial = c.order == "serial";
+    const std::int64_t n = c.interval;
+
+    // Expected command stream of each node (what it receives after SETUP), with the data
+    // tick of each input: serial gives the gas the DEM's newest fields (tick t), parallel the
+    // previous interval's (t - n); the DEM always gets the gas's fields of the interval start.
+    std::vector<std::string> dem_expect = {"ADVANCE 0/0"}, cfd_expect = {"GRID_FIELDS@0",
+                                                                         "ADVANCE 0/0"};
+    for (std::int64_t k = 1; k <= intervals; ++k) {
+        const std::int64_t t = k * n;
+        dem_expect.push_back("GRID_FIELDS@" + std::to_string(t - n));
+        dem_expect.push_back("ADVANCE " + std::to_string(t) + "/" + std::to_string(n));
+        cfd_expect.push_back("GRID_FIELDS@" + std::to_string(serial ? t : t - n));
+        cfd_expect.push_back("ADVANCE " + std::to_string(t) + "/" + std::to_string(c.cfd_steps));
+    }
+    dem_expect.push_back("SHUTDOWN");
+    cfd_expect.push_back("SHUTDOWN");
+    auto commands = [&](const std::string& node) {
+        std::vector<std::string> out;
+        bool after_setup = false;
+        for (const auto& l : trace(node)) {
+            if (l["dir"] != "recv") continue;
+            const std::string type = l["type"];
+            if (type == "SETUP") {
+                after_setup = true;
+                continue;
+            }
+            if (!after_setup) continue;
+            if (type == "ADVANCE")
+                out.push_back("ADVANCE " + std::to_string(l["target_tick"].get<long>()) + "/" +
+                              std::to_string(l["substeps"].get<long>()));
+            else if (type == "GRID_FIELDS")
+                out.push_back("GRID_FIELDS@" + std::to_string(l["data_tick"].get<long>()));
+            else
+                out.push_back(type);
+        }
+        return out;
+    };
+    EXPECT_EQ(commands("dem"), dem_expect);
+    EXPECT_EQ(commands("cfd"), cfd_expect);
+
+    // Every Advance is answered by Advanced with its target tick, after the data asked for.
+    for (const std::string node : {"dem", "cfd"}) {
+        std::vector<std::int64_t> reached;
+        for (const auto& l : trace(node))
+            if (l["dir"] == "send" && l["type"] == "ADVANCED")
+                reached.push_back(l["tick_reached"].get<long>());
+        std::vector<std::int64_t> want = {0};
+        for (std::int64_t k = 1; k <= intervals; ++k) want.push_back(k * n);
+        EXPECT_EQ(reached, want) << node;
+    }
+
+    // Serial: the gas starts interval k only after the DEM has finished it, and the DEM
+    // starts interval k+1 only after the gas has finished k (CLOCK_MONOTONIC stamps).
+    if (serial) {
+        auto stamp = [&](const std::string& node, const std::string& dir,
+                         const std::string& type, const char* key, std::int64_t tick) {
+            for (const auto& l : trace(node))
+                if (l["dir"] == dir && l["type"] == type && l.value(key, -1L) == tick)
+                    return l["t"].get<double>();
+            return -1.0;
+        };
+        for (std::int64_t k = 1; k <= intervals; ++k) {
+            const std::int64_t t = k * n;
+            const double dem_done = stamp("dem", "send", "ADVANCED", "tick_reached", t);
+            const double cfd_start = stamp("cfd", "recv", "ADVANCE", "target_tick", t);
+            ASSERT_GT(dem_done, 0);
+            EXPECT_LT(dem_done, cfd_start) << "interval ending at " << t;
+            if (k < intervals) {
+                const double cfd_done = stamp("cfd", "send", "ADVANCED", "tick_reached", t);
+                const double dem_next = stamp("dem", "recv", "ADVANCE", "target_tick", t + n);
+                EXPECT_LT(cfd_done, dem_next) << "interval ending at " << t;
+            }
+        }
+    }
+    EXPECT_EQ(r.summary["ticks_reached"], intervals * n);
+    expect_no_node_left(r);
+}
+
+INSTANTIATE_TEST_SUITE_P(SerialAndParallel, MessageOrder,
+                         ::testing::Values(OrderCase{"serial", 1, 1}, OrderCase{"serial", 7, 7},
+                                           OrderCase{"serial", 50, 5},
+                                           OrderCase{"parallel", 1, 1},
+                                           OrderCase{"parallel", 7, 7},
+                                           OrderCase{"parallel", 50, 5}),
+                         [](const auto& param_info) {
+                             return param_info.param.order + "_" + std::to_string(param_info.param.interval) +
+                                    "_substeps";
+                         });
+
+// ---------------------------------------------------------------- faults
+
+// Deadlines used by the fault tests (s). A run must end within the deadline plus a margin for
+// process start and teardown (2 s: generous for a loaded 2-core CI machine).
+constexpr double kHeartbeatTimeout = 1.0;
+constexpr double kProgressTimeout = 1.0;
+constexpr double kMargin = 2.0;
+
+std::string fault_scene(double duration = 0.0006) {
+    std::ostringstream s;
+    s << scene_text(true) << "nodes: {heartbeat_interval: 0.1, heartbeat_timeout: "
+      << kHeartbeatTimeout << ", progress_timeout: " << kProgressTimeout << "}\n";
+    std::string text = s.str();
+    const std::string from = "duration: 0.0006";
+    text.replace(text.find(from), from.size(), "duration: " + std::to_string(duration));
+    return text;
+}
+
+class FaultTest : public ProtocolTest {
+protected:
+    // Runs the gas scene with a fault_node as the DEM node.
+    RunResult run_fault(const std::string& fault) {
+        return run(write_scene(fault_scene()),
+                   {"--dem-node", bin("fault_node") + " --role dem --fault " + fault}, 30s);
+    }
+};
+
+TEST_F(FaultTest, GarbageBytesEndTheRunNamingTheNodeAndTick) {
+    const auto r = run_fault("garbage@20");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("node 'dem'"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("malformed message at tick 10"), std::string::npos) << r.log;
+    EXPECT_LT(r.seconds, kMargin + 3);
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, CorruptedChecksumIsRefused) {
+    const auto r = run_fault("checksum@20");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("fails its checksum"), std::string::npos) << r.log;
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, TruncatedPayloadIsRefused) {
+    const auto r = run_fault("truncated@20");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("truncated?"), std::string::npos) << r.log;
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, WrongTickEndsTheRunWithBothTicks) {
+    const auto r = run_fault("wrong-tick@20");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("replied tick 21 to 'advance to tick 20'"), std::string::npos) << r.log;
+    EXPECT_EQ(r.summary["status"], "failed");
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, UnexpectedMessageEndsTheRun) {
+    const auto r = run_fault("unexpected@20");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("sent an unexpected READY"), std::string::npos) << r.log;
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, NodeThatExitsIsReportedWithItsExitCode) {
+    const auto r = run_fault("exit@20");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("exited with code 7"), std::string::npos) << r.log;
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, HungNodeIsDetectedAtTheProgressDeadline) {
+    const auto r = run_fault("hang@20");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("made no progress"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("it is hung"), std::string::npos) << r.log;
+    EXPECT_LT(r.seconds, kProgressTimeout + kMargin + 1);
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, KilledNodeEndsTheRunAndTheOtherNodeIsShutDown) {
+    // A long run, so the kill lands mid-run.
+    Process coord(coordinator_argv(write_scene(fault_scene(5.0))), dir_ / "coordinator.log");
+    ASSERT_TRUE(wait_until([&] { return trace_has("dem", "recv", "ADVANCE", 20); }, 30s))
+        << coord.log();
+    const long pid = traced_pid("dem");
+    ASSERT_GT(pid, 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    ::kill(static_cast<pid_t>(pid), SIGKILL);
+    const auto r = finish(coord, 20s);
+    const double after_kill =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("node 'dem' (pid " + std::to_string(pid) + ") was killed by signal 9"),
+              std::string::npos)
+        << r.log;
+    EXPECT_LT(after_kill, kHeartbeatTimeout + kMargin);
+    EXPECT_EQ(r.summary["status"], "failed");
+    expect_no_node_left(r);
+}
+
+TEST_F(FaultTest, FrozenNodeIsDetectedAtTheHeartbeatDeadline) {
+    Process coord(coordinator_argv(write_scene(fault_scene(5.0))), dir_ / "coordinator.log");
+    ASSERT_TRUE(wait_until([&] { return trace_has("dem", "recv", "ADVANCE", 20); }, 30s))
+        << coord.log();
+    const long pid = traced_pid("dem");
+    ASSERT_GT(pid, 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    ::kill(static_cast<pid_t>(pid), SIGSTOP);  // frozen: no replies, no heartbeats
+    const auto r = finish(coord, 20s);
+    const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("not even a heartbeat"), std::string::npos) << r.log;
+    EXPECT_LT(after, kHeartbeatTimeout + kMargin);
+    expect_no_node_left(r);  // the coordinator killed and reaped the stopped child
+}
+
+TEST_F(FaultTest, InterruptedRunStopsCleanlyAndKeepsWhatItWrote) {
+    Process coord(coordinator_argv(write_scene(fault_scene(5.0))), dir_ / "coordinator.log");
+    ASSERT_TRUE(wait_until([&] { return trace_has("dem", "recv", "ADVANCE", 100); }, 30s))
+        << coord.log();
+    coord.signal(SIGINT);
+    const auto r = finish(coord, 20s);
+    ASSERT_EQ(r.code, 4) << r.log;
+    EXPECT_EQ(r.summary["status"], "interrupted");
+    EXPECT_GT(r.summary["sim_time_reached_s"].get<double>(), 0.0);
+    EXPECT_FALSE(read_file(dir_ / "out/results.h5").empty());
+    expect_no_node_left(r);
+}
+
+// ---------------------------------------------------------------- nodes started by hand
+
+class ExternalNodes : public ProtocolTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(ExternalNodes, NodesStartedByHandBeforeOrAfterTheCoordinator) {
+    const bool nodes_first = GetParam() == "nodes_first";
+    const std::string ep = "ipc://" + (dir_ / "c.sock");
+    const auto scene = write_scene(scene_text(true, "nodes: {launch: external, endpoint: " + ep +
+                                                        ", handshake_timeout: 30}\n"));
+    std::unique_ptr<Process> coord, dem, cfd;
+    auto start_nodes = [&] {
+        dem = std::make_unique<Process>(
+            std::vector<std::string>{bin("dem-node"), "--connect", ep, "--trace", dir_ / "dem.trace"},
+            dir_ / "dem.log");
+        cfd = std::make_unique<Process>(
+            std::vector<std::string>{bin("cfd-node"), "--connect", ep, "--trace", dir_ / "cfd.trace"},
+            dir_ / "cfd.log");
+    };
+    if (nodes_first) {
+        start_nodes();
+        // The nodes are up and have said Hello into the void (ZeroMQ queues it).
+        ASSERT_TRUE(wait_until([&] { return trace_has("dem", "send", "HELLO", 0) &&
+                                            trace_has("cfd", "send", "HELLO", 0); }, 10s));
+        coord = std::make_unique<Process>(coordinator_argv(scene), dir_ / "coordinator.log");
+    } else {
+        coord = std::make_unique<Process>(coordinator_argv(scene), dir_ / "coordinator.log");
+        ASSERT_TRUE(wait_until([&] { return !read_file(dir_ / "coordinator.log").empty() &&
+                                            read_file(dir_ / "coordinator.log").find(
+                                                "waiting for") != std::string::npos; }, 10s));
+        start_nodes();
+    }
+    const auto r = finish(*coord, 60s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(dem->wait(10s), 0) << dem->log();
+    EXPECT_EQ(cfd->wait(10s), 0) << cfd->log();
+    EXPECT_EQ(r.summary["status"], "done");
+    EXPECT_EQ(r.summary["nodes"].size(), 2u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Order, ExternalNodes, ::testing::Values("nodes_first", "nodes_after"));
+
+TEST_F(ProtocolTest, TcpTransportOnAnEphemeralPortRunsTheSameSchedule) {
+    const auto r = run(write_scene(scene_text(true, "nodes: {transport: tcp}\n")));
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_NE(r.log.find("tcp://127.0.0.1:"), std::string::npos) << r.log;
+    EXPECT_EQ(r.summary["ticks_reached"], 60);
+    expect_no_node_left(r);
+}
+
+TEST_F(ProtocolTest, VacuumSceneStartsNoCfdNode) {
+    const auto r = run(write_scene(scene_text(false)));
+    ASSERT_EQ(r.code, 0) << r.log;
+    ASSERT_EQ(r.summary["nodes"].size(), 1u);
+    EXPECT_EQ(r.summary["nodes"][0]["role"], "dem");
+    EXPECT_TRUE(read_file(dir_ / "cfd.trace").empty());
+    expect_no_node_left(r);
+}
+
+TEST_F(ProtocolTest, CountersInTheSummaryMatchTheTraces) {
+    const auto r = run(write_scene(scene_text(true)));
+    ASSERT_EQ(r.code, 0) << r.log;
+    for (const auto& n : r.summary["nodes"]) {
+        const std::string name = n["name"];
+        std::uint64_t sent = 0, received = 0;
+        for (const auto& l : trace(name)) {
+            sent += l["dir"] == "send";
+            received += l["dir"] == "recv";
+        }
+        // The summary counts heartbeats too (on the node's second connection); the trace
+        // does not. So: summary >= traced, and the command connection adds up exactly via the
+        // coordinator's own view.
+        EXPECT_GE(n["messages_sent"].get<std::uint64_t>(), sent) << name;
+        EXPECT_GE(n["messages_received"].get<std::uint64_t>(), received) << name;
+        EXPECT_EQ(n["coordinator_messages_from"].get<std::uint64_t>() >= sent, true) << name;
+        EXPECT_EQ(n["coordinator_messages_to"].get<std::uint64_t>(), received) << name;
+        EXPECT_GT(n["bytes_sent"].get<std::uint64_t>(), 0u);
+        EXPECT_GT(n["steps"].get<std::int64_t>(), 0);
+    }
+}
+
+}  // namespace
+}  // namespace granair::testing

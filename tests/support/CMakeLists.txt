@@ -1,0 +1,11 @@
+# Test support: a process launcher, temp dirs, waits on conditions, and fault_node — a second,
+# independent implementation of the node protocol that can misbehave on purpose.
+add_library(test_support STATIC test_support.cpp)
+target_link_libraries(test_support PUBLIC granair_core GTest::gtest PRIVATE granair_warnings)
+target_compile_definitions(test_support PUBLIC
+  GRANAIR_SOURCE_DIR="${GRANAIR_ROOT}"
+  GRANAIR_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+
+add_executable(fault_node fault_node.cpp)
+target_link_libraries(fault_node PRIVATE granair_messaging CLI11::CLI11 Threads::Threads
+                      granair_warnings)

@@ -1,0 +1,252 @@
+// fault_node: a second, independent implementation of the node side of the protocol
+// (session.proto), written directly on the messaging layer, for protocol tests. It behaves
+// like a well-mannered node of either role (data of the right shapes, gas at rest, particles
+// at rest) until told to misbehave:
+//   --fault garbage@T       answers the Advance to tick T with random bytes
+//   --fault checksum@T      ... with a valid envelope whose checksum is wrong
+//   --fault truncated@T     ... with a payload shorter than the envelope says
+//   --fault wrong-tick@T    ... with Advanced{T + 1}
+//   --fault unexpected@T    ... with a READY
+//   --fault hang@T          stops making progress at tick T (heartbeats go on)
+//   --fault exit@T          exits with code 7 when asked to advance to tick T
+//   --protocol-major K      says Hello with protocol major version K
+// Exit codes: 0 after Shutdown, 3 if rejected, 4 if the coordinator went silent, 7 (exit@).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <iostream>
+#include <random>
+#include <thread>
+
+#include "common/messaging/endpoint.hpp"
+#include "common/messaging/grid_spec.hpp"
+#include "granair/v1/exchange.pb.h"
+#include "granair/v1/session.pb.h"
+
+using namespace granair;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct Options {
+    std::string endpoint, name = "fault", role = "dem", fault = "none";
+    std::uint32_t major = messaging::kProtocolMajor;
+    double wait_s = 20;
+};
+
+std::atomic<std::int64_t> g_tick{0}, g_substep{0};
+std::atomic<bool> g_busy{false}, g_stop{false}, g_lost{false};
+
+void heartbeats(messaging::Context& ctx, const Options& o, const std::string& identity,
+                const v1::Welcome& w) {
+    auto ep = messaging::Endpoint::connect_dealer(ctx, o.endpoint, identity + ".hb", o.name);
+    ep.set_run_id(w.run_id());
+    auto last_heard = std::chrono::steady_clock::now();
+    auto next = last_heard;
+    const auto interval = std::chrono::duration<double>(w.heartbeat_interval_s());
+    while (!g_stop) {
+        if (std::chrono::steady_clock::now() >= next) {
+            v1::Heartbeat hb;
+            hb.set_tick(g_tick);
+            hb.set_substep(g_substep);
+            hb.set_busy(g_busy);
+            ep.send(v1::HEARTBEAT, hb, g_tick);
+            next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(interval);
+        }
+        if (ep.receive(20ms).status != messaging::ReceiveStatus::timeout)
+            last_heard = std::chrono::steady_clock::now();
+        if (std::chrono::steady_clock::now() - last_heard >
+            std::chrono::duration<double>(w.coordinator_timeout_s()))
+            g_lost = true;
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    CLI::App app{"fault_node: a protocol test node that misbehaves on request"};
+    app.add_option("--connect", o.endpoint)->required();
+    app.add_option("--name", o.name);
+    app.add_option("--role", o.role)->check(CLI::IsMember({"dem", "cfd"}));
+    app.add_option("--fault", o.fault);
+    app.add_option("--protocol-major", o.major);
+    app.add_option("--wait", o.wait_s);
+    std::string trace;
+    app.add_option("--trace", trace);  // accepted for command-line compatibility; unused
+    bool quiet = false;
+    app.add_flag("--quiet", quiet);
+    CLI11_PARSE(app, argc, argv);
+
+    std::string kind = o.fault;
+    std::int64_t at = -1;
+    if (auto p = o.fault.find('@'); p != std::string::npos) {
+        kind = o.fault.substr(0, p);
+        at = std::stoll(o.fault.substr(p + 1));
+    }
+    const std::string identity = o.name + "-" + std::to_string(::getpid());
+    messaging::Context ctx;
+    auto ep = messaging::Endpoint::connect_dealer(ctx, o.endpoint, identity, o.name);
+
+    v1::Hello hello;
+    hello.set_role(o.role == "dem" ? v1::ROLE_DEM : v1::ROLE_CFD);
+    hello.set_node_name(o.name);
+    hello.set_protocol_major(o.major);
+    hello.set_pid(::getpid());
+    hello.set_software("granair fault_node");
+    ep.send(v1::HELLO, hello, 0);
+
+    v1::Welcome welcome;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_s);
+    while (true) {
+        if (std::chrono::steady_clock::now() > deadline) return 4;
+        auto r = ep.receive(50ms);
+        if (r.status == messaging::ReceiveStatus::timeout) continue;
+        if (r.status != messaging::ReceiveStatus::message) return 5;
+        if (r.message.type() == v1::REJECT) {
+            std::cerr << "fault_node: rejected: " << r.message.parse<v1::Reject>().reason()
+                      << "\n";
+            return 3;
+        }
+        if (r.message.type() == v1::WELCOME) {
+            welcome = r.message.parse<v1::Welcome>();
+            break;
+        }
+    }
+    ep.set_run_id(welcome.run_id());
+    std::thread hb(heartbeats, std::ref(ctx), std::cref(o), identity, welcome);
+    auto finish = [&](int code) {
+        g_stop = true;
+        hb.join();
+        return code;
+    };
+
+    v1::Setup setup;
+    std::uint64_t particles = 0;
+    core::GridShape grid;
+    std::int64_t tick = 0;
+    while (true) {
+        if (g_lost) return finish(4);
+        auto r = ep.receive(50ms);
+        if (r.status == messaging::ReceiveStatus::timeout) continue;
+        if (r.status != messaging::ReceiveStatus::message) return finish(5);
+        const auto& m = r.message;
+        switch (m.type()) {
+            case v1::SETUP: {
+                setup = m.parse<v1::Setup>();
+                v1::Ready ready;
+                if (setup.has_dem()) {
+                    particles = setup.dem().particles().count();
+                    if (setup.gas_coupled()) grid = messaging::from_proto(setup.dem().coupling_grid());
+                    ready.set_particle_count(particles);
+                } else {
+                    grid = messaging::from_proto(setup.cfd().grid());
+                    ready.set_cell_count(static_cast<std::uint64_t>(grid.count()));
+                }
+                ep.send(v1::READY, ready, tick);
+                break;
+            }
+            case v1::GRID_FIELDS:
+                break;  // inputs: accepted, unused
+            case v1::ADVANCE: {
+                const auto a = m.parse<v1::Advance>();
+                const std::int64_t target = a.target_tick();
+                const bool fault_now = target == at;
+                if (fault_now && kind == "exit") return 7;
+                g_busy = true;
+                g_substep = 0;
+                for (std::int64_t s = 0; s < a.substeps(); ++s) {
+                    if (fault_now && kind == "hang") {
+                        while (!g_stop && !g_lost) std::this_thread::sleep_for(10ms);
+                        return finish(4);
+                    }
+                    ++g_substep;
+                }
+                tick = target;
+                g_tick = tick;
+                g_busy = false;
+                if (fault_now && kind == "garbage") {
+                    std::mt19937 rng(42);
+                    std::string junk(64, '\0');
+                    for (char& c : junk) c = static_cast<char>(rng());
+                    ep.send_raw({junk, junk});
+                    break;
+                }
+                if (fault_now && (kind == "checksum" || kind == "truncated")) {
+                    v1::Advanced done;
+                    done.set_tick_reached(target);
+                    std::string body = done.SerializeAsString();
+                    v1::Envelope env;
+                    env.set_protocol_major(messaging::kProtocolMajor);
+                    env.set_type(v1::ADVANCED);
+                    env.set_sender(o.name);
+                    env.set_tick(target);
+                    env.set_sequence(ep.stats().messages_sent + 1);
+                    env.set_payload_length(body.size());
+                    env.set_payload_checksum(messaging::checksum(body, {}) ^
+                                             (kind == "checksum" ? 1u : 0u));
+                    if (kind == "truncated") body.resize(body.size() / 2);
+                    ep.send_raw({env.SerializeAsString(), body});
+                    break;
+                }
+                if (fault_now && kind == "unexpected") {
+                    ep.send(v1::READY, v1::Ready(), tick);
+                    break;
+                }
+                const double time = static_cast<double>(tick) * setup.schedule().dem_dt_s();
+                if (a.send_particle_state()) {
+                    v1::ParticleState ps;
+                    ps.set_tick(tick);
+                    ps.set_time_s(time);
+                    ps.set_count(particles);
+                    std::vector<std::uint64_t> ids(particles);
+                    for (std::uint64_t i = 0; i < particles; ++i) ids[i] = i;
+                    std::vector<messaging::Array> arrays;
+                    arrays.push_back(messaging::Array::u64("id", std::move(ids)));
+                    for (const char* n : {"position", "velocity", "angular_velocity"})
+                        arrays.push_back(
+                            messaging::Array::f64(n, std::vector<double>(3 * particles, 0.0), 3));
+                    arrays.push_back(
+                        messaging::Array::f64("radius", std::vector<double>(particles, 1e-4), 1));
+                    ep.send(v1::PARTICLE_STATE, ps, tick, std::move(arrays));
+                }
+                if (a.send_fields()) {
+                    v1::GridFields f;
+                    f.set_tick(tick);
+                    f.set_time_s(time);
+                    *f.mutable_grid() = messaging::to_proto(grid);
+                    const auto n = static_cast<std::size_t>(grid.count());
+                    std::vector<messaging::Array> arrays;
+                    if (setup.has_dem()) {
+                        arrays.push_back(
+                            messaging::Array::f64("void_fraction", std::vector<double>(n, 1.0), 1));
+                    } else {
+                        arrays.push_back(messaging::Array::f64(
+                            "gas_velocity", std::vector<double>(3 * n, 0.0), 3));
+                        arrays.push_back(messaging::Array::f64(
+                            "pressure_gradient", std::vector<double>(3 * n, 0.0), 3));
+                    }
+                    ep.send(v1::GRID_FIELDS, f, tick, std::move(arrays));
+                }
+                v1::Advanced done;
+                done.set_tick_reached(fault_now && kind == "wrong-tick" ? target + 1 : target);
+                done.set_substeps_done(a.substeps());
+                ep.send(v1::ADVANCED, done, tick);
+                break;
+            }
+            case v1::SHUTDOWN: {
+                g_stop = true;
+                hb.join();
+                v1::Bye bye;
+                bye.mutable_counters()->set_messages_sent(ep.stats().messages_sent + 1);
+                ep.send(v1::BYE, bye, tick);
+                return 0;
+            }
+            default:
+                break;
+        }
+    }
+}

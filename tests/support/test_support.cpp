@@ -1,0 +1,111 @@
+#include "tests/support/test_support.hpp"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace granair::testing {
+
+std::string bin(const std::string& program) { return std::string(GRANAIR_BIN_DIR) + "/" + program; }
+std::string source(const std::string& relative) {
+    return std::string(GRANAIR_SOURCE_DIR) + "/" + relative;
+}
+
+TempDir::TempDir() {
+    char tmpl[] = "/tmp/granair-test-XXXXXX";
+    if (!::mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+}
+TempDir::~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+}
+
+Process::Process(std::vector<std::string> argv, const std::string& log_path)
+    : log_path_(log_path) {
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    pid_ = ::fork();
+    if (pid_ < 0) throw std::runtime_error("fork failed");
+    if (pid_ == 0) {
+        if (!log_path.empty()) {
+            const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+            if (fd >= 0) {
+                ::dup2(fd, 1);
+                ::dup2(fd, 2);
+                ::close(fd);
+            }
+        }
+        const int null = ::open("/dev/null", O_RDONLY);
+        if (null >= 0) ::dup2(null, 0);
+        ::execv(args[0], args.data());
+        ::_exit(127);
+    }
+}
+
+Process::~Process() {
+    if (pid_ > 0 && !code_) {
+        ::kill(pid_, SIGKILL);
+        wait(5000ms);
+    }
+}
+
+std::optional<int> Process::wait(std::chrono::milliseconds timeout) {
+    if (code_) return code_;
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    do {
+        int status = 0;
+        if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+            code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            return code_;
+        }
+        std::this_thread::sleep_for(2ms);  // polling a pid; there is no event to wait on
+    } while (std::chrono::steady_clock::now() < deadline);
+    return std::nullopt;
+}
+
+bool Process::running() { return !wait(0ms).has_value(); }
+void Process::signal(int sig) {
+    if (pid_ > 0 && !code_) ::kill(pid_, sig);
+}
+std::string Process::log() const { return read_file(log_path_); }
+
+bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (condition()) return true;
+        std::this_thread::sleep_for(5ms);
+    }
+    return condition();
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+void write_file(const std::string& path, const std::string& text) {
+    std::ofstream out(path);
+    out << text;
+}
+
+bool process_exists(pid_t pid) {
+    if (::kill(pid, 0) != 0) return false;
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string content((std::istreambuf_iterator<char>(stat)), {});
+    const auto close = content.rfind(')');
+    return close == std::string::npos || close + 2 >= content.size() || content[close + 2] != 'Z';
+}
+
+}  // namespace granair::testing

@@ -1,0 +1,65 @@
+#pragma once
+// Support for multi-process tests: isolated temp dirs, child processes with a join timeout,
+// waiting on conditions (never on sleeps), and the paths of the programs under test.
+#include <sys/types.h>
+
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace granair::testing {
+
+using namespace std::chrono_literals;
+
+// Paths of the built programs (bin/ of the build tree) and of the source tree.
+std::string bin(const std::string& program);  // e.g. bin("coordinator")
+std::string source(const std::string& relative);  // e.g. source("configs/die_filling.yaml")
+
+// A fresh directory under /tmp, removed with everything in it at destruction.
+class TempDir {
+public:
+    TempDir();
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    const std::string& path() const { return path_; }
+    std::string operator/(const std::string& name) const { return path_ + "/" + name; }
+
+private:
+    std::string path_;
+};
+
+// A child process; stdout and stderr go to `log_path` (or are inherited when empty).
+// The destructor kills it (SIGKILL) if it still runs and reaps it, within a bounded time.
+class Process {
+public:
+    Process(std::vector<std::string> argv, const std::string& log_path = {});
+    ~Process();
+    Process(const Process&) = delete;
+    Process& operator=(const Process&) = delete;
+
+    pid_t pid() const { return pid_; }
+    // The exit code (or 128 + signal) once it has ended within `timeout`; nullopt otherwise.
+    std::optional<int> wait(std::chrono::milliseconds timeout);
+    bool running();
+    void signal(int sig);
+    std::string log() const;  // what it printed so far
+
+private:
+    pid_t pid_ = -1;
+    std::optional<int> code_;
+    std::string log_path_;
+};
+
+// Polls `condition` every few milliseconds until it holds or `timeout` passes.
+bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds timeout);
+
+std::string read_file(const std::string& path);  // "" if missing
+void write_file(const std::string& path, const std::string& text);
+
+// True while `pid` exists and is not a zombie.
+bool process_exists(pid_t pid);
+
+}  // namespace granair::testing

@@ -1,0 +1,140 @@
+// System tests: the shipped scenes run end to end through the real coordinator and nodes;
+// summary.json and results.h5 are read back from disk and checked against independent
+// references (the closed form of the time stepping, conservation of particle volume).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "common/io/results_reader.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace granair::testing {
+namespace {
+
+using nlohmann::json;
+
+struct SceneRun {
+    int code = -1;
+    std::string log;
+    json summary;
+};
+
+SceneRun run_scene(const TempDir& dir, const std::string& scene,
+                   const std::vector<std::string>& sets) {
+    std::vector<std::string> argv = {bin("coordinator"), source(scene), "--out", dir / "out",
+                                     "--progress", "never"};
+    for (const auto& s : sets) argv.insert(argv.end(), {"--set", s});
+    Process p(argv, dir / "coordinator.log");
+    SceneRun r;
+    r.code = p.wait(240s).value_or(-1);
+    r.log = p.log();
+    const std::string s = read_file(dir / "out/summary.json");
+    if (!s.empty()) r.summary = json::parse(s);
+    return r;
+}
+
+// Particles start at rest and feel a uniform acceleration a. Symplectic Euler
+// (v += a dt; x += v dt) then gives exactly x_n = x_0 + a dt^2 n (n + 1) / 2, v_n = n a dt.
+void expect_uniform_acceleration(const io::ResultsReader& results, double dt, double a_z) {
+    ASSERT_GE(results.particle_frame_count(), 3u);
+    const auto first = results.particle_frame(0);
+    ASSERT_EQ(first.tick, 0);
+    for (std::size_t f = 1; f < results.particle_frame_count(); ++f) {
+        const auto frame = results.particle_frame(f);
+        ASSERT_EQ(frame.id, first.id);
+        const double n = static_cast<double>(frame.tick);
+        const double dz = a_z * dt * dt * n * (n + 1) / 2;
+        const double vz = n * a_z * dt;
+        for (std::size_t i = 0; i < frame.id.size(); ++i) {
+            // 1e-10 m: far above the round-off of a few thousand steps (~1e-14 m), far below
+            // the buoyancy term that tells air from vacuum (rho_f/rho_p * |dz| ~ 1e-6 m).
+            ASSERT_NEAR(frame.position[3 * i + 2], first.position[3 * i + 2] + dz, 1e-10)
+                << "particle " << frame.id[i] << " at tick " << frame.tick;
+            ASSERT_NEAR(frame.position[3 * i], first.position[3 * i], 1e-15);
+            ASSERT_NEAR(frame.velocity[3 * i + 2], vz, 1e-9 * std::abs(vz) + 1e-15);
+        }
+    }
+}
+
+TEST(DefaultScene, RunsInAirAndWritesSummaryAndResultsThatReadBack) {
+    TempDir dir;
+    const auto r = run_scene(dir, "configs/die_filling.yaml", {"scene.duration=0.01"});
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(r.summary["status"], "done");
+    EXPECT_DOUBLE_EQ(r.summary["sim_time_reached_s"].get<double>(), 0.01);
+    EXPECT_EQ(r.summary["ticks_reached"], 1000);
+    ASSERT_EQ(r.summary["nodes"].size(), 2u);
+    for (const auto& n : r.summary["nodes"]) {
+        // DEM: one step per tick; CFD: gas.dt = 5 dem.dt -> 2 steps per 10-tick interval.
+        EXPECT_EQ(n["steps"], n["role"] == "dem" ? 1000 : 200) << n;
+        EXPECT_GT(n["messages_sent"].get<int>(), 0);
+        EXPECT_GT(n["bytes_received"].get<int>(), 0);
+        EXPECT_GE(n["compute_s"].get<double>(), 0.0);
+    }
+
+    io::ResultsReader results(dir / "out/results.h5");
+    // Buoyancy from the gas's hydrostatic pressure gradient, -V grad p = -V rho_f g:
+    // a = g (1 - rho_f / rho_p) with the scene's air (1.2) and powder (2500).
+    expect_uniform_acceleration(results, 1e-5, -9.81 * (1 - 1.2 / 2500));
+
+    // Void fraction: the particles' volume is conserved when mapped to the grid,
+    // sum (1 - eps) V_cell = N V_p (every particle is inside the grid).
+    ASSERT_GE(results.field_frame_count(), 1u);
+    const auto fields = results.field_frame(0);
+    const double cell_volume = (0.004 / 8) * (0.004 / 8) * (0.016 / 32);
+    const double vp = 4.0 / 3.0 * M_PI * std::pow(5e-5, 3);
+    bool found = false;
+    for (std::size_t k = 0; k < fields.names.size(); ++k) {
+        if (fields.names[k] == "void_fraction") {
+            found = true;
+            double solid = 0;
+            for (double e : fields.data[k]) solid += (1 - e) * cell_volume;
+            // Round-off of summing 2048 cells: relative 1e-12 is far above it.
+            EXPECT_NEAR(solid / (5000 * vp), 1.0, 1e-12);
+        }
+        if (fields.names[k] == "pressure_gradient") {
+            EXPECT_NEAR(fields.data[k][2], 1.2 * -9.81, 1e-12);  // rho_f g_z, at rest
+        }
+    }
+    EXPECT_TRUE(found);
+    EXPECT_FALSE(read_file(dir / "out/results.xdmf").empty());
+}
+
+TEST(DefaultScene, VacuumStartsNoCfdNodeAndFallsAtG) {
+    TempDir dir;
+    const auto r = run_scene(dir, "configs/die_filling_vacuum.yaml", {"scene.duration=0.01"});
+    ASSERT_EQ(r.code, 0) << r.log;
+    ASSERT_EQ(r.summary["nodes"].size(), 1u);
+    EXPECT_EQ(r.summary["nodes"][0]["role"], "dem");
+    io::ResultsReader results(dir / "out/results.h5");
+    expect_uniform_acceleration(results, 1e-5, -9.81);
+    EXPECT_EQ(results.field_frame_count(), 0u);
+}
+
+TEST(DefaultScene, ParallelCouplingGivesTheSameParticlesAsSerialForGasAtRest) {
+    // With the gas at rest its fields do not change, so the one-interval lag of parallel
+    // coupling must not change the particles: both orders give identical frames.
+    TempDir a, b;
+    const auto ra = run_scene(a, "configs/die_filling.yaml",
+                              {"scene.duration=0.004", "coupling.order=serial"});
+    const auto rb = run_scene(b, "configs/die_filling.yaml",
+                              {"scene.duration=0.004", "coupling.order=parallel"});
+    ASSERT_EQ(ra.code, 0) << ra.log;
+    ASSERT_EQ(rb.code, 0) << rb.log;
+    io::ResultsReader fa(a / "out/results.h5"), fb(b / "out/results.h5");
+    ASSERT_EQ(fa.particle_frame_count(), fb.particle_frame_count());
+    const auto last = fa.particle_frame_count() - 1;
+    EXPECT_EQ(fa.particle_frame(last).position, fb.particle_frame(last).position);
+}
+
+TEST(DefaultScene, BadOverrideStopsBeforeAnyNodeStarts) {
+    TempDir dir;
+    const auto r = run_scene(dir, "configs/die_filling.yaml", {"dem.dt=-1"});
+    EXPECT_EQ(r.code, 2) << r.log;
+    EXPECT_NE(r.log.find("dem.dt"), std::string::npos) << r.log;
+    EXPECT_TRUE(read_file(dir / "out/summary.json").empty());  // nothing ran
+}
+
+}  // namespace
+}  // namespace granair::testing
