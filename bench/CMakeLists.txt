@@ -1,1 +1,4 @@
-# benchmarks: see bench/README.md
+# Benchmarks (not tests): run by hand, figures go into README.md. See bench/README.md.
+add_executable(exchange_bench exchange_bench.cpp)
+target_link_libraries(exchange_bench PRIVATE granair_messaging test_support CLI11::CLI11
+                      nlohmann_json::nlohmann_json granair_warnings)

@@ -57,10 +57,11 @@ void CfdSolver::outputs(const v1::Advance& request, node::Outbox& out) {
     fields->set_time_s(static_cast<double>(tick_) * dem_dt_);
     *fields->mutable_grid() = to_proto(model_->grid());
     std::vector<messaging::Array> arrays;
-    arrays.push_back(messaging::Array::f64("gas_velocity", std::vector(model_->velocity()), 3));
-    arrays.push_back(
-        messaging::Array::f64("pressure_gradient", std::vector(model_->pressure_gradient()), 3));
-    arrays.push_back(messaging::Array::f64("pressure", std::vector(model_->pressure()), 1));
+    const auto n = static_cast<std::size_t>(model_->grid().count());
+    arrays.push_back(messaging::Array::copy_f64("gas_velocity", model_->velocity().data(), n, 3));
+    arrays.push_back(messaging::Array::copy_f64("pressure_gradient",
+                                                model_->pressure_gradient().data(), n, 3));
+    arrays.push_back(messaging::Array::copy_f64("pressure", model_->pressure().data(), n, 1));
     out.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
 }
 

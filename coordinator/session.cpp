@@ -14,6 +14,7 @@
 #include <optional>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "common/core/check.hpp"
 #include "common/core/log.hpp"
@@ -183,6 +184,7 @@ private:
         endpoint_ = std::make_unique<messaging::Endpoint>(
             messaging::Endpoint::bind_router(context_, ep, "coordinator"));
         endpoint_->set_run_id(run_id_);
+        endpoint_->set_checksum_arrays(scene_.nodes.checksum_arrays);
         core::log_info("run ", run_id_, ": scene '", scene_.name, "', coordinator at ",
                        endpoint_->endpoint());
     }
@@ -227,22 +229,20 @@ private:
                            "interrupted");
     }
 
-    // Spawned children that exited before they said Hello.
+    // Children that ended: a node's (named, with what it was doing) or one not yet joined.
     void check_spawned() {
-        for (auto& c : spawned_) {
-            if (c->poll()) {
-                Node* owner = nullptr;
-                for (auto& n : nodes_)
-                    if (n->child.get() == c.get()) owner = n.get();
-                if (owner && owner->gone) continue;
-                std::string who = owner ? owner->label()
-                                        : "the node program '" + c->program() + "' (pid " +
-                                              std::to_string(c->pid()) + ")";
-                std::string when = owner ? " at tick " + std::to_string(owner->tick) + ", while " +
-                                               owner->doing
-                                         : " before its handshake";
-                throw RunError(who + " " + c->describe_exit() + when);
+        for (auto& n : nodes_) {
+            if (n->child && !n->gone && n->child->poll()) {
+                n->gone = true;
+                throw RunError(n->label() + " " + n->child->describe_exit() + " at tick " +
+                               std::to_string(n->tick) + ", while " + n->doing);
             }
+        }
+        for (auto& c : spawned_) {
+            if (c->poll())
+                throw RunError("the node program '" + c->program() + "' (pid " +
+                               std::to_string(c->pid()) + ") " + c->describe_exit() +
+                               " before its handshake");
         }
     }
 
@@ -252,18 +252,22 @@ private:
         const auto stall = std::chrono::duration<double>(scene_.nodes.progress_timeout);
         for (auto& n : nodes_) {
             if (!n->connected || n->gone) continue;
-            if (now - n->last_heard > silence)
+            if (now - n->last_heard > silence) {
+                n->gone = true;
                 throw RunError(core::detail::concat(
                     n->label(), " sent nothing, not even a heartbeat, for ",
                     seconds(now - n->last_heard), " s (nodes.heartbeat_timeout ",
                     scene_.nodes.heartbeat_timeout, " s) at tick ", n->tick, ", while ", n->doing,
                     ": it is dead or frozen"));
-            if (n->busy && now - n->last_progress > stall)
+            }
+            if (n->busy && now - n->last_progress > stall) {
+                n->gone = true;
                 throw RunError(core::detail::concat(
                     n->label(), " made no progress for ", seconds(now - n->last_progress),
                     " s (nodes.progress_timeout ", scene_.nodes.progress_timeout,
                     " s) at tick ", n->hb_tick, ", substep ", n->hb_substep, ", while ", n->doing,
                     ": it is hung"));
+            }
         }
     }
 
@@ -340,22 +344,38 @@ private:
         }
     }
 
+    // The peer's connection is gone: if its process ended, say how (it is being reaped
+    // while its socket closes); otherwise report the lost connection.
+    [[noreturn]] void disconnected(Node& n, const std::string& doing) {
+        const auto until = Clock::now() + 500ms;
+        while (n.child && Clock::now() < until) {
+            check_spawned();
+            std::this_thread::sleep_for(5ms);  // waiting for the kernel to reap, not a socket
+        }
+        fail(n, n.label() + " is no longer connected (" + doing + ")");
+    }
+
     void send(Node& n, v1::MessageType type, const google::protobuf::MessageLite& payload) {
         if (!endpoint_->send(type, payload, clock_tick_, {}, n.identity))
-            throw RunError(n.label() + " is no longer connected (sending " + type_name(type) +
-                           ")");
+            disconnected(n, "sending " + type_name(type));
         ++n.messages_to;
     }
 
     void forward(Node& to, const Message& m) {
         if (!endpoint_->forward(m, to.identity))
-            throw RunError(to.label() + " is no longer connected (forwarding " +
-                           type_name(m.type()) + ")");
+            disconnected(to, "forwarding " + type_name(m.type()));
         ++to.messages_to;
         for (const auto& a : m.arrays) to.bytes_to += a.bytes();
     }
 
-    [[noreturn]] void unexpected(const Node& n, const Message& m, const std::string& expected) {
+    // Ends the run because of node n, which is then not asked to shut down politely.
+    [[noreturn]] void fail(Node& n, const std::string& message) {
+        n.gone = true;
+        throw RunError(message);
+    }
+
+    [[noreturn]] void unexpected(Node& n, const Message& m, const std::string& expected) {
+        n.gone = true;
         throw RunError(core::detail::concat(n.label(), " sent an unexpected ", type_name(m.type()),
                                             " at tick ", m.tick(), " while the coordinator "
                                             "expected ", expected));
@@ -409,6 +429,7 @@ private:
         w.set_run_id(run_id_);
         w.set_heartbeat_interval_s(scene_.nodes.heartbeat_interval);
         w.set_coordinator_timeout_s(scene_.nodes.heartbeat_timeout);
+        w.set_checksum_arrays(scene_.nodes.checksum_arrays);
         node->connected = true;
         ++node->messages_from;
         core::log_info(node->label(), " joined: ", node->software, " on ", node->host);
@@ -550,7 +571,7 @@ private:
                     if (n.role != v1::ROLE_DEM) unexpected(n, m, expected);
                     const auto ps = m.parse<v1::ParticleState>();
                     if (ps.tick() != target)
-                        throw RunError(core::detail::concat(n.label(), " sent particles of tick ",
+                        fail(n, core::detail::concat(n.label(), " sent particles of tick ",
                                                             ps.tick(), " while advancing to tick ",
                                                             target));
                     n.particle_state = m;
@@ -559,7 +580,7 @@ private:
                 case v1::GRID_FIELDS: {
                     const auto f = m.parse<v1::GridFields>();
                     if (f.tick() != target)
-                        throw RunError(core::detail::concat(n.label(), " sent fields of tick ",
+                        fail(n, core::detail::concat(n.label(), " sent fields of tick ",
                                                             f.tick(), " while advancing to tick ",
                                                             target));
                     n.fields = m;
@@ -568,16 +589,16 @@ private:
                 case v1::ADVANCED: {
                     const auto done = m.parse<v1::Advanced>();
                     if (done.tick_reached() != target)
-                        throw RunError(core::detail::concat(
+                        fail(n, core::detail::concat(
                             n.label(), " replied tick ", done.tick_reached(),
                             " to 'advance to tick ", target, "' (from tick ", n.tick, ")"));
                     const Step& s = *std::find_if(batch.begin(), batch.end(),
                                                   [&](const Step& x) { return x.node == &n; });
                     if (s.want_state && !n.particle_state)
-                        throw RunError(n.label() + " answered ADVANCED without the particle "
+                        fail(n, n.label() + " answered ADVANCED without the particle "
                                                    "state it was asked for");
                     if (s.want_fields && !n.fields)
-                        throw RunError(n.label() + " answered ADVANCED without the fields it "
+                        fail(n, n.label() + " answered ADVANCED without the fields it "
                                                    "was asked for");
                     n.tick = target;
                     n.busy = false;
@@ -724,9 +745,11 @@ private:
             core::log_warn(n->label(), " did not acknowledge the shutdown in time");
     }
 
+    // A node that said Bye gets time to exit by itself; one that failed (or never answered
+    // the shutdown) is killed soon.
     void reap_children() {
         for (auto& n : nodes_)
-            if (n->child) n->child->wait_or_kill(2s);
+            if (n->child) n->child->wait_or_kill(n->counters ? 2000ms : 300ms);
         for (auto& c : spawned_) c->wait_or_kill(500ms);
         if (!ipc_dir_.empty()) {
             std::error_code ec;

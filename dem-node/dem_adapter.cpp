@@ -66,18 +66,14 @@ void DemSolver::outputs(const v1::Advance& request, node::Outbox& out) {
         state->set_tick(tick_);
         state->set_time_s(time);
         state->set_count(static_cast<std::uint64_t>(model_->size()));
-        auto vec = [](const Eigen::Matrix3Xd& m) {
-            return std::vector<double>(m.data(), m.data() + m.size());
-        };
+        const auto n = static_cast<std::size_t>(model_->size());
         std::vector<messaging::Array> arrays;
-        arrays.push_back(messaging::Array::u64("id", std::vector<std::uint64_t>(model_->id())));
-        arrays.push_back(messaging::Array::f64("position", vec(model_->position()), 3));
-        arrays.push_back(messaging::Array::f64("velocity", vec(model_->velocity()), 3));
-        arrays.push_back(
-            messaging::Array::f64("angular_velocity", vec(model_->angular_velocity()), 3));
-        const auto& r = model_->radius();
-        arrays.push_back(
-            messaging::Array::f64("radius", std::vector<double>(r.data(), r.data() + r.size()), 1));
+        arrays.push_back(messaging::Array::copy_u64("id", model_->id().data(), n));
+        arrays.push_back(messaging::Array::copy_f64("position", model_->position().data(), n, 3));
+        arrays.push_back(messaging::Array::copy_f64("velocity", model_->velocity().data(), n, 3));
+        arrays.push_back(messaging::Array::copy_f64("angular_velocity",
+                                                    model_->angular_velocity().data(), n, 3));
+        arrays.push_back(messaging::Array::copy_f64("radius", model_->radius().data(), n, 1));
         out.push_back({v1::PARTICLE_STATE, std::move(state), std::move(arrays)});
     }
     if (request.send_fields() && coupling_grid_) {

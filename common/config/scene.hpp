@@ -72,6 +72,7 @@ struct Nodes {
     double heartbeat_interval = 0.2;       // s
     double heartbeat_timeout = 3;          // s of silence after which a node is dead
     double progress_timeout = 30;          // s without progress after which a node is hung
+    bool checksum_arrays = true;           // checksum bulk array frames (not only lengths)
 };
 
 struct Scene {

@@ -93,6 +93,9 @@ std::vector<KeySpec> make_keys() {
          "Silence after which a node is dead; above heartbeat_interval."},
         {"nodes.progress_timeout",  T::number,  "s",      "30",           open_closed(0, 86400), {},
          "Time without progress after which a node is hung."},
+        {"nodes.checksum_arrays",   T::choice,  "",       "true",          any(),
+         {"true", "false"},
+         "Checksum bulk array frames too (false: only their lengths are checked; faster)."},
     };
     // clang-format on
 }

@@ -1,5 +1,7 @@
 #include "common/messaging/array.hpp"
 
+#include <xxhash.h>
+
 #include <cstring>
 
 #include "common/core/check.hpp"
@@ -45,6 +47,46 @@ Array Array::u64(std::string name, std::vector<std::uint64_t>&& values) {
     a.bytes_ = owned->size() * sizeof(std::uint64_t);
     a.owner_ = std::move(owned);
     return a;
+}
+
+Array Array::copy_f64(std::string name, const double* src, std::size_t count,
+                      std::uint32_t components) {
+    core::check(components > 0, "array '", name, "' needs at least one component");
+    // Uninitialised storage: the copy writes every byte, so no zeroing pass.
+    const std::size_t n = count * components;
+    std::shared_ptr<double[]> owned(new double[n]);
+    Array a;
+    a.descriptor_.set_name(std::move(name));
+    a.descriptor_.set_dtype(v1::FLOAT64);
+    a.descriptor_.set_components(components);
+    a.descriptor_.set_count(count);
+    a.bytes_ = n * sizeof(double);
+    std::memcpy(owned.get(), src, a.bytes_);
+    a.data_ = owned.get();
+    a.owner_ = std::move(owned);
+    return a;
+}
+
+Array Array::copy_u64(std::string name, const std::uint64_t* src, std::size_t count) {
+    std::shared_ptr<std::uint64_t[]> owned(new std::uint64_t[count]);
+    Array a;
+    a.descriptor_.set_name(std::move(name));
+    a.descriptor_.set_dtype(v1::UINT64);
+    a.descriptor_.set_components(1);
+    a.descriptor_.set_count(count);
+    a.bytes_ = count * sizeof(std::uint64_t);
+    std::memcpy(owned.get(), src, a.bytes_);
+    a.data_ = owned.get();
+    a.owner_ = std::move(owned);
+    return a;
+}
+
+std::uint64_t Array::digest() const {
+    if (!has_digest_) {
+        digest_ = XXH3_64bits(data_, bytes_);
+        has_digest_ = true;
+    }
+    return digest_;
 }
 
 Array Array::view(v1::ArrayDescriptor descriptor, std::shared_ptr<const void> owner,

@@ -23,6 +23,11 @@ public:
     // Takes the vector (no copy). size must be a multiple of components.
     static Array f64(std::string name, std::vector<double>&& values, std::uint32_t components);
     static Array u64(std::string name, std::vector<std::uint64_t>&& values);
+    // Copies count x components values from `src` into a new frame buffer (one memcpy; the
+    // buffer is not zeroed first).
+    static Array copy_f64(std::string name, const double* src, std::size_t count,
+                          std::uint32_t components);
+    static Array copy_u64(std::string name, const std::uint64_t* src, std::size_t count);
     // Shares bytes kept alive by `owner`; used by the receiver (owner = the ZeroMQ message).
     static Array view(v1::ArrayDescriptor descriptor, std::shared_ptr<const void> owner,
                       const void* data, std::size_t bytes);
@@ -41,11 +46,16 @@ public:
 
     static std::size_t element_size(v1::DType dtype);
 
+    // XXH3-64 (seed 0) of the frame's bytes; computed once and remembered.
+    std::uint64_t digest() const;
+
 private:
     v1::ArrayDescriptor descriptor_;
     std::shared_ptr<const void> owner_;
     const void* data_ = nullptr;
     std::size_t bytes_ = 0;
+    mutable std::uint64_t digest_ = 0;
+    mutable bool has_digest_ = false;
 };
 
 }  // namespace granair::messaging

@@ -43,6 +43,10 @@ struct Received {
     std::string error;  // malformed: what was wrong
 };
 
+// Tunes the process's allocator so that large message buffers are reused (called by
+// Context; see endpoint.cpp for the measured reason).
+void keep_large_buffers();
+
 // One ZeroMQ context per process.
 class Context {
 public:
@@ -75,6 +79,8 @@ public:
     // The endpoint actually bound or connected (the real port for "tcp://...:*").
     const std::string& endpoint() const { return endpoint_; }
     void set_run_id(std::string run_id) { run_id_ = std::move(run_id); }
+    // Whether sent messages checksum their array frames too (default: yes).
+    void set_checksum_arrays(bool on) { checksum_arrays_ = on; }
     const std::string& sender_name() const { return sender_; }
 
     // Sends one message. `peer` is the routing id on a ROUTER (ignored on a DEALER).
@@ -108,6 +114,7 @@ private:
     std::string endpoint_;
     std::string sender_;
     std::string run_id_;
+    bool checksum_arrays_ = true;
     std::map<std::string, std::uint64_t> sent_seq_;      // per peer
     std::map<std::string, std::uint64_t> received_seq_;  // per peer
     ChannelStats stats_;

@@ -4,7 +4,6 @@
 
 #include <google/protobuf/message_lite.h>
 
-#include <memory>
 
 namespace granair::messaging {
 
@@ -48,14 +47,16 @@ const Array& Message::array(const std::string& name, v1::DType dtype, std::uint3
     return *a;
 }
 
-std::uint64_t checksum(const std::string& payload, const std::vector<Array>& arrays) {
-    std::unique_ptr<XXH3_state_t, decltype(&XXH3_freeState)> state(XXH3_createState(),
-                                                                     &XXH3_freeState);
-    core::check(state != nullptr, "out of memory for the checksum state");
-    XXH3_64bits_reset(state.get());
-    XXH3_64bits_update(state.get(), payload.data(), payload.size());
-    for (const auto& a : arrays) XXH3_64bits_update(state.get(), a.data(), a.bytes());
-    return XXH3_64bits_digest(state.get());
+std::uint64_t checksum(const std::string& payload, const std::vector<Array>& arrays,
+                       bool with_arrays) {
+    std::string buf = payload;
+    if (with_arrays) {
+        for (const auto& a : arrays) {
+            const std::uint64_t d = a.digest();  // little-endian host (array.hpp)
+            buf.append(reinterpret_cast<const char*>(&d), sizeof d);
+        }
+    }
+    return XXH3_64bits(buf.data(), buf.size());
 }
 
 }  // namespace granair::messaging

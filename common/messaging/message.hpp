@@ -53,7 +53,9 @@ struct Message {
     const Array* find(const std::string& name) const;
 };
 
-// XXH3-64 (seed 0) over the payload then every array, as the envelope's checksum.
-std::uint64_t checksum(const std::string& payload, const std::vector<Array>& arrays);
+// The envelope's checksum (envelope.proto, "Integrity"): XXH3-64 of the payload followed,
+// if with_arrays, by each array's digest as 8 little-endian bytes.
+std::uint64_t checksum(const std::string& payload, const std::vector<Array>& arrays,
+                       bool with_arrays = true);
 
 }  // namespace granair::messaging

@@ -170,6 +170,7 @@ private:
                 welcome_ = r.message.parse<v1::Welcome>();
                 run_id_ = welcome_.run_id();
                 endpoint_->set_run_id(run_id_);
+                endpoint_->set_checksum_arrays(welcome_.checksum_arrays());
                 return exit_ok;
             }
             core::log_error("expected WELCOME from the coordinator, got ",

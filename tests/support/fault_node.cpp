@@ -17,6 +17,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <iostream>
 #include <random>
 #include <thread>
@@ -155,7 +156,7 @@ int main(int argc, char** argv) {
                 const auto a = m.parse<v1::Advance>();
                 const std::int64_t target = a.target_tick();
                 const bool fault_now = target == at;
-                if (fault_now && kind == "exit") return 7;
+                if (fault_now && kind == "exit") std::_Exit(7);  // abrupt, like a crash
                 g_busy = true;
                 g_substep = 0;
                 for (std::int64_t s = 0; s < a.substeps(); ++s) {

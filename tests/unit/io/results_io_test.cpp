@@ -14,7 +14,6 @@
 #include <fstream>
 #include <limits>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -190,11 +189,15 @@ std::size_t count_of(const std::string& text, const std::string& needle) {
 
 // The HDF5 dataset paths an XDMF index refers to ("results.h5:/a/b" -> "/a/b").
 std::vector<std::string> referenced_datasets(const std::string& text) {
+    // A plain scan (std::regex trips a GCC 12 -Wmaybe-uninitialized false positive under
+    // the sanitizer build's -O1).
     std::vector<std::string> out;
-    const std::regex item(">results\\.h5:(/[^<]+)<");
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), item);
-         it != std::sregex_iterator(); ++it) {
-        out.push_back((*it)[1]);
+    const std::string key = ">results.h5:/";
+    for (auto p = text.find(key); p != std::string::npos; p = text.find(key, p + 1)) {
+        const auto start = p + key.size() - 1;
+        const auto end = text.find('<', start);
+        if (end == std::string::npos) break;
+        out.push_back(text.substr(start, end - start));
     }
     return out;
 }
