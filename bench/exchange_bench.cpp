@@ -37,7 +37,8 @@ struct State {
     std::vector<double> position, velocity, angular_velocity, radius;
     explicit State(std::size_t n)
         : id(n), position(3 * n), velocity(3 * n), angular_velocity(3 * n), radius(n) {
-        for (std::size_t i = 0; i < n; ++i) id[i] = i;
+        for (std::size_t i = 0; i < n; ++i)
+            id[i] = i;
         for (std::size_t i = 0; i < 3 * n; ++i) {
             position[i] = 1e-3 * static_cast<double>(i);
             velocity[i] = -1e-2 * static_cast<double>(i % 97);
@@ -47,19 +48,24 @@ struct State {
     }
 };
 
-// Copies the arrays into fresh message buffers (the adapter's copy) and sends them.
-void send_state(messaging::Endpoint& ep, std::size_t n, const std::uint64_t* id,
-                const double* pos, const double* vel, const double* omega, const double* rad,
-                std::int64_t tick, const std::string& peer = {}) {
-    v1::ParticleState ps;
-    ps.set_tick(tick);
-    ps.set_count(n);
+// Copies the arrays into fresh message buffers: the snapshot a producer takes of its state
+// (what DemSolver::outputs does).
+std::vector<messaging::Array> snapshot(std::size_t n, const std::uint64_t* id, const double* pos,
+                                       const double* vel, const double* omega, const double* rad) {
     std::vector<messaging::Array> arrays;
     arrays.push_back(messaging::Array::copy_u64("id", id, n));
     arrays.push_back(messaging::Array::copy_f64("position", pos, n, 3));
     arrays.push_back(messaging::Array::copy_f64("velocity", vel, n, 3));
     arrays.push_back(messaging::Array::copy_f64("angular_velocity", omega, n, 3));
     arrays.push_back(messaging::Array::copy_f64("radius", rad, n, 1));
+    return arrays;
+}
+
+void send_state(messaging::Endpoint& ep, std::size_t n, std::vector<messaging::Array> arrays,
+                std::int64_t tick, const std::string& peer = {}) {
+    v1::ParticleState ps;
+    ps.set_tick(tick);
+    ps.set_count(n);
     ep.send(v1::PARTICLE_STATE, ps, tick, std::move(arrays), peer);
 }
 
@@ -78,7 +84,10 @@ Views views(const messaging::Message& m) {
             m.array("radius", v1::FLOAT64, 1, n).as_f64().data()};
 }
 
-int serve(const std::string& endpoint, bool checksum_arrays) {
+// The echoing peer. snapshot: copy the received arrays into new buffers and send those (a
+// producer's exchange); otherwise forward the received frames as they are (zero copy, what
+// the coordinator does when it passes fields on).
+int serve(const std::string& endpoint, bool checksum_arrays, bool take_snapshot) {
     messaging::Context ctx;
     auto ep = messaging::Endpoint::connect_dealer(ctx, endpoint, "peer", "peer");
     ep.set_checksum_arrays(checksum_arrays);
@@ -89,7 +98,11 @@ int serve(const std::string& endpoint, bool checksum_arrays) {
         if (r.status != messaging::ReceiveStatus::message) return 1;
         if (r.message.type() == v1::SHUTDOWN) return 0;
         const Views v = views(r.message);
-        send_state(ep, v.n, v.id, v.pos, v.vel, v.omega, v.rad, r.message.tick());
+        if (take_snapshot)
+            send_state(ep, v.n, snapshot(v.n, v.id, v.pos, v.vel, v.omega, v.rad),
+                       r.message.tick());
+        else
+            ep.forward(r.message);
     }
 }
 
@@ -111,6 +124,13 @@ int main(int argc, char** argv) {
     app.add_option("--serve", serve_endpoint, "(internal) run as the echoing peer");
     bool peer_checksum = true;
     app.add_option("--peer-checksum", peer_checksum, "(internal) the peer checksums arrays");
+    bool peer_snapshot = true;
+    app.add_option("--peer-snapshot", peer_snapshot, "(internal) the peer copies arrays");
+    std::string handover = "both";
+    app.add_option("--snapshot", handover,
+                   "yes: each side copies its state into the message (a producer's exchange); "
+                   "no: buffers are handed to the messaging layer without a copy; or both")
+        ->check(CLI::IsMember({"yes", "no", "both"}));
     std::string sums = "both";
     app.add_option("--array-checksums", sums, "yes, no or both")
         ->check(CLI::IsMember({"yes", "no", "both"}));
@@ -118,82 +138,98 @@ int main(int argc, char** argv) {
     std::vector<bool> checksum_modes;
     if (sums != "no") checksum_modes.push_back(true);
     if (sums != "yes") checksum_modes.push_back(false);
-    if (!serve_endpoint.empty()) return serve(serve_endpoint, peer_checksum);
+    std::vector<bool> snapshot_modes;
+    if (handover != "no") snapshot_modes.push_back(true);
+    if (handover != "yes") snapshot_modes.push_back(false);
+    if (!serve_endpoint.empty()) return serve(serve_endpoint, peer_checksum, peer_snapshot);
 
     const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
     testing::TempDir dir;
     nlohmann::json results = nlohmann::json::array();
-    std::cout << "| particles | MB | transport | array checksums | exchange ms | GB/s | memcpy ms "
-                 "| ratio |\n"
-              << "|---:|---:|---|---|---:|---:|---:|---:|\n";
+    std::cout << "| particles | MB | transport | array checksums | snapshot copy | exchange ms "
+                 "| GB/s | memcpy ms | ratio |\n"
+              << "|---:|---:|---|---|---|---:|---:|---:|---:|\n";
     for (const std::string transport : {"ipc", "tcp"})
-    for (const bool with_sums : checksum_modes) {
-        messaging::Context ctx;
-        auto router = messaging::Endpoint::bind_router(
-            ctx, transport == "ipc" ? "ipc://" + (dir / "bench.sock") : "tcp://127.0.0.1:*",
-            "bench");
-        router.set_checksum_arrays(with_sums);
-        testing::Process peer({self, "--serve", router.endpoint(), "--peer-checksum",
-                               with_sums ? "1" : "0"});
-        std::string peer_id;
-        {
-            auto r = router.receive(10s);
-            if (r.status != messaging::ReceiveStatus::message) {
-                std::cerr << "exchange_bench: the peer did not connect\n";
-                return 1;
-            }
-            peer_id = r.peer;
-        }
-        for (std::size_t n : sizes) {
-            const int k = reps > 0 ? reps : (n <= 1000 ? 200 : n <= 100000 ? 50 : 20);
-            State s(n);
-            const std::size_t bytes = 8 * n * 11;  // id + 3 x 3-vectors + radius
-            // Round trips: copy + send, peer receives, checks, copies, sends back, we receive.
-            std::vector<double> rtt;
-            for (int i = -3; i < k; ++i) {  // 3 warm-up round trips
-                const auto t0 = Clock::now();
-                send_state(router, n, s.id.data(), s.position.data(), s.velocity.data(),
-                           s.angular_velocity.data(), s.radius.data(), i, peer_id);
-                auto r = router.receive(30s);
-                if (r.status != messaging::ReceiveStatus::message) {
-                    std::cerr << "exchange_bench: no echo: " << r.error << "\n";
-                    return 1;
+        for (const bool with_sums : checksum_modes)
+            for (const bool with_snapshot : snapshot_modes) {
+                messaging::Context ctx;
+                auto router = messaging::Endpoint::bind_router(
+                    ctx, transport == "ipc" ? "ipc://" + (dir / "bench.sock") : "tcp://127.0.0.1:*",
+                    "bench");
+                router.set_checksum_arrays(with_sums);
+                testing::Process peer({self, "--serve", router.endpoint(), "--peer-checksum",
+                                       with_sums ? "1" : "0", "--peer-snapshot",
+                                       with_snapshot ? "1" : "0"});
+                std::string peer_id;
+                {
+                    auto r = router.receive(10s);
+                    if (r.status != messaging::ReceiveStatus::message) {
+                        std::cerr << "exchange_bench: the peer did not connect\n";
+                        return 1;
+                    }
+                    peer_id = r.peer;
                 }
-                const Views v = views(r.message);
-                if (v.n != n || v.pos[3 * n - 1] != s.position[3 * n - 1]) {
-                    std::cerr << "exchange_bench: the echo differs\n";
-                    return 1;
+                for (std::size_t n : sizes) {
+                    const int k = reps > 0 ? reps : (n <= 1000 ? 200 : n <= 100000 ? 50 : 20);
+                    State s(n);
+                    const std::size_t bytes = 8 * n * 11;  // id + 3 x 3-vectors + radius
+                    // Round trips: copy + send, peer receives, checks, copies, sends back, we
+                    // receive.
+                    std::vector<double> rtt;
+                    for (int i = -3; i < k; ++i) {  // 3 warm-up round trips
+                        auto take = [&] {
+                            return snapshot(n, s.id.data(), s.position.data(), s.velocity.data(),
+                                            s.angular_velocity.data(), s.radius.data());
+                        };
+                        std::vector<messaging::Array> ready;
+                        if (!with_snapshot) ready = take();  // handed over ready-made: not timed
+                        const auto t0 = Clock::now();
+                        send_state(router, n, with_snapshot ? take() : std::move(ready), i,
+                                   peer_id);
+                        auto r = router.receive(30s);
+                        if (r.status != messaging::ReceiveStatus::message) {
+                            std::cerr << "exchange_bench: no echo: " << r.error << "\n";
+                            return 1;
+                        }
+                        const Views v = views(r.message);
+                        if (v.n != n || v.pos[3 * n - 1] != s.position[3 * n - 1]) {
+                            std::cerr << "exchange_bench: the echo differs\n";
+                            return 1;
+                        }
+                        if (i >= 0)
+                            rtt.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+                    }
+                    // memcpy of the same bytes between two pre-faulted buffers.
+                    std::vector<char> a(bytes, 1), b(bytes, 2);
+                    std::vector<double> mc;
+                    for (int i = 0; i < std::max(k, 10); ++i) {
+                        const auto t0 = Clock::now();
+                        std::memcpy(b.data(), a.data(), bytes);
+                        mc.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+                        a[static_cast<std::size_t>(i) % bytes] =
+                            b[bytes - 1];  // keep the copy alive
+                    }
+                    const double exchange = median(rtt) / 2, copy = median(mc);
+                    std::printf("| %zu | %.1f | %s | %s | %.3f | %.2f | %.3f | %.2f |\n", n,
+                                bytes / 1e6, transport.c_str(), with_sums ? "yes" : "no",
+                                1e3 * exchange, bytes / exchange / 1e9, 1e3 * copy,
+                                exchange / copy);
+                    std::fflush(stdout);
+                    results.push_back({{"particles", n},
+                                       {"bytes", bytes},
+                                       {"transport", transport},
+                                       {"array_checksums", with_sums},
+                                       {"snapshot_copy", with_snapshot},
+                                       {"exchange_s", exchange},
+                                       {"round_trip_s", 2 * exchange},
+                                       {"memcpy_s", copy},
+                                       {"ratio", exchange / copy},
+                                       {"round_trips", k}});
                 }
-                if (i >= 0) rtt.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+                v1::Shutdown bye;
+                router.send(v1::SHUTDOWN, bye, 0, {}, peer_id);
+                peer.wait(10s);
             }
-            // memcpy of the same bytes between two pre-faulted buffers.
-            std::vector<char> a(bytes, 1), b(bytes, 2);
-            std::vector<double> mc;
-            for (int i = 0; i < std::max(k, 10); ++i) {
-                const auto t0 = Clock::now();
-                std::memcpy(b.data(), a.data(), bytes);
-                mc.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-                a[static_cast<std::size_t>(i) % bytes] = b[bytes - 1];  // keep the copy alive
-            }
-            const double exchange = median(rtt) / 2, copy = median(mc);
-            std::printf("| %zu | %.1f | %s | %s | %.3f | %.2f | %.3f | %.2f |\n", n, bytes / 1e6,
-                        transport.c_str(), with_sums ? "yes" : "no", 1e3 * exchange, bytes / exchange / 1e9, 1e3 * copy,
-                        exchange / copy);
-            std::fflush(stdout);
-            results.push_back({{"particles", n},
-                               {"bytes", bytes},
-                               {"transport", transport},
-                               {"array_checksums", with_sums},
-                               {"exchange_s", exchange},
-                               {"round_trip_s", 2 * exchange},
-                               {"memcpy_s", copy},
-                               {"ratio", exchange / copy},
-                               {"round_trips", k}});
-        }
-        v1::Shutdown bye;
-        router.send(v1::SHUTDOWN, bye, 0, {}, peer_id);
-        peer.wait(10s);
-    }
     if (!json_path.empty()) std::ofstream(json_path) << results.dump(2) << "\n";
     return 0;
 }

@@ -10,7 +10,8 @@ using messaging::to_proto;
 
 v1::Capabilities CfdSolver::capabilities() const {
     v1::Capabilities c;
-    for (const char* a : {"gas_velocity", "pressure_gradient", "pressure"}) c.add_provides(a);
+    for (const char* a : {"gas_velocity", "pressure_gradient", "pressure"})
+        c.add_provides(a);
     c.add_consumes("void_fraction");
     c.add_models("gas_at_rest");
     return c;
@@ -41,7 +42,8 @@ void CfdSolver::accept(const messaging::Message& m) {
 void CfdSolver::advance(const v1::Advance& request, node::Progress& progress) {
     const std::int64_t ticks = request.target_tick() - tick_;
     if (ticks == 0) return;
-    const double dt = static_cast<double>(ticks) * dem_dt_ / static_cast<double>(request.substeps());
+    const double dt =
+        static_cast<double>(ticks) * dem_dt_ / static_cast<double>(request.substeps());
     for (std::int64_t s = 0; s < request.substeps(); ++s) {
         model_->step(dt);
         ++steps_;
@@ -59,8 +61,8 @@ void CfdSolver::outputs(const v1::Advance& request, node::Outbox& out) {
     std::vector<messaging::Array> arrays;
     const auto n = static_cast<std::size_t>(model_->grid().count());
     arrays.push_back(messaging::Array::copy_f64("gas_velocity", model_->velocity().data(), n, 3));
-    arrays.push_back(messaging::Array::copy_f64("pressure_gradient",
-                                                model_->pressure_gradient().data(), n, 3));
+    arrays.push_back(
+        messaging::Array::copy_f64("pressure_gradient", model_->pressure_gradient().data(), n, 3));
     arrays.push_back(messaging::Array::copy_f64("pressure", model_->pressure().data(), n, 1));
     out.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
 }

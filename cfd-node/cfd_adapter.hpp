@@ -8,7 +8,7 @@
 namespace granair::cfd {
 
 class CfdSolver final : public node::NodeSolver {
-public:
+  public:
     v1::Role role() const override { return v1::ROLE_CFD; }
     v1::Capabilities capabilities() const override;
     v1::Ready setup(const v1::Setup& setup) override;
@@ -18,7 +18,7 @@ public:
     std::int64_t tick() const override { return tick_; }
     std::int64_t steps() const override { return steps_; }
 
-private:
+  private:
     std::unique_ptr<GasModel> model_;
     double dem_dt_ = 0;
     std::int64_t tick_ = 0;

@@ -3,7 +3,6 @@
 #include "common/node/node_runtime.hpp"
 
 int main(int argc, char** argv) {
-    return granair::node::node_main(argc, argv, "cfd-node", "cfd", [] {
-        return std::make_unique<granair::cfd::CfdSolver>();
-    });
+    return granair::node::node_main(argc, argv, "cfd-node", "cfd",
+                                    [] { return std::make_unique<granair::cfd::CfdSolver>(); });
 }

@@ -17,7 +17,8 @@ namespace granair::coordinator {
 ChildProcess::ChildProcess(std::vector<std::string> argv) : argv_(std::move(argv)) {
     core::check(!argv_.empty(), "no program to start");
     std::vector<char*> args;
-    for (auto& a : argv_) args.push_back(a.data());
+    for (auto& a : argv_)
+        args.push_back(a.data());
     args.push_back(nullptr);
     // A pipe with close-on-exec tells the parent whether exec succeeded.
     int fds[2];

@@ -11,7 +11,7 @@
 namespace granair::coordinator {
 
 class ChildProcess {
-public:
+  public:
     // Starts argv[0] (a path) with argv. Throws core::Error naming the program if it cannot.
     explicit ChildProcess(std::vector<std::string> argv);
     ~ChildProcess();
@@ -30,7 +30,7 @@ public:
     // Waits up to `grace` for the child to exit, then sends SIGKILL and reaps it.
     void wait_or_kill(std::chrono::milliseconds grace);
 
-private:
+  private:
     std::vector<std::string> argv_;
     pid_t pid_ = -1;
     std::optional<int> status_;  // raw waitpid status

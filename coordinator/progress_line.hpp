@@ -10,12 +10,12 @@
 namespace granair::coordinator {
 
 class ProgressLine {
-public:
+  public:
     void start(ProgressMode mode, double duration_s, std::int64_t end_tick);
     void update(std::int64_t tick);
     void finish();  // ends the terminal line
 
-private:
+  private:
     bool active_ = false, tty_ = false, open_line_ = false;
     double duration_ = 0;
     std::int64_t end_tick_ = 0;

@@ -36,22 +36,28 @@ using messaging::Message;
 using messaging::type_name;
 
 std::atomic<int> g_interrupt_signal{0};
-extern "C" void on_interrupt(int sig) { g_interrupt_signal = sig; }
+extern "C" void on_interrupt(int sig) {
+    g_interrupt_signal = sig;
+}
 
-double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+double seconds(Clock::duration d) {
+    return std::chrono::duration<double>(d).count();
+}
 
 // The run ends early; status says how ("failed", "interrupted").
 class RunError : public core::Error {
-public:
+  public:
     RunError(const std::string& message, std::string status = "failed")
         : core::Error(message), status_(std::move(status)) {}
     const std::string& status() const { return status_; }
 
-private:
+  private:
     std::string status_;
 };
 
-const char* role_label(v1::Role r) { return r == v1::ROLE_DEM ? "dem" : "cfd"; }
+const char* role_label(v1::Role r) {
+    return r == v1::ROLE_DEM ? "dem" : "cfd";
+}
 
 std::vector<std::string> split_words(const std::string& s) {
     std::vector<std::string> out;
@@ -88,11 +94,11 @@ struct Node {
     Clock::time_point last_heard{};       // any message, heartbeats included
     Clock::time_point last_progress{};    // (tick, substep) last changed
     std::int64_t hb_tick = -1, hb_substep = -1;
-    std::int64_t tick = 0;                // tick reached (last Advanced)
-    std::string doing = "starting";       // what it is expected to do, for messages
-    bool busy = false;                    // inside an Advance
+    std::int64_t tick = 0;                     // tick reached (last Advanced)
+    std::string doing = "starting";            // what it is expected to do, for messages
+    bool busy = false;                         // inside an Advance
     std::optional<v1::NodeCounters> counters;  // from Bye
-    double compute_s = 0;                 // summed from Advanced
+    double compute_s = 0;                      // summed from Advanced
     std::int64_t steps = 0;
     std::uint64_t messages_to = 0, messages_from = 0, bytes_to = 0, bytes_from = 0;
     // Data received during the current Advance.
@@ -111,7 +117,7 @@ struct Event {
 };
 
 class Session {
-public:
+  public:
     Session(const config::Scene& scene, const SessionOptions& opt)
         : scene_(scene), opt_(opt), run_id_(make_run_id()) {}
 
@@ -156,17 +162,31 @@ public:
         return code;
     }
 
-private:
+  private:
     // ---------------------------------------------------------------- set-up
     void prepare_output() {
         std::error_code ec;
         std::filesystem::create_directories(opt_.out_dir, ec);
-        core::check(!ec, "cannot create the output directory '", opt_.out_dir,
-                    "': ", ec.message());
+        core::check(!ec, "cannot create the output directory '", opt_.out_dir, "': ", ec.message());
         results_ = std::make_unique<io::ResultsWriter>(opt_.out_dir);
     }
 
     bool needs_gas() const { return scene_.gas.has_value(); }
+
+    // Whether array frames are checksummed (nodes.checksum_arrays): automatic means only when
+    // the bytes may cross a network, i.e. not for ipc:// or the loopback interface.
+    bool checksum_arrays(const std::string& endpoint) const {
+        switch (scene_.nodes.checksum_arrays) {
+            case config::ChecksumArrays::on:
+                return true;
+            case config::ChecksumArrays::off:
+                return false;
+            default:
+                return !(endpoint.starts_with("ipc://") || endpoint.starts_with("inproc://") ||
+                         endpoint.starts_with("tcp://127.") ||
+                         endpoint.starts_with("tcp://localhost:"));
+        }
+    }
 
     void open_endpoint() {
         std::string ep;
@@ -176,15 +196,17 @@ private:
             ep = "tcp://127.0.0.1:*";
         } else {
             char dir[] = "/tmp/granair-XXXXXX";
-            core::check(::mkdtemp(dir) != nullptr, "cannot create a directory for the ipc "
-                        "endpoint: ", std::strerror(errno));
+            core::check(::mkdtemp(dir) != nullptr,
+                        "cannot create a directory for the ipc "
+                        "endpoint: ",
+                        std::strerror(errno));
             ipc_dir_ = dir;
             ep = "ipc://" + ipc_dir_ + "/coordinator.sock";
         }
         endpoint_ = std::make_unique<messaging::Endpoint>(
             messaging::Endpoint::bind_router(context_, ep, "coordinator"));
         endpoint_->set_run_id(run_id_);
-        endpoint_->set_checksum_arrays(scene_.nodes.checksum_arrays);
+        endpoint_->set_checksum_arrays(checksum_arrays(ep));
         core::log_info("run ", run_id_, ": scene '", scene_.name, "', coordinator at ",
                        endpoint_->endpoint());
     }
@@ -193,8 +215,8 @@ private:
         expected_.insert(v1::ROLE_DEM);
         if (needs_gas()) expected_.insert(v1::ROLE_CFD);
         if (scene_.nodes.launch == config::Launch::external) {
-            core::log_info("waiting for ", expected_.size() == 2 ? "a dem-node and a cfd-node"
-                                                                 : "a dem-node",
+            core::log_info("waiting for ",
+                           expected_.size() == 2 ? "a dem-node and a cfd-node" : "a dem-node",
                            " to connect to ", endpoint_->endpoint(), " (nodes.handshake_timeout ",
                            scene_.nodes.handshake_timeout, " s)");
             return;
@@ -203,8 +225,8 @@ private:
             const std::string& cmd = role == v1::ROLE_DEM ? opt_.dem_command : opt_.cfd_command;
             auto argv = split_words(cmd);
             core::check(!argv.empty(), "no program for the ", role_label(role), " node");
-            argv.insert(argv.end(), {"--connect", endpoint_->endpoint(), "--name",
-                                     role_label(role)});
+            argv.insert(argv.end(),
+                        {"--connect", endpoint_->endpoint(), "--name", role_label(role)});
             if (!opt_.trace_dir.empty())
                 argv.insert(argv.end(),
                             {"--trace", opt_.trace_dir + "/" + role_label(role) + ".trace"});
@@ -264,9 +286,8 @@ private:
                 n->gone = true;
                 throw RunError(core::detail::concat(
                     n->label(), " made no progress for ", seconds(now - n->last_progress),
-                    " s (nodes.progress_timeout ", scene_.nodes.progress_timeout,
-                    " s) at tick ", n->hb_tick, ", substep ", n->hb_substep, ", while ", n->doing,
-                    ": it is hung"));
+                    " s (nodes.progress_timeout ", scene_.nodes.progress_timeout, " s) at tick ",
+                    n->hb_tick, ", substep ", n->hb_substep, ", while ", n->doing, ": it is hung"));
             }
         }
     }
@@ -279,8 +300,8 @@ private:
         v1::Heartbeat hb;
         hb.set_tick(clock_tick_);
         for (auto& n : nodes_)
-            if (n->connected && !n->gone) endpoint_->send(v1::HEARTBEAT, hb, clock_tick_, {},
-                                                          n->identity + ".hb");
+            if (n->connected && !n->gone)
+                endpoint_->send(v1::HEARTBEAT, hb, clock_tick_, {}, n->identity + ".hb");
     }
 
     void on_heartbeat(Node& n, const Message& m) {
@@ -312,17 +333,25 @@ private:
                     continue;
                 }
                 n->gone = true;  // it broke the protocol: it is not asked to shut down politely
-                throw RunError(core::detail::concat(n->label(), " sent a malformed message at tick ",
-                                                    n->tick, ", while ", n->doing, ": ", r.error));
+                throw RunError(core::detail::concat(n->label(),
+                                                    " sent a malformed message at tick ", n->tick,
+                                                    ", while ", n->doing, ": ", r.error));
             }
             if (n) {
                 n->last_heard = Clock::now();
                 ++n->messages_from;
-                for (const auto& a : r.message.arrays) n->bytes_from += a.bytes();
+                for (const auto& a : r.message.arrays)
+                    n->bytes_from += a.bytes();
                 n->bytes_from += r.message.payload.size();
             }
             if (hb_peer) {
-                if (n && r.message.type() == v1::HEARTBEAT) on_heartbeat(*n, r.message);
+                if (n && r.message.type() == v1::HEARTBEAT) {
+                    try {
+                        on_heartbeat(*n, r.message);
+                    } catch (const messaging::ProtocolError& e) {
+                        fail(*n, e.what());
+                    }
+                }
                 continue;
             }
             if (r.message.type() == v1::HELLO) {
@@ -365,7 +394,8 @@ private:
         if (!endpoint_->forward(m, to.identity))
             disconnected(to, "forwarding " + type_name(m.type()));
         ++to.messages_to;
-        for (const auto& a : m.arrays) to.bytes_to += a.bytes();
+        for (const auto& a : m.arrays)
+            to.bytes_to += a.bytes();
     }
 
     // Ends the run because of node n, which is then not asked to shut down politely.
@@ -377,8 +407,10 @@ private:
     [[noreturn]] void unexpected(Node& n, const Message& m, const std::string& expected) {
         n.gone = true;
         throw RunError(core::detail::concat(n.label(), " sent an unexpected ", type_name(m.type()),
-                                            " at tick ", m.tick(), " while the coordinator "
-                                            "expected ", expected));
+                                            " at tick ", m.tick(),
+                                            " while the coordinator "
+                                            "expected ",
+                                            expected));
     }
 
     // ---------------------------------------------------------------- handshake
@@ -429,7 +461,7 @@ private:
         w.set_run_id(run_id_);
         w.set_heartbeat_interval_s(scene_.nodes.heartbeat_interval);
         w.set_coordinator_timeout_s(scene_.nodes.heartbeat_timeout);
-        w.set_checksum_arrays(scene_.nodes.checksum_arrays);
+        w.set_checksum_arrays(checksum_arrays(endpoint_->endpoint()));
         node->connected = true;
         ++node->messages_from;
         core::log_info(node->label(), " joined: ", node->software, " on ", node->host);
@@ -439,22 +471,22 @@ private:
     }
 
     void handshake() {
-        const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                 std::chrono::duration<double>(
-                                                     scene_.nodes.handshake_timeout));
+        const auto deadline =
+            Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                               std::chrono::duration<double>(scene_.nodes.handshake_timeout));
         while (nodes_.size() < expected_.size()) {
             std::string missing;
             for (v1::Role r : expected_) {
                 bool have = false;
-                for (auto& n : nodes_) have = have || n->role == r;
-                if (!have) missing += std::string(missing.empty() ? "" : " or ") +
-                                      role_label(r) + " node";
+                for (auto& n : nodes_)
+                    have = have || n->role == r;
+                if (!have)
+                    missing += std::string(missing.empty() ? "" : " or ") + role_label(r) + " node";
             }
-            auto ev = next_event(deadline, core::detail::concat(
-                                               "no ", missing, " said Hello at ",
-                                               endpoint_->endpoint(), " within ",
-                                               scene_.nodes.handshake_timeout,
-                                               " s (nodes.handshake_timeout)"));
+            auto ev = next_event(deadline, core::detail::concat("no ", missing, " said Hello at ",
+                                                                endpoint_->endpoint(), " within ",
+                                                                scene_.nodes.handshake_timeout,
+                                                                " s (nodes.handshake_timeout)"));
             if (ev.node) unexpected(*ev.node, ev.message, "HELLO from the other nodes");
         }
         handshake_done_ = true;
@@ -480,7 +512,8 @@ private:
     core::GridShape gas_grid() const {
         core::GridShape g;
         const auto& grid = scene_.gas->grid;
-        for (int a = 0; a < 3; ++a) g.cells[a] = grid.cells[a];
+        for (int a = 0; a < 3; ++a)
+            g.cells[a] = grid.cells[a];
         g.origin = grid.box.min;
         g.spacing = grid.spacing();
         return g;
@@ -512,11 +545,12 @@ private:
             }
             send(*n, v1::SETUP, s);
         }
-        const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                 std::chrono::duration<double>(
-                                                     scene_.nodes.handshake_timeout));
+        const auto deadline =
+            Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                               std::chrono::duration<double>(scene_.nodes.handshake_timeout));
         std::set<Node*> waiting;
-        for (auto& n : nodes_) waiting.insert(n.get());
+        for (auto& n : nodes_)
+            waiting.insert(n.get());
         while (!waiting.empty()) {
             auto ev = next_event(deadline, "the nodes did not finish their setup within " +
                                                std::to_string(scene_.nodes.handshake_timeout) +
@@ -524,7 +558,12 @@ private:
             if (!ev.node) continue;
             if (ev.message.type() != v1::READY || !waiting.count(ev.node))
                 unexpected(*ev.node, ev.message, "READY");
-            const auto ready = ev.message.parse<v1::Ready>();
+            v1::Ready ready;
+            try {
+                ready = ev.message.parse<v1::Ready>();
+            } catch (const messaging::ProtocolError& e) {
+                fail(*ev.node, e.what());
+            }
             if (ev.node->role == v1::ROLE_DEM) particle_count_ = ready.particle_count();
             ev.node->doing = "waiting";
             waiting.erase(ev.node);
@@ -566,50 +605,64 @@ private:
             const Message& m = ev.message;
             if (!waiting.count(&n)) unexpected(n, m, "nothing from this node");
             const std::string expected = "data or ADVANCED for tick " + std::to_string(target);
-            switch (m.type()) {
-                case v1::PARTICLE_STATE: {
-                    if (n.role != v1::ROLE_DEM) unexpected(n, m, expected);
-                    const auto ps = m.parse<v1::ParticleState>();
-                    if (ps.tick() != target)
-                        fail(n, core::detail::concat(n.label(), " sent particles of tick ",
-                                                            ps.tick(), " while advancing to tick ",
-                                                            target));
-                    n.particle_state = m;
-                    break;
+            // A payload or array that does not parse is this node's protocol error.
+            try {
+                switch (m.type()) {
+                    case v1::PARTICLE_STATE: {
+                        if (n.role != v1::ROLE_DEM) unexpected(n, m, expected);
+                        const auto ps = m.parse<v1::ParticleState>();
+                        if (ps.tick() != target)
+                            fail(n, core::detail::concat(n.label(), " sent particles of tick ",
+                                                         ps.tick(), " while advancing to tick ",
+                                                         target));
+                        // Check the arrays now, so a bad one is this node's error.
+                        const auto count = static_cast<std::int64_t>(ps.count());
+                        m.array("id", v1::UINT64, 1, count);
+                        for (const char* a : {"position", "velocity", "angular_velocity"})
+                            m.array(a, v1::FLOAT64, 3, count);
+                        m.array("radius", v1::FLOAT64, 1, count);
+                        n.particle_state = m;
+                        break;
+                    }
+                    case v1::GRID_FIELDS: {
+                        const auto f = m.parse<v1::GridFields>();
+                        if (f.tick() != target)
+                            fail(n,
+                                 core::detail::concat(n.label(), " sent fields of tick ", f.tick(),
+                                                      " while advancing to tick ", target));
+                        n.fields = m;
+                        break;
+                    }
+                    case v1::ADVANCED: {
+                        const auto done = m.parse<v1::Advanced>();
+                        if (done.tick_reached() != target)
+                            fail(n,
+                                 core::detail::concat(n.label(), " replied tick ",
+                                                      done.tick_reached(), " to 'advance to tick ",
+                                                      target, "' (from tick ", n.tick, ")"));
+                        const Step& s = *std::find_if(batch.begin(), batch.end(),
+                                                      [&](const Step& x) { return x.node == &n; });
+                        if (s.want_state && !n.particle_state)
+                            fail(n, n.label() +
+                                        " answered ADVANCED without the particle "
+                                        "state it was asked for");
+                        if (s.want_fields && !n.fields)
+                            fail(n, n.label() +
+                                        " answered ADVANCED without the fields it "
+                                        "was asked for");
+                        n.tick = target;
+                        n.busy = false;
+                        n.doing = "waiting";
+                        n.compute_s += done.compute_s();
+                        n.steps += done.substeps_done();
+                        waiting.erase(&n);
+                        break;
+                    }
+                    default:
+                        unexpected(n, m, expected);
                 }
-                case v1::GRID_FIELDS: {
-                    const auto f = m.parse<v1::GridFields>();
-                    if (f.tick() != target)
-                        fail(n, core::detail::concat(n.label(), " sent fields of tick ",
-                                                            f.tick(), " while advancing to tick ",
-                                                            target));
-                    n.fields = m;
-                    break;
-                }
-                case v1::ADVANCED: {
-                    const auto done = m.parse<v1::Advanced>();
-                    if (done.tick_reached() != target)
-                        fail(n, core::detail::concat(
-                            n.label(), " replied tick ", done.tick_reached(),
-                            " to 'advance to tick ", target, "' (from tick ", n.tick, ")"));
-                    const Step& s = *std::find_if(batch.begin(), batch.end(),
-                                                  [&](const Step& x) { return x.node == &n; });
-                    if (s.want_state && !n.particle_state)
-                        fail(n, n.label() + " answered ADVANCED without the particle "
-                                                   "state it was asked for");
-                    if (s.want_fields && !n.fields)
-                        fail(n, n.label() + " answered ADVANCED without the fields it "
-                                                   "was asked for");
-                    n.tick = target;
-                    n.busy = false;
-                    n.doing = "waiting";
-                    n.compute_s += done.compute_s();
-                    n.steps += done.substeps_done();
-                    waiting.erase(&n);
-                    break;
-                }
-                default:
-                    unexpected(n, m, expected);
+            } catch (const messaging::ProtocolError& e) {
+                fail(n, e.what());
             }
         }
     }
@@ -697,7 +750,8 @@ private:
         io::FieldFrameView f;
         f.tick = tick;
         f.time = static_cast<double>(tick) * scene_.dem.dt;
-        for (int a = 0; a < 3; ++a) f.cells[a] = g.cells[a];
+        for (int a = 0; a < 3; ++a)
+            f.cells[a] = g.cells[a];
         f.origin = g.origin;
         f.spacing = g.spacing;
         for (const auto* src : {&dem_fields, &cfd_fields}) {
@@ -706,8 +760,7 @@ private:
                 if (a.descriptor().dtype() != v1::FLOAT64 ||
                     a.count() != static_cast<std::uint64_t>(g.count()))
                     continue;
-                f.fields.push_back({a.name(), static_cast<int>(a.components()),
-                                    a.as_f64().data()});
+                f.fields.push_back({a.name(), static_cast<int>(a.components()), a.as_f64().data()});
             }
         }
         results_->write_fields(f);
@@ -739,7 +792,8 @@ private:
                 n->gone = true;
                 waiting.erase(n);
             }
-            for (auto& c : spawned_) (void)c->poll();
+            for (auto& c : spawned_)
+                (void)c->poll();
         }
         for (Node* n : waiting)
             core::log_warn(n->label(), " did not acknowledge the shutdown in time");
@@ -750,7 +804,8 @@ private:
     void reap_children() {
         for (auto& n : nodes_)
             if (n->child) n->child->wait_or_kill(n->counters ? 2000ms : 300ms);
-        for (auto& c : spawned_) c->wait_or_kill(500ms);
+        for (auto& c : spawned_)
+            c->wait_or_kill(500ms);
         if (!ipc_dir_.empty()) {
             std::error_code ec;
             std::filesystem::remove_all(ipc_dir_, ec);
@@ -765,13 +820,13 @@ private:
         d.scene = scene_.name;
         d.scene_file = scene_.source;
         d.sim_time_target_s = scene_.duration;
-        d.sim_time_reached_s = static_cast<double>(sim_ticks_reached_ ? sim_ticks_reached_
-                                                                      : last_completed_tick()) *
-                               scene_.dem.dt;
+        d.sim_time_reached_s =
+            static_cast<double>(sim_ticks_reached_ ? sim_ticks_reached_ : last_completed_tick()) *
+            scene_.dem.dt;
         d.ticks_reached = sim_ticks_reached_ ? sim_ticks_reached_ : last_completed_tick();
         d.wall_time_s = wall_s;
-        d.coupling_order = scene_.coupling.order == config::CouplingOrder::serial ? "serial"
-                                                                                  : "parallel";
+        d.coupling_order =
+            scene_.coupling.order == config::CouplingOrder::serial ? "serial" : "parallel";
         d.coupling_interval = scene_.coupling.interval;
         d.cfd_steps_per_interval = scene_.cfd_steps_per_interval;
         d.particle_count = particle_count_;
@@ -811,7 +866,8 @@ private:
 
     std::int64_t last_completed_tick() const {
         std::int64_t t = scene_.end_tick;
-        for (auto& n : nodes_) t = std::min(t, n->tick);
+        for (auto& n : nodes_)
+            t = std::min(t, n->tick);
         return nodes_.empty() ? 0 : t;
     }
 

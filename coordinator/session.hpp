@@ -31,7 +31,7 @@ struct SessionOptions {
     std::string cfd_command;  // the cfd-node program
     std::string trace_dir;    // spawned nodes get --trace DIR/<name>.trace; "" = none
     ProgressMode progress = ProgressMode::automatic;
-    bool quiet_nodes = false; // pass --quiet to spawned nodes
+    bool quiet_nodes = false;  // pass --quiet to spawned nodes
 };
 
 int run_session(const config::Scene& scene, const SessionOptions& options);

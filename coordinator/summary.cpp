@@ -31,18 +31,20 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
     j["particles"] = particles;
     j["results_file"] = d.results_file;
     const auto& c = d.coordinator;
-    j["coordinator"] = {{"messages_sent", c.messages_sent},
-                        {"messages_received", c.messages_received},
-                        {"bytes_sent", c.bytes_sent},
-                        {"bytes_received", c.bytes_received},
-                        {"messaging_s", c.messaging_s},
-                        {"serialization_s", c.serialization_s}};
+    j["coordinator"] = {
+        {"messages_sent", c.messages_sent}, {"messages_received", c.messages_received},
+        {"bytes_sent", c.bytes_sent},       {"bytes_received", c.bytes_received},
+        {"messaging_s", c.messaging_s},     {"serialization_s", c.serialization_s}};
     j["nodes"] = json::array();
     for (const auto& n : d.nodes) {
-        json e = {{"name", n.name},         {"role", n.role},
-                  {"pid", n.pid},           {"host", n.host},
-                  {"software", n.software}, {"compute_s", n.compute_s},
-                  {"steps", n.steps},       {"coordinator_messages_to", n.coordinator_messages_to},
+        json e = {{"name", n.name},
+                  {"role", n.role},
+                  {"pid", n.pid},
+                  {"host", n.host},
+                  {"software", n.software},
+                  {"compute_s", n.compute_s},
+                  {"steps", n.steps},
+                  {"coordinator_messages_to", n.coordinator_messages_to},
                   {"coordinator_messages_from", n.coordinator_messages_from}};
         if (!n.exit.empty()) e["exit"] = n.exit;
         if (n.counters) {
@@ -66,8 +68,8 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
         out << j.dump(2) << "\n";
         core::check(out.good(), "cannot write '", tmp, "'");
     }
-    core::check(std::rename(tmp.c_str(), path.c_str()) == 0, "cannot rename '", tmp, "' to '",
-                path, "'");
+    core::check(std::rename(tmp.c_str(), path.c_str()) == 0, "cannot rename '", tmp, "' to '", path,
+                "'");
 }
 
 }  // namespace granair::coordinator

@@ -9,10 +9,10 @@ using messaging::to_proto;
 
 v1::Capabilities DemSolver::capabilities() const {
     v1::Capabilities c;
-    for (const char* a : {"id", "position", "velocity", "angular_velocity", "radius",
-                          "void_fraction"})
+    for (const char* a :
+         {"id", "position", "velocity", "angular_velocity", "radius", "void_fraction"})
         c.add_provides(a);
-    for (const char* a : {"pressure_gradient", "gas_velocity"}) c.add_consumes(a);
+    c.add_consumes("pressure_gradient");
     c.add_models("gravity");
     c.add_models("pressure_gradient_force");
     c.add_models("void_fraction_cell_centre");

@@ -10,7 +10,7 @@
 namespace granair::dem {
 
 class DemSolver final : public node::NodeSolver {
-public:
+  public:
     v1::Role role() const override { return v1::ROLE_DEM; }
     v1::Capabilities capabilities() const override;
     v1::Ready setup(const v1::Setup& setup) override;
@@ -20,7 +20,7 @@ public:
     std::int64_t tick() const override { return tick_; }
     std::int64_t steps() const override { return steps_; }
 
-private:
+  private:
     std::unique_ptr<DemModel> model_;
     std::optional<GridShape> coupling_grid_;  // set when the scene has gas
     double dt_ = 0;

@@ -3,7 +3,6 @@
 #include "dem-node/dem_adapter.hpp"
 
 int main(int argc, char** argv) {
-    return granair::node::node_main(argc, argv, "dem-node", "dem", [] {
-        return std::make_unique<granair::dem::DemSolver>();
-    });
+    return granair::node::node_main(argc, argv, "dem-node", "dem",
+                                    [] { return std::make_unique<granair::dem::DemSolver>(); });
 }

@@ -15,10 +15,12 @@ GasModel::GasModel(const GridShape& grid, const GasProperties& gas) : grid_(grid
     for (std::int64_t k = 0; k < grid.cells[2]; ++k)
         for (std::int64_t j = 0; j < grid.cells[1]; ++j)
             for (std::int64_t i = 0; i < grid.cells[0]; ++i) {
-                const auto c = static_cast<std::size_t>(i + grid.cells[0] * (j + grid.cells[1] * k));
+                const auto c =
+                    static_cast<std::size_t>(i + grid.cells[0] * (j + grid.cells[1] * k));
                 const Vec3 x = grid.centre(i, j, k) - grid.origin;
                 pressure_[c] = gas.density * gas.gravity.dot(x);
-                for (int a = 0; a < 3; ++a) grad_p_[3 * c + a] = gas.density * gas.gravity[a];
+                for (int a = 0; a < 3; ++a)
+                    grad_p_[3 * c + a] = gas.density * gas.gravity[a];
             }
 }
 

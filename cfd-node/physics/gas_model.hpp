@@ -21,20 +21,20 @@ struct GasProperties {
 };
 
 class GasModel {
-public:
+  public:
     GasModel(const GridShape& grid, const GasProperties& gas);
 
     void step(double dt);  // one CFD step
     void set_void_fraction(std::vector<double> eps);
 
     const GridShape& grid() const { return grid_; }
-    const std::vector<double>& velocity() const { return velocity_; }           // 3 per cell
-    const std::vector<double>& pressure() const { return pressure_; }           // Pa
-    const std::vector<double>& pressure_gradient() const { return grad_p_; }    // 3 per cell
+    const std::vector<double>& velocity() const { return velocity_; }         // 3 per cell
+    const std::vector<double>& pressure() const { return pressure_; }         // Pa
+    const std::vector<double>& pressure_gradient() const { return grad_p_; }  // 3 per cell
     const std::vector<double>& void_fraction() const { return eps_; }
     double time() const { return time_; }
 
-private:
+  private:
     GridShape grid_;
     GasProperties gas_;
     std::vector<double> velocity_, pressure_, grad_p_, eps_;

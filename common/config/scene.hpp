@@ -37,16 +37,16 @@ struct ParticleSet {
 };
 
 struct DemScene {
-    double dt = 0;                 // s, one tick
-    Vec3 gravity{0, 0, -9.81};     // m/s^2
+    double dt = 0;              // s, one tick
+    Vec3 gravity{0, 0, -9.81};  // m/s^2
     ParticleSet particles;
 };
 
 struct GasScene {
-    double density = 1.2;      // kg/m^3
-    double viscosity = 1.8e-5; // Pa s
+    double density = 1.2;       // kg/m^3
+    double viscosity = 1.8e-5;  // Pa s
     Grid grid;
-    double dt = 0;             // s, one CFD step; divides coupling.interval * dem.dt
+    double dt = 0;  // s, one CFD step; divides coupling.interval * dem.dt
 };
 
 enum class CouplingOrder { serial, parallel };
@@ -63,6 +63,9 @@ struct Output {
 
 enum class Launch { spawn, external };
 enum class Transport { ipc, tcp };
+// automatic: on only when nodes may be on other hosts (an external tcp endpoint that is not
+// the loopback interface).
+enum class ChecksumArrays { automatic, on, off };
 
 struct Nodes {
     Launch launch = Launch::spawn;
@@ -72,13 +75,13 @@ struct Nodes {
     double heartbeat_interval = 0.2;       // s
     double heartbeat_timeout = 3;          // s of silence after which a node is dead
     double progress_timeout = 30;          // s without progress after which a node is hung
-    bool checksum_arrays = true;           // checksum bulk array frames (not only lengths)
+    ChecksumArrays checksum_arrays = ChecksumArrays::automatic;  // of bulk array frames
 };
 
 struct Scene {
     std::string name;
-    std::string source;        // the scene file's path, for messages
-    double duration = 0;       // s of simulated time
+    std::string source;   // the scene file's path, for messages
+    double duration = 0;  // s of simulated time
     DemScene dem;
     std::optional<GasScene> gas;  // absent: vacuum, no cfd-node is started
     Coupling coupling;

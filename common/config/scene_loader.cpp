@@ -581,7 +581,10 @@ Scene build_scene(const Tree& tree) {
     nodes.heartbeat_interval = number("nodes.heartbeat_interval");
     nodes.heartbeat_timeout = number("nodes.heartbeat_timeout");
     nodes.progress_timeout = number("nodes.progress_timeout");
-    nodes.checksum_arrays = text("nodes.checksum_arrays") == "true";
+    const std::string sums = text("nodes.checksum_arrays");
+    nodes.checksum_arrays = sums == "auto"   ? ChecksumArrays::automatic
+                            : sums == "true" ? ChecksumArrays::on
+                                             : ChecksumArrays::off;
     if (nodes.launch == Launch::external && nodes.endpoint.empty()) {
         // Point at the endpoint if it is written (empty), else at where 'external' is.
         Place place = tree.leaves.count("nodes.endpoint")

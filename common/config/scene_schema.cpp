@@ -93,9 +93,10 @@ std::vector<KeySpec> make_keys() {
          "Silence after which a node is dead; above heartbeat_interval."},
         {"nodes.progress_timeout",  T::number,  "s",      "30",           open_closed(0, 86400), {},
          "Time without progress after which a node is hung."},
-        {"nodes.checksum_arrays",   T::choice,  "",       "true",          any(),
-         {"true", "false"},
-         "Checksum bulk array frames too (false: only their lengths are checked; faster)."},
+        {"nodes.checksum_arrays",   T::choice,  "",       "auto",          any(),
+         {"auto", "true", "false"},
+         "Checksum bulk array frames, not only their lengths. auto: only for nodes on other "
+         "hosts (bytes that stay in this host's memory cannot be corrupted in transit)."},
     };
     // clang-format on
 }

@@ -12,19 +12,19 @@ namespace granair::core {
 
 // The error a user sees. what() is the user-facing message, without the source location.
 class Error : public std::runtime_error {
-public:
+  public:
     explicit Error(const std::string& message,
                    std::source_location where = std::source_location::current())
         : std::runtime_error(message), where_(where) {}
     const std::source_location& where() const { return where_; }
 
-private:
+  private:
     std::source_location where_;
 };
 
 // Bad input (scene file, --set, command line): exit code 2, nothing started.
 class InputError : public Error {
-public:
+  public:
     using Error::Error;
 };
 

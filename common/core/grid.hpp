@@ -16,9 +16,9 @@ struct GridShape {
     std::int64_t count() const { return cells[0] * cells[1] * cells[2]; }
     double cell_volume() const { return spacing.prod(); }
     Vec3 centre(std::int64_t i, std::int64_t j, std::int64_t k) const {
-        return origin + spacing.cwiseProduct(Vec3(static_cast<double>(i) + 0.5,
-                                                  static_cast<double>(j) + 0.5,
-                                                  static_cast<double>(k) + 0.5));
+        return origin +
+               spacing.cwiseProduct(Vec3(static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5,
+                                         static_cast<double>(k) + 0.5));
     }
     // Linear index of the cell holding x, or -1 outside the grid (or NaN).
     std::int64_t locate(const Vec3& x) const {

@@ -19,8 +19,12 @@ void set_log_prefix(std::string prefix) {
     std::lock_guard lock(g_mutex);
     g_prefix = std::move(prefix);
 }
-void set_log_level(LogLevel level) { g_level = level; }
-LogLevel log_level() { return g_level; }
+void set_log_level(LogLevel level) {
+    g_level = level;
+}
+LogLevel log_level() {
+    return g_level;
+}
 
 double uptime_s() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - g_start).count();

@@ -9,7 +9,7 @@
 //   /particles/<frame>/radius             [N]    m
 //   /fields/<frame>/<name>                [nz,ny,nx] or [nz,ny,nx,3] (cell-centred)
 //   /fields attributes: origin [3], spacing [3], cells [3] (nx, ny, nz)
-//   /series/<name>/time [T], /series/<name>/value [T] (or [T,3])   probe time series
+//   /series/<name>/time [T], /series/<name>/value [T]   probe time series
 // <frame> is a zero-padded frame number "000000"; each frame group has attributes
 // tick (int64) and time (s). Frames are flushed as they are written, so a run that fails
 // keeps what it had written.

@@ -21,8 +21,8 @@ std::size_t Array::element_size(v1::DType dtype) {
 }
 
 Array Array::f64(std::string name, std::vector<double>&& values, std::uint32_t components) {
-    core::check(components > 0 && values.size() % components == 0, "array '", name, "': ",
-                values.size(), " values are not a whole number of ", components,
+    core::check(components > 0 && values.size() % components == 0, "array '", name,
+                "': ", values.size(), " values are not a whole number of ", components,
                 "-component elements");
     auto owned = std::make_shared<std::vector<double>>(std::move(values));
     Array a;

@@ -18,7 +18,7 @@ static_assert(std::endian::native == std::endian::little,
               "in Array (not implemented)");
 
 class Array {
-public:
+  public:
     Array() = default;
     // Takes the vector (no copy). size must be a multiple of components.
     static Array f64(std::string name, std::vector<double>&& values, std::uint32_t components);
@@ -49,7 +49,7 @@ public:
     // XXH3-64 (seed 0) of the frame's bytes; computed once and remembered.
     std::uint64_t digest() const;
 
-private:
+  private:
     v1::ArrayDescriptor descriptor_;
     std::shared_ptr<const void> owner_;
     const void* data_ = nullptr;

@@ -22,7 +22,9 @@ void release_owner(void* /*data*/, void* hint) {
     delete static_cast<std::shared_ptr<const void>*>(hint);
 }
 
-zmq::socket_ref ref(void* s) { return zmq::socket_ref(zmq::from_handle, s); }
+zmq::socket_ref ref(void* s) {
+    return zmq::socket_ref(zmq::from_handle, s);
+}
 
 }  // namespace
 
@@ -39,7 +41,9 @@ ChannelStats& ChannelStats::operator+=(const ChannelStats& o) {
 struct Context::Impl {
     zmq::context_t ctx;
 };
-Context::Context() : impl_(std::make_unique<Impl>()) { keep_large_buffers(); }
+Context::Context() : impl_(std::make_unique<Impl>()) {
+    keep_large_buffers();
+}
 
 void keep_large_buffers() {
     static const bool done = [] {
@@ -57,12 +61,19 @@ void keep_large_buffers() {
     (void)done;
 }
 Context::~Context() = default;
-void* Context::handle() { return impl_->ctx.handle(); }
+void* Context::handle() {
+    return impl_->ctx.handle();
+}
 
 Endpoint::Endpoint(void* socket, bool router, std::string endpoint, std::string sender)
-    : socket_(socket), router_(router), endpoint_(std::move(endpoint)), sender_(std::move(sender)) {}
+    : socket_(socket),
+      router_(router),
+      endpoint_(std::move(endpoint)),
+      sender_(std::move(sender)) {}
 
-Endpoint::Endpoint(Endpoint&& o) noexcept { *this = std::move(o); }
+Endpoint::Endpoint(Endpoint&& o) noexcept {
+    *this = std::move(o);
+}
 Endpoint& Endpoint::operator=(Endpoint&& o) noexcept {
     if (this != &o) {
         close();
@@ -72,13 +83,16 @@ Endpoint& Endpoint::operator=(Endpoint&& o) noexcept {
         endpoint_ = std::move(o.endpoint_);
         sender_ = std::move(o.sender_);
         run_id_ = std::move(o.run_id_);
+        checksum_arrays_ = o.checksum_arrays_;
         sent_seq_ = std::move(o.sent_seq_);
         received_seq_ = std::move(o.received_seq_);
         stats_ = o.stats_;
     }
     return *this;
 }
-Endpoint::~Endpoint() { close(); }
+Endpoint::~Endpoint() {
+    close();
+}
 
 void Endpoint::close() {
     if (socket_) {
@@ -157,7 +171,8 @@ bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::
     env.set_payload_length(body.size());
     env.set_arrays_checksummed(checksum_arrays_);
     env.set_payload_checksum(checksum(body, arrays, checksum_arrays_));
-    for (const auto& a : arrays) *env.add_arrays() = a.descriptor();
+    for (const auto& a : arrays)
+        *env.add_arrays() = a.descriptor();
     std::string head = env.SerializeAsString();
     stats_.serialization_s += seconds_since(t0);
 
@@ -175,14 +190,14 @@ bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::
             zmq::message_t frame(const_cast<void*>(arrays[i].data()), arrays[i].bytes(),
                                  release_owner, hint);
             bytes += arrays[i].bytes();
-            sock.send(frame, i + 1 < arrays.size() ? zmq::send_flags::sndmore
-                                                   : zmq::send_flags::none);
+            sock.send(frame,
+                      i + 1 < arrays.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
         }
     } catch (const zmq::error_t& e) {
         stats_.messaging_s += seconds_since(t1);
         if (e.num() == EHOSTUNREACH) return false;
-        throw core::Error(core::detail::concat("cannot send ", type_name(type), " on '",
-                                               endpoint_, "': ", e.what()));
+        throw core::Error(core::detail::concat("cannot send ", type_name(type), " on '", endpoint_,
+                                               "': ", e.what()));
     }
     stats_.messaging_s += seconds_since(t1);
     ++sent_seq_[router_ ? peer : std::string()];
@@ -202,14 +217,20 @@ void Endpoint::send_raw(const std::vector<std::string>& frames, const std::strin
 Received Endpoint::receive(std::chrono::milliseconds timeout) {
     Received r;
     zmq::pollitem_t item{socket_, 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, timeout) == 0) return r;  // timeout
+    try {
+        if (zmq::poll(&item, 1, timeout) == 0) return r;  // timeout
+    } catch (const zmq::error_t& e) {
+        if (e.num() == EINTR) return r;  // a signal: the caller looks at why, then polls again
+        throw core::Error(std::string("cannot poll '") + endpoint_ + "': " + e.what());
+    }
 
     const auto t0 = Clock::now();
     std::vector<zmq::message_t> frames;
     (void)zmq::recv_multipart(ref(socket_), std::back_inserter(frames));
     stats_.messaging_s += seconds_since(t0);
     ++stats_.messages_received;
-    for (const auto& f : frames) stats_.bytes_received += f.size();
+    for (const auto& f : frames)
+        stats_.bytes_received += f.size();
 
     const auto t1 = Clock::now();
     std::size_t first = 0;
@@ -243,15 +264,17 @@ Received Endpoint::receive(std::chrono::milliseconds timeout) {
                                               kProtocolMajor, ".", kProtocolMinor));
     if (!v1::MessageType_IsValid(env.type()) || env.type() == v1::MESSAGE_TYPE_UNSPECIFIED)
         return malformed(core::detail::concat("a message of unknown type ",
-                                              static_cast<int>(env.type()), " from '",
-                                              env.sender(), "'"));
+                                              static_cast<int>(env.type()), " from '", env.sender(),
+                                              "'"));
     if (frames[first + 1].size() != env.payload_length())
-        return malformed(core::detail::concat(what, " with a payload of ",
-                                              frames[first + 1].size(), " bytes, the envelope says ",
-                                              env.payload_length(), " (truncated?)"));
+        return malformed(core::detail::concat(what, " with a payload of ", frames[first + 1].size(),
+                                              " bytes, the envelope says ", env.payload_length(),
+                                              " (truncated?)"));
     if (static_cast<std::size_t>(env.arrays_size()) != n - 2)
-        return malformed(core::detail::concat(what, " with ", n - 2, " array frame(s), the "
-                                              "envelope declares ", env.arrays_size()));
+        return malformed(core::detail::concat(what, " with ", n - 2,
+                                              " array frame(s), the "
+                                              "envelope declares ",
+                                              env.arrays_size()));
     m.payload = frames[first + 1].to_string();
     for (int i = 0; i < env.arrays_size(); ++i) {
         const auto& d = env.arrays(i);
@@ -259,15 +282,15 @@ Received Endpoint::receive(std::chrono::milliseconds timeout) {
         const std::size_t esize = Array::element_size(d.dtype());
         const std::size_t want = d.count() * d.components() * esize;
         if (esize == 0 || d.components() == 0 || f.size() != want)
-            return malformed(core::detail::concat(
-                what, ": array '", d.name(), "' has ", f.size(), " bytes, its descriptor (",
-                v1::DType_Name(d.dtype()), ", ", d.count(), " x ", d.components(), ") needs ",
-                want));
+            return malformed(core::detail::concat(what, ": array '", d.name(), "' has ", f.size(),
+                                                  " bytes, its descriptor (",
+                                                  v1::DType_Name(d.dtype()), ", ", d.count(), " x ",
+                                                  d.components(), ") needs ", want));
         auto owner = std::make_shared<zmq::message_t>(std::move(f));
         const void* data = owner->data();
         const std::size_t size = owner->size();
-        m.arrays.push_back(Array::view(d, std::shared_ptr<const void>(owner, owner.get()), data,
-                                       size));
+        m.arrays.push_back(
+            Array::view(d, std::shared_ptr<const void>(owner, owner.get()), data, size));
     }
     const std::uint64_t sum = checksum(m.payload, m.arrays, env.arrays_checksummed());
     if (sum != env.payload_checksum())

@@ -49,20 +49,20 @@ void keep_large_buffers();
 
 // One ZeroMQ context per process.
 class Context {
-public:
+  public:
     Context();
     ~Context();
     Context(const Context&) = delete;
     Context& operator=(const Context&) = delete;
     void* handle();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
 
 class Endpoint {
-public:
+  public:
     // Binds a ROUTER at `endpoint` ("ipc:///tmp/x/c.sock", "tcp://127.0.0.1:*" for an
     // ephemeral port). Throws core::Error naming the endpoint if it cannot bind.
     static Endpoint bind_router(Context& context, const std::string& endpoint,
@@ -85,8 +85,8 @@ public:
 
     // Sends one message. `peer` is the routing id on a ROUTER (ignored on a DEALER).
     // Returns false if the peer is not connected (ROUTER); arrays are not copied.
-    bool send(v1::MessageType type, const google::protobuf::MessageLite& payload,
-              std::int64_t tick, std::vector<Array> arrays = {}, const std::string& peer = {});
+    bool send(v1::MessageType type, const google::protobuf::MessageLite& payload, std::int64_t tick,
+              std::vector<Array> arrays = {}, const std::string& peer = {});
 
     // Re-sends a received message to `peer` under this endpoint's envelope (new sender and
     // sequence number); the payload and arrays are passed on without copying.
@@ -96,6 +96,8 @@ public:
     // must put malformed bytes on the wire.
     void send_raw(const std::vector<std::string>& frames, const std::string& peer = {});
 
+    // Waits up to `timeout`; a signal ends the wait early as a timeout, so the caller can
+    // look at why (SIGINT) and wait again.
     Received receive(std::chrono::milliseconds timeout);
 
     const ChannelStats& stats() const { return stats_; }
@@ -103,7 +105,7 @@ public:
     // Forgets the sequence counters of a peer (it reconnected under a new identity).
     void forget_peer(const std::string& peer);
 
-private:
+  private:
     Endpoint(void* socket, bool router, std::string endpoint, std::string sender);
     void close();
     bool send_encoded(v1::MessageType type, const std::string& body, std::int64_t tick,

@@ -14,11 +14,14 @@ inline v1::Vec3 to_proto(const core::Vec3& v) {
     return p;
 }
 
-inline core::Vec3 from_proto(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+inline core::Vec3 from_proto(const v1::Vec3& v) {
+    return {v.x(), v.y(), v.z()};
+}
 
 inline v1::GridSpec to_proto(const core::GridShape& g) {
     v1::GridSpec p;
-    for (int a = 0; a < 3; ++a) p.add_cells(static_cast<std::uint32_t>(g.cells[a]));
+    for (int a = 0; a < 3; ++a)
+        p.add_cells(static_cast<std::uint32_t>(g.cells[a]));
     *p.mutable_origin() = to_proto(g.origin);
     *p.mutable_spacing() = to_proto(g.spacing);
     return p;

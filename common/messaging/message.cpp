@@ -4,7 +4,6 @@
 
 #include <google/protobuf/message_lite.h>
 
-
 namespace granair::messaging {
 
 std::string type_name(v1::MessageType type) {
@@ -14,9 +13,9 @@ std::string type_name(v1::MessageType type) {
 
 void Message::parse_into(google::protobuf::MessageLite& out) const {
     if (!out.ParseFromString(payload)) {
-        throw ProtocolError(core::detail::concat("node '", sender(), "' sent a ",
-                                                 type_name(type()), " whose payload (",
-                                                 payload.size(), " bytes) does not parse"));
+        throw ProtocolError(core::detail::concat("node '", sender(), "' sent a ", type_name(type()),
+                                                 " whose payload (", payload.size(),
+                                                 " bytes) does not parse"));
     }
 }
 
@@ -30,9 +29,8 @@ const Array& Message::array(const std::string& name, v1::DType dtype, std::uint3
                             std::int64_t expected_count) const {
     const Array* a = find(name);
     auto fail = [&](const std::string& what) {
-        throw ProtocolError(core::detail::concat("node '", sender(), "' sent a ",
-                                                 type_name(type()), " at tick ", tick(), " ",
-                                                 what));
+        throw ProtocolError(core::detail::concat("node '", sender(), "' sent a ", type_name(type()),
+                                                 " at tick ", tick(), " ", what));
     };
     if (!a) fail("without the array '" + name + "'");
     if (a->descriptor().dtype() != dtype)

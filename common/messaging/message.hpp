@@ -24,7 +24,7 @@ std::string type_name(v1::MessageType type);
 // A message that breaks the protocol (bad frames, wrong content): the coordinator ends the
 // run naming the sender; a node reports it as an Error.
 class ProtocolError : public core::Error {
-public:
+  public:
     using core::Error::Error;
 };
 

@@ -32,12 +32,12 @@ std::string host_name() {
 // The heartbeat connection: sends the node's progress every interval and watches that the
 // coordinator is still there (it sends heartbeats too). Owns its own socket and thread.
 class HeartbeatThread {
-public:
+  public:
     HeartbeatThread(messaging::Context& ctx, const NodeOptions& opt, const std::string& identity,
                     const std::string& run_id, const v1::Welcome& welcome, Progress& progress)
         : progress_(progress) {
-        endpoint_ = std::make_unique<messaging::Endpoint>(messaging::Endpoint::connect_dealer(
-            ctx, opt.endpoint, identity + ".hb", opt.name));
+        endpoint_ = std::make_unique<messaging::Endpoint>(
+            messaging::Endpoint::connect_dealer(ctx, opt.endpoint, identity + ".hb", opt.name));
         endpoint_->set_run_id(run_id);
         interval_ = std::chrono::duration<double>(welcome.heartbeat_interval_s());
         timeout_ = std::chrono::duration<double>(welcome.coordinator_timeout_s());
@@ -51,7 +51,7 @@ public:
     bool coordinator_lost() const { return lost_; }
     messaging::ChannelStats stats() const { return endpoint_->stats(); }  // after stop()
 
-private:
+  private:
     void loop() {
         auto last_heard = Clock::now();
         auto next_send = Clock::now();
@@ -83,7 +83,7 @@ private:
 };
 
 class Runner {
-public:
+  public:
     Runner(const NodeOptions& opt, NodeSolver& solver)
         : opt_(opt), solver_(solver), identity_(unique_identity(opt.name)) {}
 
@@ -97,8 +97,8 @@ public:
             messaging::Endpoint::connect_dealer(ctx_, opt_.endpoint, identity_, opt_.name));
         int code = handshake();
         if (code != exit_ok) return code;
-        heartbeat_ = std::make_unique<HeartbeatThread>(ctx_, opt_, identity_, run_id_, welcome_,
-                                                       progress_);
+        heartbeat_ =
+            std::make_unique<HeartbeatThread>(ctx_, opt_, identity_, run_id_, welcome_, progress_);
         code = serve();
         heartbeat_->stop();
         if (code == exit_ok) {
@@ -120,7 +120,7 @@ public:
         return code;
     }
 
-private:
+  private:
     void send(v1::MessageType type, const google::protobuf::MessageLite& payload,
               std::vector<messaging::Array> arrays) {
         std::string body;
@@ -241,9 +241,9 @@ private:
         const std::int64_t tick = solver_.tick();
         if (a.target_tick() < tick || (a.target_tick() > tick && a.substeps() < 1) ||
             (a.target_tick() == tick && a.substeps() != 0))
-            throw messaging::ProtocolError(core::detail::concat(
-                "cannot advance from tick ", tick, " to tick ", a.target_tick(), " in ",
-                a.substeps(), " substeps"));
+            throw messaging::ProtocolError(core::detail::concat("cannot advance from tick ", tick,
+                                                                " to tick ", a.target_tick(),
+                                                                " in ", a.substeps(), " substeps"));
         const auto t0 = Clock::now();
         progress_.begin(a.substeps());
         try {
@@ -256,7 +256,8 @@ private:
         solver_.outputs(a, out);
         const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
         compute_s_ += dt;
-        for (auto& o : out) send(o.type, *o.payload, std::move(o.arrays));
+        for (auto& o : out)
+            send(o.type, *o.payload, std::move(o.arrays));
         v1::Advanced done;
         done.set_tick_reached(solver_.tick());
         done.set_substeps_done(a.substeps());
@@ -296,9 +297,9 @@ int node_main(int argc, char** argv, const std::string& program, const std::stri
     opt.name = default_name;
     opt.software = "granair " + program + " 0.1.0";
     CLI::App app{"granair " + program +
-                 ": a solver node. It is started by the coordinator (or by hand, for a scene "
-                 "with nodes.launch: external) and gets its part of the scene over the "
-                 "protocol; it reads no files.",
+                     ": a solver node. It is started by the coordinator (or by hand, for a scene "
+                     "with nodes.launch: external) and gets its part of the scene over the "
+                     "protocol; it reads no files.",
                  program};
     app.add_option("--connect", opt.endpoint,
                    "the coordinator's endpoint, e.g. ipc:///tmp/granair-x/c.sock or "

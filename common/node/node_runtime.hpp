@@ -13,21 +13,21 @@
 namespace granair::node {
 
 struct NodeOptions {
-    std::string endpoint;     // the coordinator's endpoint
-    std::string name;         // node name, unique in a run
-    std::string trace_path;   // "" = no trace
-    double wait_s = 60;       // how long to wait for the coordinator's Welcome
-    std::string software;     // "granair dem-node 0.1.0"
+    std::string endpoint;    // the coordinator's endpoint
+    std::string name;        // node name, unique in a run
+    std::string trace_path;  // "" = no trace
+    double wait_s = 60;      // how long to wait for the coordinator's Welcome
+    std::string software;    // "granair dem-node 0.1.0"
 };
 
 // Exit codes of a node process.
 enum NodeExit : int {
-    exit_ok = 0,          // shut down by the coordinator
-    exit_failed = 1,      // the solver failed; an Error was sent
-    exit_usage = 2,       // bad command line
-    exit_rejected = 3,    // the coordinator refused the handshake
-    exit_lost = 4,        // no coordinator (never answered, or went silent)
-    exit_protocol = 5,    // the coordinator broke the protocol
+    exit_ok = 0,        // shut down by the coordinator
+    exit_failed = 1,    // the solver failed; an Error was sent
+    exit_usage = 2,     // bad command line
+    exit_rejected = 3,  // the coordinator refused the handshake
+    exit_lost = 4,      // no coordinator (never answered, or went silent)
+    exit_protocol = 5,  // the coordinator broke the protocol
 };
 
 // Runs the node to the end; returns its exit code. Never throws.

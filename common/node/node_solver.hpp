@@ -19,7 +19,7 @@ namespace granair::node {
 // after each substep; step() throws Cancelled once the runtime has decided to stop (the
 // coordinator went silent), so a long interval ends promptly.
 class Progress {
-public:
+  public:
     struct Cancelled {};
     void begin(std::int64_t substeps_total) {
         substep_ = 0;
@@ -41,7 +41,7 @@ public:
     std::int64_t total() const { return total_; }
     bool busy() const { return busy_; }
 
-private:
+  private:
     std::atomic<std::int64_t> tick_{0}, substep_{0}, total_{0};
     std::atomic<bool> busy_{false}, cancel_{false};
 };
@@ -55,7 +55,7 @@ struct OutMessage {
 using Outbox = std::vector<OutMessage>;
 
 class NodeSolver {
-public:
+  public:
     virtual ~NodeSolver() = default;
     virtual v1::Role role() const = 0;
     virtual v1::Capabilities capabilities() const = 0;

@@ -19,8 +19,8 @@ double monotonic_s() {
 
 Trace::Trace(const std::string& path, std::string node) : node_(std::move(node)) {
     file_ = std::fopen(path.c_str(), "w");
-    core::check(file_ != nullptr, "cannot write the trace file '", path, "': ",
-                std::strerror(errno));
+    core::check(file_ != nullptr, "cannot write the trace file '", path,
+                "': ", std::strerror(errno));
 }
 
 Trace::~Trace() {
@@ -68,11 +68,11 @@ void Trace::record(const char* dir, v1::MessageType type, std::int64_t tick, std
         extra += "]";
     }
     std::lock_guard lock(mutex_);
-    std::fprintf(file_, "{\"t\":%.6f,\"node\":\"%s\",\"dir\":\"%s\",\"type\":\"%s\",\"tick\":%lld,"
+    std::fprintf(file_,
+                 "{\"t\":%.6f,\"node\":\"%s\",\"dir\":\"%s\",\"type\":\"%s\",\"tick\":%lld,"
                  "\"seq\":%llu%s}\n",
                  monotonic_s(), node_.c_str(), dir, messaging::type_name(type).c_str(),
-                 static_cast<long long>(tick), static_cast<unsigned long long>(seq),
-                 extra.c_str());
+                 static_cast<long long>(tick), static_cast<unsigned long long>(seq), extra.c_str());
     std::fflush(file_);
 }
 

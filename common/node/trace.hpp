@@ -14,7 +14,7 @@
 namespace granair::node {
 
 class Trace {
-public:
+  public:
     Trace() = default;
     explicit Trace(const std::string& path, std::string node);  // throws naming the path
     ~Trace();
@@ -27,7 +27,7 @@ public:
     void record(const char* dir, v1::MessageType type, std::int64_t tick, std::uint64_t seq,
                 const std::string& payload, const std::vector<messaging::Array>& arrays);
 
-private:
+  private:
     std::FILE* file_ = nullptr;
     std::string node_;
     std::mutex mutex_;

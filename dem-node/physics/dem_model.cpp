@@ -50,9 +50,9 @@ DemModel::DemModel(const ParticleSpec& spec, const Vec3& gravity, double dt)
     std::uniform_real_distribution<double> u(-jitter, jitter);
     for (std::int64_t p = 0; p < n; ++p) {
         const std::int64_t i = p % nx, j = (p / nx) % ny, k = p / (nx * ny);
-        const Vec3 site = spec.region.min + Vec3::Constant(spec.radius + jitter) +
-                          s * Vec3(static_cast<double>(i), static_cast<double>(j),
-                                   static_cast<double>(k));
+        const Vec3 site =
+            spec.region.min + Vec3::Constant(spec.radius + jitter) +
+            s * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
         position_.col(p) = site + Vec3(u(rng), u(rng), u(rng));
         id_[static_cast<std::size_t>(p)] = static_cast<std::uint64_t>(p);
     }
@@ -88,7 +88,8 @@ std::vector<double> DemModel::void_fraction(const GridShape& grid) const {
         if (c >= 0) solid[static_cast<std::size_t>(c)] += volume_[p];
     }
     const double cell_volume = grid.cell_volume();
-    for (double& s : solid) s = std::max(0.0, 1.0 - s / cell_volume);
+    for (double& s : solid)
+        s = std::max(0.0, 1.0 - s / cell_volume);
     return solid;
 }
 

@@ -34,7 +34,7 @@ std::int64_t lattice_capacity(const Lattice& region, double radius);
 using core::GridShape;
 
 class DemModel {
-public:
+  public:
     DemModel(const ParticleSpec& spec, const Vec3& gravity, double dt);
 
     // One step of dt: v += (g + F_p/m) dt; x += v dt.
@@ -56,7 +56,7 @@ public:
     const Eigen::VectorXd& radius() const { return radius_; }
     double dt() const { return dt_; }
 
-private:
+  private:
     double dt_;
     Vec3 gravity_;
     std::vector<std::uint64_t> id_;

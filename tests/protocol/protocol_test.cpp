@@ -50,7 +50,7 @@ struct RunResult {
 };
 
 class ProtocolTest : public ::testing::Test {
-protected:
+  protected:
     std::string write_scene(const std::string& text) {
         const std::string p = dir_ / "scene.yaml";
         write_file(p, text);
@@ -58,9 +58,8 @@ protected:
     }
     std::vector<std::string> coordinator_argv(const std::string& scene,
                                               std::vector<std::string> extra = {}) {
-        std::vector<std::string> a = {bin("coordinator"), scene,           "--out",
-                                      dir_ / "out",       "--progress",    "never",
-                                      "--trace",          dir_.path()};
+        std::vector<std::string> a = {bin("coordinator"), scene,   "--out",   dir_ / "out",
+                                      "--progress",       "never", "--trace", dir_.path()};
         a.insert(a.end(), extra.begin(), extra.end());
         return a;
     }
@@ -120,8 +119,8 @@ TEST_F(ProtocolTest, HandshakeThenSetupThenShutdownInThatOrder) {
     for (const std::string node : {"dem", "cfd"}) {
         std::vector<std::string> seq;
         for (const auto& l : trace(node))
-            if (l["dir"] != "start") seq.push_back(l["dir"].get<std::string>() + " " +
-                                                   l["type"].get<std::string>());
+            if (l["dir"] != "start")
+                seq.push_back(l["dir"].get<std::string>() + " " + l["type"].get<std::string>());
         ASSERT_GE(seq.size(), 5u);
         EXPECT_EQ(seq[0], "send HELLO");
         EXPECT_EQ(seq[1], "recv WELCOME");
@@ -135,8 +134,8 @@ TEST_F(ProtocolTest, HandshakeThenSetupThenShutdownInThatOrder) {
 
 TEST_F(ProtocolTest, NodeOfAnotherMajorVersionIsRefusedNamingBothVersions) {
     const std::string ep = "ipc://" + (dir_ / "c.sock");
-    const auto scene = write_scene(scene_text(false, "nodes: {launch: external, endpoint: " + ep +
-                                                         ", handshake_timeout: 20}\n"));
+    const auto scene = write_scene(scene_text(
+        false, "nodes: {launch: external, endpoint: " + ep + ", handshake_timeout: 20}\n"));
     Process coord(coordinator_argv(scene), dir_ / "coordinator.log");
     Process node({bin("fault_node"), "--connect", ep, "--role", "dem", "--name", "dem",
                   "--protocol-major", "2"},
@@ -193,8 +192,8 @@ TEST_P(MessageOrder, EveryMessageInOrderWithTheRightTicks) {
     // Expected command stream of each node (what it receives after SETUP), with the data
     // tick of each input: serial gives the gas the DEM's newest fields (tick t), parallel the
     // previous interval's (t - n); the DEM always gets the gas's fields of the interval start.
-    std::vector<std::string> dem_expect = {"ADVANCE 0/0"}, cfd_expect = {"GRID_FIELDS@0",
-                                                                         "ADVANCE 0/0"};
+    std::vector<std::string> dem_expect = {"ADVANCE 0/0"},
+                             cfd_expect = {"GRID_FIELDS@0", "ADVANCE 0/0"};
     for (std::int64_t k = 1; k <= intervals; ++k) {
         const std::int64_t t = k * n;
         dem_expect.push_back("GRID_FIELDS@" + std::to_string(t - n));
@@ -235,15 +234,16 @@ TEST_P(MessageOrder, EveryMessageInOrderWithTheRightTicks) {
             if (l["dir"] == "send" && l["type"] == "ADVANCED")
                 reached.push_back(l["tick_reached"].get<long>());
         std::vector<std::int64_t> want = {0};
-        for (std::int64_t k = 1; k <= intervals; ++k) want.push_back(k * n);
+        for (std::int64_t k = 1; k <= intervals; ++k)
+            want.push_back(k * n);
         EXPECT_EQ(reached, want) << node;
     }
 
     // Serial: the gas starts interval k only after the DEM has finished it, and the DEM
     // starts interval k+1 only after the gas has finished k (CLOCK_MONOTONIC stamps).
     if (serial) {
-        auto stamp = [&](const std::string& node, const std::string& dir,
-                         const std::string& type, const char* key, std::int64_t tick) {
+        auto stamp = [&](const std::string& node, const std::string& dir, const std::string& type,
+                         const char* key, std::int64_t tick) {
             for (const auto& l : trace(node))
                 if (l["dir"] == dir && l["type"] == type && l.value(key, -1L) == tick)
                     return l["t"].get<double>();
@@ -268,13 +268,12 @@ TEST_P(MessageOrder, EveryMessageInOrderWithTheRightTicks) {
 
 INSTANTIATE_TEST_SUITE_P(SerialAndParallel, MessageOrder,
                          ::testing::Values(OrderCase{"serial", 1, 1}, OrderCase{"serial", 7, 7},
-                                           OrderCase{"serial", 50, 5},
-                                           OrderCase{"parallel", 1, 1},
+                                           OrderCase{"serial", 50, 5}, OrderCase{"parallel", 1, 1},
                                            OrderCase{"parallel", 7, 7},
                                            OrderCase{"parallel", 50, 5}),
                          [](const auto& param_info) {
-                             return param_info.param.order + "_" + std::to_string(param_info.param.interval) +
-                                    "_substeps";
+                             return param_info.param.order + "_" +
+                                    std::to_string(param_info.param.interval) + "_substeps";
                          });
 
 // ---------------------------------------------------------------- faults
@@ -287,8 +286,9 @@ constexpr double kMargin = 2.0;
 
 std::string fault_scene(double duration = 0.0006) {
     std::ostringstream s;
-    s << scene_text(true) << "nodes: {heartbeat_interval: 0.1, heartbeat_timeout: "
-      << kHeartbeatTimeout << ", progress_timeout: " << kProgressTimeout << "}\n";
+    s << scene_text(true)
+      << "nodes: {heartbeat_interval: 0.1, heartbeat_timeout: " << kHeartbeatTimeout
+      << ", progress_timeout: " << kProgressTimeout << "}\n";
     std::string text = s.str();
     const std::string from = "duration: 0.0006";
     text.replace(text.find(from), from.size(), "duration: " + std::to_string(duration));
@@ -296,7 +296,7 @@ std::string fault_scene(double duration = 0.0006) {
 }
 
 class FaultTest : public ProtocolTest {
-protected:
+  protected:
     // Runs the gas scene with a fault_node as the DEM node.
     RunResult run_fault(const std::string& fault) {
         return run(write_scene(fault_scene()),
@@ -388,7 +388,8 @@ TEST_F(FaultTest, FrozenNodeIsDetectedAtTheHeartbeatDeadline) {
     const auto t0 = std::chrono::steady_clock::now();
     ::kill(static_cast<pid_t>(pid), SIGSTOP);  // frozen: no replies, no heartbeats
     const auto r = finish(coord, 20s);
-    const double after = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double after =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(r.code, 3) << r.log;
     EXPECT_NE(r.log.find("not even a heartbeat"), std::string::npos) << r.log;
     EXPECT_LT(after, kHeartbeatTimeout + kMargin);
@@ -415,28 +416,34 @@ class ExternalNodes : public ProtocolTest, public ::testing::WithParamInterface<
 TEST_P(ExternalNodes, NodesStartedByHandBeforeOrAfterTheCoordinator) {
     const bool nodes_first = GetParam() == "nodes_first";
     const std::string ep = "ipc://" + (dir_ / "c.sock");
-    const auto scene = write_scene(scene_text(true, "nodes: {launch: external, endpoint: " + ep +
-                                                        ", handshake_timeout: 30}\n"));
+    const auto scene = write_scene(scene_text(
+        true, "nodes: {launch: external, endpoint: " + ep + ", handshake_timeout: 30}\n"));
     std::unique_ptr<Process> coord, dem, cfd;
     auto start_nodes = [&] {
-        dem = std::make_unique<Process>(
-            std::vector<std::string>{bin("dem-node"), "--connect", ep, "--trace", dir_ / "dem.trace"},
-            dir_ / "dem.log");
-        cfd = std::make_unique<Process>(
-            std::vector<std::string>{bin("cfd-node"), "--connect", ep, "--trace", dir_ / "cfd.trace"},
-            dir_ / "cfd.log");
+        dem = std::make_unique<Process>(std::vector<std::string>{bin("dem-node"), "--connect", ep,
+                                                                 "--trace", dir_ / "dem.trace"},
+                                        dir_ / "dem.log");
+        cfd = std::make_unique<Process>(std::vector<std::string>{bin("cfd-node"), "--connect", ep,
+                                                                 "--trace", dir_ / "cfd.trace"},
+                                        dir_ / "cfd.log");
     };
     if (nodes_first) {
         start_nodes();
         // The nodes are up and have said Hello into the void (ZeroMQ queues it).
-        ASSERT_TRUE(wait_until([&] { return trace_has("dem", "send", "HELLO", 0) &&
-                                            trace_has("cfd", "send", "HELLO", 0); }, 10s));
+        ASSERT_TRUE(wait_until(
+            [&] {
+                return trace_has("dem", "send", "HELLO", 0) && trace_has("cfd", "send", "HELLO", 0);
+            },
+            10s));
         coord = std::make_unique<Process>(coordinator_argv(scene), dir_ / "coordinator.log");
     } else {
         coord = std::make_unique<Process>(coordinator_argv(scene), dir_ / "coordinator.log");
-        ASSERT_TRUE(wait_until([&] { return !read_file(dir_ / "coordinator.log").empty() &&
-                                            read_file(dir_ / "coordinator.log").find(
-                                                "waiting for") != std::string::npos; }, 10s));
+        ASSERT_TRUE(wait_until(
+            [&] {
+                return !read_file(dir_ / "coordinator.log").empty() &&
+                       read_file(dir_ / "coordinator.log").find("waiting for") != std::string::npos;
+            },
+            10s));
         start_nodes();
     }
     const auto r = finish(*coord, 60s);

@@ -101,15 +101,15 @@ int main(int argc, char** argv) {
     ep.send(v1::HELLO, hello, 0);
 
     v1::Welcome welcome;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_s);
     while (true) {
         if (std::chrono::steady_clock::now() > deadline) return 4;
         auto r = ep.receive(50ms);
         if (r.status == messaging::ReceiveStatus::timeout) continue;
         if (r.status != messaging::ReceiveStatus::message) return 5;
         if (r.message.type() == v1::REJECT) {
-            std::cerr << "fault_node: rejected: " << r.message.parse<v1::Reject>().reason()
-                      << "\n";
+            std::cerr << "fault_node: rejected: " << r.message.parse<v1::Reject>().reason() << "\n";
             return 3;
         }
         if (r.message.type() == v1::WELCOME) {
@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
         }
     }
     ep.set_run_id(welcome.run_id());
+    ep.set_checksum_arrays(welcome.checksum_arrays());
     std::thread hb(heartbeats, std::ref(ctx), std::cref(o), identity, welcome);
     auto finish = [&](int code) {
         g_stop = true;
@@ -141,7 +142,8 @@ int main(int argc, char** argv) {
                 v1::Ready ready;
                 if (setup.has_dem()) {
                     particles = setup.dem().particles().count();
-                    if (setup.gas_coupled()) grid = messaging::from_proto(setup.dem().coupling_grid());
+                    if (setup.gas_coupled())
+                        grid = messaging::from_proto(setup.dem().coupling_grid());
                     ready.set_particle_count(particles);
                 } else {
                     grid = messaging::from_proto(setup.cfd().grid());
@@ -161,7 +163,8 @@ int main(int argc, char** argv) {
                 g_substep = 0;
                 for (std::int64_t s = 0; s < a.substeps(); ++s) {
                     if (fault_now && kind == "hang") {
-                        while (!g_stop && !g_lost) std::this_thread::sleep_for(10ms);
+                        while (!g_stop && !g_lost)
+                            std::this_thread::sleep_for(10ms);
                         return finish(4);
                     }
                     ++g_substep;
@@ -172,7 +175,8 @@ int main(int argc, char** argv) {
                 if (fault_now && kind == "garbage") {
                     std::mt19937 rng(42);
                     std::string junk(64, '\0');
-                    for (char& c : junk) c = static_cast<char>(rng());
+                    for (char& c : junk)
+                        c = static_cast<char>(rng());
                     ep.send_raw({junk, junk});
                     break;
                 }
@@ -204,7 +208,8 @@ int main(int argc, char** argv) {
                     ps.set_time_s(time);
                     ps.set_count(particles);
                     std::vector<std::uint64_t> ids(particles);
-                    for (std::uint64_t i = 0; i < particles; ++i) ids[i] = i;
+                    for (std::uint64_t i = 0; i < particles; ++i)
+                        ids[i] = i;
                     std::vector<messaging::Array> arrays;
                     arrays.push_back(messaging::Array::u64("id", std::move(ids)));
                     for (const char* n : {"position", "velocity", "angular_velocity"})
@@ -225,10 +230,10 @@ int main(int argc, char** argv) {
                         arrays.push_back(
                             messaging::Array::f64("void_fraction", std::vector<double>(n, 1.0), 1));
                     } else {
-                        arrays.push_back(messaging::Array::f64(
-                            "gas_velocity", std::vector<double>(3 * n, 0.0), 3));
-                        arrays.push_back(messaging::Array::f64(
-                            "pressure_gradient", std::vector<double>(3 * n, 0.0), 3));
+                        arrays.push_back(messaging::Array::f64("gas_velocity",
+                                                               std::vector<double>(3 * n, 0.0), 3));
+                        arrays.push_back(messaging::Array::f64("pressure_gradient",
+                                                               std::vector<double>(3 * n, 0.0), 3));
                     }
                     ep.send(v1::GRID_FIELDS, f, tick, std::move(arrays));
                 }

@@ -14,7 +14,9 @@
 
 namespace granair::testing {
 
-std::string bin(const std::string& program) { return std::string(GRANAIR_BIN_DIR) + "/" + program; }
+std::string bin(const std::string& program) {
+    return std::string(GRANAIR_BIN_DIR) + "/" + program;
+}
 std::string source(const std::string& relative) {
     return std::string(GRANAIR_SOURCE_DIR) + "/" + relative;
 }
@@ -29,10 +31,10 @@ TempDir::~TempDir() {
     std::filesystem::remove_all(path_, ec);
 }
 
-Process::Process(std::vector<std::string> argv, const std::string& log_path)
-    : log_path_(log_path) {
+Process::Process(std::vector<std::string> argv, const std::string& log_path) : log_path_(log_path) {
     std::vector<char*> args;
-    for (auto& a : argv) args.push_back(a.data());
+    for (auto& a : argv)
+        args.push_back(a.data());
     args.push_back(nullptr);
     pid_ = ::fork();
     if (pid_ < 0) throw std::runtime_error("fork failed");
@@ -73,11 +75,15 @@ std::optional<int> Process::wait(std::chrono::milliseconds timeout) {
     return std::nullopt;
 }
 
-bool Process::running() { return !wait(0ms).has_value(); }
+bool Process::running() {
+    return !wait(0ms).has_value();
+}
 void Process::signal(int sig) {
     if (pid_ > 0 && !code_) ::kill(pid_, sig);
 }
-std::string Process::log() const { return read_file(log_path_); }
+std::string Process::log() const {
+    return read_file(log_path_);
+}
 
 bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;

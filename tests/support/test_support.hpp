@@ -14,12 +14,12 @@ namespace granair::testing {
 using namespace std::chrono_literals;
 
 // Paths of the built programs (bin/ of the build tree) and of the source tree.
-std::string bin(const std::string& program);  // e.g. bin("coordinator")
+std::string bin(const std::string& program);      // e.g. bin("coordinator")
 std::string source(const std::string& relative);  // e.g. source("configs/die_filling.yaml")
 
 // A fresh directory under /tmp, removed with everything in it at destruction.
 class TempDir {
-public:
+  public:
     TempDir();
     ~TempDir();
     TempDir(const TempDir&) = delete;
@@ -27,14 +27,14 @@ public:
     const std::string& path() const { return path_; }
     std::string operator/(const std::string& name) const { return path_ + "/" + name; }
 
-private:
+  private:
     std::string path_;
 };
 
 // A child process; stdout and stderr go to `log_path` (or are inherited when empty).
 // The destructor kills it (SIGKILL) if it still runs and reaps it, within a bounded time.
 class Process {
-public:
+  public:
     Process(std::vector<std::string> argv, const std::string& log_path = {});
     ~Process();
     Process(const Process&) = delete;
@@ -47,7 +47,7 @@ public:
     void signal(int sig);
     std::string log() const;  // what it printed so far
 
-private:
+  private:
     pid_t pid_ = -1;
     std::optional<int> code_;
     std::string log_path_;

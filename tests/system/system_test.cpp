@@ -22,9 +22,10 @@ struct SceneRun {
 
 SceneRun run_scene(const TempDir& dir, const std::string& scene,
                    const std::vector<std::string>& sets) {
-    std::vector<std::string> argv = {bin("coordinator"), source(scene), "--out", dir / "out",
-                                     "--progress", "never"};
-    for (const auto& s : sets) argv.insert(argv.end(), {"--set", s});
+    std::vector<std::string> argv = {bin("coordinator"), source(scene), "--out",
+                                     dir / "out",        "--progress",  "never"};
+    for (const auto& s : sets)
+        argv.insert(argv.end(), {"--set", s});
     Process p(argv, dir / "coordinator.log");
     SceneRun r;
     r.code = p.wait(240s).value_or(-1);
@@ -89,7 +90,8 @@ TEST(DefaultScene, RunsInAirAndWritesSummaryAndResultsThatReadBack) {
         if (fields.names[k] == "void_fraction") {
             found = true;
             double solid = 0;
-            for (double e : fields.data[k]) solid += (1 - e) * cell_volume;
+            for (double e : fields.data[k])
+                solid += (1 - e) * cell_volume;
             // Round-off of summing 2048 cells: relative 1e-12 is far above it.
             EXPECT_NEAR(solid / (5000 * vp), 1.0, 1e-12);
         }
@@ -116,8 +118,8 @@ TEST(DefaultScene, ParallelCouplingGivesTheSameParticlesAsSerialForGasAtRest) {
     // With the gas at rest its fields do not change, so the one-interval lag of parallel
     // coupling must not change the particles: both orders give identical frames.
     TempDir a, b;
-    const auto ra = run_scene(a, "configs/die_filling.yaml",
-                              {"scene.duration=0.004", "coupling.order=serial"});
+    const auto ra =
+        run_scene(a, "configs/die_filling.yaml", {"scene.duration=0.004", "coupling.order=serial"});
     const auto rb = run_scene(b, "configs/die_filling.yaml",
                               {"scene.duration=0.004", "coupling.order=parallel"});
     ASSERT_EQ(ra.code, 0) << ra.log;

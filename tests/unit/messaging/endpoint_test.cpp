@@ -12,7 +12,7 @@ namespace {
 using namespace std::chrono_literals;
 
 class EndpointTest : public ::testing::Test {
-protected:
+  protected:
     EndpointTest()
         : router_(Endpoint::bind_router(ctx_, "ipc://" + (dir_ / "e.sock"), "coordinator")),
           dealer_(Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-1", "dem")) {}
@@ -52,8 +52,9 @@ TEST_F(EndpointTest, PayloadAndArraysArriveIntactWithSenderTickAndSequence) {
     ps.set_tick(42);
     ps.set_count(2);
     const std::vector<double> pos = {0.5, -1.25, 3e-7, 7, 8, 9};
-    ASSERT_TRUE(dealer_.send(v1::PARTICLE_STATE, ps, 42,
-                             {Array::u64("id", {11, 12}), Array::copy_f64("position", pos.data(), 2, 3)}));
+    ASSERT_TRUE(
+        dealer_.send(v1::PARTICLE_STATE, ps, 42,
+                     {Array::u64("id", {11, 12}), Array::copy_f64("position", pos.data(), 2, 3)}));
     auto r = receive();
     ASSERT_EQ(r.status, ReceiveStatus::message) << r.error;
     EXPECT_EQ(r.peer, "node-1");
