@@ -170,12 +170,17 @@ int main(int argc, char** argv) {
                     peer_id = r.peer;
                 }
                 for (std::size_t n : sizes) {
-                    const int k = reps > 0 ? reps : (n <= 1000 ? 200 : n <= 100000 ? 50 : 20);
+                    const int k = reps > 0 ? reps : (n <= 1000 ? 200 : n <= 100000 ? 50 : 30);
                     State s(n);
                     const std::size_t bytes = 8 * n * 11;  // id + 3 x 3-vectors + radius
                     // Round trips: copy + send, peer receives, checks, copies, sends back, we
                     // receive.
                     std::vector<double> rtt;
+                    // The memcpy of the same bytes between two pre-faulted buffers, timed after
+                    // each round trip, so both see the same machine state (this VM's memory
+                    // bandwidth drifts by tens of percent).
+                    std::vector<char> a(bytes, 1), b(bytes, 2);
+                    std::vector<double> mc;
                     for (int i = -3; i < k; ++i) {  // 3 warm-up round trips
                         auto take = [&] {
                             return snapshot(n, s.id.data(), s.position.data(), s.velocity.data(),
@@ -198,22 +203,17 @@ int main(int argc, char** argv) {
                         }
                         if (i >= 0)
                             rtt.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-                    }
-                    // memcpy of the same bytes between two pre-faulted buffers.
-                    std::vector<char> a(bytes, 1), b(bytes, 2);
-                    std::vector<double> mc;
-                    for (int i = 0; i < std::max(k, 10); ++i) {
-                        const auto t0 = Clock::now();
+                        const auto t1 = Clock::now();
                         std::memcpy(b.data(), a.data(), bytes);
-                        mc.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-                        a[static_cast<std::size_t>(i) % bytes] =
-                            b[bytes - 1];  // keep the copy alive
+                        if (i >= 0)
+                            mc.push_back(std::chrono::duration<double>(Clock::now() - t1).count());
+                        a[static_cast<std::size_t>(i + 3) % bytes] = b[bytes - 1];  // keep it
                     }
                     const double exchange = median(rtt) / 2, copy = median(mc);
-                    std::printf("| %zu | %.1f | %s | %s | %.3f | %.2f | %.3f | %.2f |\n", n,
+                    std::printf("| %zu | %.1f | %s | %s | %s | %.3f | %.2f | %.3f | %.2f |\n", n,
                                 bytes / 1e6, transport.c_str(), with_sums ? "yes" : "no",
-                                1e3 * exchange, bytes / exchange / 1e9, 1e3 * copy,
-                                exchange / copy);
+                                with_snapshot ? "yes" : "no", 1e3 * exchange,
+                                bytes / exchange / 1e9, 1e3 * copy, exchange / copy);
                     std::fflush(stdout);
                     results.push_back({{"particles", n},
                                        {"bytes", bytes},

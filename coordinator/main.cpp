@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
     app.add_option("--set", overrides,
                    "override a scene key: --set dem.dt=1e-6 --set coupling.order=parallel "
                    "(repeatable; the value is YAML, so lists work: --set dem.gravity=[0,0,0])")
+        ->allow_extra_args(false)  // one value per --set, so the scene can follow it
         ->take_all();
     app.add_option("--out", out_dir, "output directory (created if missing)")
         ->capture_default_str();

@@ -140,3 +140,28 @@ TEST(DefaultScene, BadOverrideStopsBeforeAnyNodeStarts) {
 
 }  // namespace
 }  // namespace granair::testing
+
+namespace granair::testing {
+namespace {
+
+// The command line: --set may come before or after the scene, each taking one value.
+TEST(CommandLine, SetOverridesBeforeAndAfterTheSceneAreApplied) {
+    TempDir dir;
+    Process p({bin("coordinator"), "--set", "scene.duration=0.001",
+               source("configs/die_filling_vacuum.yaml"), "--set", "dem.dt=2e-5", "--check"},
+              dir / "log");
+    ASSERT_EQ(p.wait(30s), 0) << p.log();
+    EXPECT_NE(p.log().find("ok (50 ticks, vacuum)"), std::string::npos) << p.log();  // 1e-3/2e-5
+}
+
+TEST(CommandLine, UnknownOptionIsABadArgumentAndHelpSucceeds) {
+    TempDir dir;
+    Process bad({bin("coordinator"), "--no-such-option"}, dir / "bad.log");
+    EXPECT_EQ(bad.wait(30s), 2) << bad.log();
+    Process help({bin("coordinator"), "--help"}, dir / "help.log");
+    EXPECT_EQ(help.wait(30s), 0);
+    EXPECT_NE(help.log().find("Exit codes"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace granair::testing
