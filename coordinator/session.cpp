@@ -320,11 +320,16 @@ class Session {
         while (true) {
             check_interrupt();
             check_spawned();
-            check_liveness();
             send_heartbeats();
             if (deadline && Clock::now() > *deadline) throw RunError(what);
             auto r = endpoint_->receive(20ms);
-            if (r.status == messaging::ReceiveStatus::timeout) continue;
+            if (r.status == messaging::ReceiveStatus::timeout) {
+                // Silence is judged only when nothing is waiting to be read: after the
+                // coordinator itself was busy (writing a large frame), the nodes' heartbeats
+                // are still queued and must not count as silence.
+                check_liveness();
+                continue;
+            }
             const bool hb_peer = r.peer.size() > 3 && r.peer.ends_with(".hb");
             Node* n = node_by_identity(hb_peer ? r.peer.substr(0, r.peer.size() - 3) : r.peer);
             if (r.status == messaging::ReceiveStatus::malformed) {

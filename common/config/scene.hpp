@@ -73,7 +73,7 @@ struct Nodes {
     std::string endpoint;                  // external: where the coordinator binds
     double handshake_timeout = 10;         // s, for every node to say Hello and be Ready
     double heartbeat_interval = 0.2;       // s
-    double heartbeat_timeout = 3;          // s of silence after which a node is dead
+    double heartbeat_timeout = 10;         // s of silence after which a node is dead
     double progress_timeout = 30;          // s without progress after which a node is hung
     ChecksumArrays checksum_arrays = ChecksumArrays::automatic;  // of bulk array frames
 };

@@ -89,7 +89,7 @@ std::vector<KeySpec> make_keys() {
          "Time for every node to say Hello and be Ready."},
         {"nodes.heartbeat_interval",T::number,  "s",      "0.2",           open_closed(0, 60),   {},
          "Time between heartbeats."},
-        {"nodes.heartbeat_timeout", T::number,  "s",      "3",             open_closed(0, 3600), {},
+        {"nodes.heartbeat_timeout", T::number,  "s",      "10",            open_closed(0, 3600), {},
          "Silence after which a node is dead; above heartbeat_interval."},
         {"nodes.progress_timeout",  T::number,  "s",      "30",           open_closed(0, 86400), {},
          "Time without progress after which a node is hung."},
