@@ -107,9 +107,7 @@ void* make_socket(Context& context, int type) {
     core::check(s != nullptr, "cannot create a ZeroMQ socket: ", zmq_strerror(zmq_errno()));
     // Linger bounds how long closing waits to deliver what is queued (a final Bye).
     ref(s).set(zmq::sockopt::linger, 2000);
-    // Larger kernel socket buffers: fewer wake-ups per large frame.
-    ref(s).set(zmq::sockopt::sndbuf, 4 * 1024 * 1024);
-    ref(s).set(zmq::sockopt::rcvbuf, 4 * 1024 * 1024);
+
     return s;
 }
 }  // namespace
