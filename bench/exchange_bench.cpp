@@ -51,13 +51,14 @@ struct State {
 // Copies the arrays into fresh message buffers: the snapshot a producer takes of its state
 // (what DemSolver::outputs does).
 std::vector<messaging::Array> snapshot(std::size_t n, const std::uint64_t* id, const double* pos,
-                                       const double* vel, const double* omega, const double* rad) {
+                                       const double* vel, const double* omega, const double* rad,
+                                       messaging::ShmPool* pool = nullptr) {
     std::vector<messaging::Array> arrays;
-    arrays.push_back(messaging::Array::copy_u64("id", id, n));
-    arrays.push_back(messaging::Array::copy_f64("position", pos, n, 3));
-    arrays.push_back(messaging::Array::copy_f64("velocity", vel, n, 3));
-    arrays.push_back(messaging::Array::copy_f64("angular_velocity", omega, n, 3));
-    arrays.push_back(messaging::Array::copy_f64("radius", rad, n, 1));
+    arrays.push_back(messaging::Array::copy_u64("id", id, n, pool));
+    arrays.push_back(messaging::Array::copy_f64("position", pos, n, 3, pool));
+    arrays.push_back(messaging::Array::copy_f64("velocity", vel, n, 3, pool));
+    arrays.push_back(messaging::Array::copy_f64("angular_velocity", omega, n, 3, pool));
+    arrays.push_back(messaging::Array::copy_f64("radius", rad, n, 1, pool));
     return arrays;
 }
 
@@ -87,10 +88,11 @@ Views views(const messaging::Message& m) {
 // The echoing peer. snapshot: copy the received arrays into new buffers and send those (a
 // producer's exchange); otherwise forward the received frames as they are (zero copy, what
 // the coordinator does when it passes fields on).
-int serve(const std::string& endpoint, bool checksum_arrays, bool take_snapshot) {
+int serve(const std::string& endpoint, bool checksum_arrays, bool take_snapshot, bool shm) {
     messaging::Context ctx;
     auto ep = messaging::Endpoint::connect_dealer(ctx, endpoint, "peer", "peer");
     ep.set_checksum_arrays(checksum_arrays);
+    ep.enable_shared_memory(shm);
     v1::Ready hello;
     ep.send(v1::READY, hello, 0);
     while (true) {
@@ -99,7 +101,7 @@ int serve(const std::string& endpoint, bool checksum_arrays, bool take_snapshot)
         if (r.message.type() == v1::SHUTDOWN) return 0;
         const Views v = views(r.message);
         if (take_snapshot)
-            send_state(ep, v.n, snapshot(v.n, v.id, v.pos, v.vel, v.omega, v.rad),
+            send_state(ep, v.n, snapshot(v.n, v.id, v.pos, v.vel, v.omega, v.rad, ep.shm_pool()),
                        r.message.tick());
         else
             ep.forward(r.message);
@@ -124,7 +126,8 @@ int main(int argc, char** argv) {
     app.add_option("--serve", serve_endpoint, "(internal) run as the echoing peer");
     bool peer_checksum = true;
     app.add_option("--peer-checksum", peer_checksum, "(internal) the peer checksums arrays");
-    bool peer_snapshot = true;
+    bool peer_snapshot = true, peer_shm = false;
+    app.add_option("--peer-shm", peer_shm, "(internal) the peer uses shared memory");
     app.add_option("--peer-snapshot", peer_snapshot, "(internal) the peer copies arrays");
     std::string handover = "both";
     app.add_option("--snapshot", handover,
@@ -141,7 +144,8 @@ int main(int argc, char** argv) {
     std::vector<bool> snapshot_modes;
     if (handover != "no") snapshot_modes.push_back(true);
     if (handover != "yes") snapshot_modes.push_back(false);
-    if (!serve_endpoint.empty()) return serve(serve_endpoint, peer_checksum, peer_snapshot);
+    if (!serve_endpoint.empty())
+        return serve(serve_endpoint, peer_checksum, peer_snapshot, peer_shm);
 
     const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
     testing::TempDir dir;
@@ -149,17 +153,24 @@ int main(int argc, char** argv) {
     std::cout << "| particles | MB | transport | array checksums | snapshot copy | exchange ms "
                  "| GB/s | memcpy ms | ratio |\n"
               << "|---:|---:|---|---|---|---:|---:|---:|---:|\n";
-    for (const std::string transport : {"ipc", "tcp"})
+    // "shm+ipc": arrays through shared memory, the envelope over ipc (what spawned nodes on
+    // one host do); "shm+tcp" likewise over tcp loopback.
+    for (const std::string transport : {"ipc", "tcp", "shm+ipc", "shm+tcp"})
         for (const bool with_sums : checksum_modes)
             for (const bool with_snapshot : snapshot_modes) {
+                const bool shm = transport.starts_with("shm");
+                if (shm && !with_snapshot) continue;  // a shared array is already handed over
                 messaging::Context ctx;
-                auto router = messaging::Endpoint::bind_router(
-                    ctx, transport == "ipc" ? "ipc://" + (dir / "bench.sock") : "tcp://127.0.0.1:*",
-                    "bench");
+                auto router = messaging::Endpoint::bind_router(ctx,
+                                                               transport.ends_with("ipc")
+                                                                   ? "ipc://" + (dir / "bench.sock")
+                                                                   : "tcp://127.0.0.1:*",
+                                                               "bench");
                 router.set_checksum_arrays(with_sums);
+                router.enable_shared_memory(shm);
                 testing::Process peer({self, "--serve", router.endpoint(), "--peer-checksum",
                                        with_sums ? "1" : "0", "--peer-snapshot",
-                                       with_snapshot ? "1" : "0"});
+                                       with_snapshot ? "1" : "0", "--peer-shm", shm ? "1" : "0"});
                 std::string peer_id;
                 {
                     auto r = router.receive(10s);
@@ -184,7 +195,8 @@ int main(int argc, char** argv) {
                     for (int i = -3; i < k; ++i) {  // 3 warm-up round trips
                         auto take = [&] {
                             return snapshot(n, s.id.data(), s.position.data(), s.velocity.data(),
-                                            s.angular_velocity.data(), s.radius.data());
+                                            s.angular_velocity.data(), s.radius.data(),
+                                            router.shm_pool());
                         };
                         std::vector<messaging::Array> ready;
                         if (!with_snapshot) ready = take();  // handed over ready-made: not timed

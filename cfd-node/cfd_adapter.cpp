@@ -60,11 +60,13 @@ void CfdSolver::outputs(const v1::Advance& request, node::Outbox& out) {
     *fields->mutable_grid() = to_proto(model_->grid());
     std::vector<messaging::Array> arrays;
     const auto n = static_cast<std::size_t>(model_->grid().count());
-    arrays.push_back(messaging::Array::copy_f64("gas_velocity", model_->velocity().data(), n, 3));
     arrays.push_back(
-        messaging::Array::copy_f64("pressure_gradient", model_->pressure_gradient().data(), n, 3));
-    arrays.push_back(messaging::Array::copy_f64("pressure", model_->pressure().data(), n, 1));
-    out.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
+        messaging::Array::copy_f64("gas_velocity", model_->velocity().data(), n, 3, out.pool));
+    arrays.push_back(messaging::Array::copy_f64(
+        "pressure_gradient", model_->pressure_gradient().data(), n, 3, out.pool));
+    arrays.push_back(
+        messaging::Array::copy_f64("pressure", model_->pressure().data(), n, 1, out.pool));
+    out.messages.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
 }
 
 }  // namespace granair::cfd

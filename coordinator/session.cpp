@@ -74,6 +74,12 @@ std::vector<std::string> split_words(const std::string& s) {
     return out;
 }
 
+std::string host_name() {
+    char buf[256] = {};
+    ::gethostname(buf, sizeof buf - 1);
+    return buf;
+}
+
 std::string make_run_id() {
     std::random_device rd;
     char buf[32];
@@ -467,6 +473,9 @@ class Session {
         w.set_heartbeat_interval_s(scene_.nodes.heartbeat_interval);
         w.set_coordinator_timeout_s(scene_.nodes.heartbeat_timeout);
         w.set_checksum_arrays(checksum_arrays(endpoint_->endpoint()));
+        w.set_shared_memory(scene_.nodes.shared_memory == config::ChecksumArrays::on ||
+                            (scene_.nodes.shared_memory == config::ChecksumArrays::automatic &&
+                             hello.host() == host_name()));
         node->connected = true;
         ++node->messages_from;
         core::log_info(node->label(), " joined: ", node->software, " on ", node->host);
@@ -807,8 +816,12 @@ class Session {
     // A node that said Bye gets time to exit by itself; one that failed (or never answered
     // the shutdown) is killed soon.
     void reap_children() {
-        for (auto& n : nodes_)
+        for (auto& n : nodes_) {
             if (n->child) n->child->wait_or_kill(n->counters ? 2000ms : 300ms);
+            // A node that did not end cleanly may have left shared-memory segments.
+            if (!n->counters && n->pid > 0 && (!n->child || n->child->exited()))
+                messaging::remove_segments_of(n->pid);
+        }
         for (auto& c : spawned_)
             c->wait_or_kill(500ms);
         if (!ipc_dir_.empty()) {

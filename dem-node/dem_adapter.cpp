@@ -68,13 +68,16 @@ void DemSolver::outputs(const v1::Advance& request, node::Outbox& out) {
         state->set_count(static_cast<std::uint64_t>(model_->size()));
         const auto n = static_cast<std::size_t>(model_->size());
         std::vector<messaging::Array> arrays;
-        arrays.push_back(messaging::Array::copy_u64("id", model_->id().data(), n));
-        arrays.push_back(messaging::Array::copy_f64("position", model_->position().data(), n, 3));
-        arrays.push_back(messaging::Array::copy_f64("velocity", model_->velocity().data(), n, 3));
-        arrays.push_back(messaging::Array::copy_f64("angular_velocity",
-                                                    model_->angular_velocity().data(), n, 3));
-        arrays.push_back(messaging::Array::copy_f64("radius", model_->radius().data(), n, 1));
-        out.push_back({v1::PARTICLE_STATE, std::move(state), std::move(arrays)});
+        arrays.push_back(messaging::Array::copy_u64("id", model_->id().data(), n, out.pool));
+        arrays.push_back(
+            messaging::Array::copy_f64("position", model_->position().data(), n, 3, out.pool));
+        arrays.push_back(
+            messaging::Array::copy_f64("velocity", model_->velocity().data(), n, 3, out.pool));
+        arrays.push_back(messaging::Array::copy_f64(
+            "angular_velocity", model_->angular_velocity().data(), n, 3, out.pool));
+        arrays.push_back(
+            messaging::Array::copy_f64("radius", model_->radius().data(), n, 1, out.pool));
+        out.messages.push_back({v1::PARTICLE_STATE, std::move(state), std::move(arrays)});
     }
     if (request.send_fields() && coupling_grid_) {
         auto fields = std::make_unique<v1::GridFields>();
@@ -84,7 +87,7 @@ void DemSolver::outputs(const v1::Advance& request, node::Outbox& out) {
         std::vector<messaging::Array> arrays;
         arrays.push_back(
             messaging::Array::f64("void_fraction", model_->void_fraction(*coupling_grid_), 1));
-        out.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
+        out.messages.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
     }
 }
 

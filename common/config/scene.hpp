@@ -65,7 +65,7 @@ enum class Launch { spawn, external };
 enum class Transport { ipc, tcp };
 // automatic: on only when nodes may be on other hosts (an external tcp endpoint that is not
 // the loopback interface).
-enum class ChecksumArrays { automatic, on, off };
+enum class ChecksumArrays { automatic, on, off };  // also used for nodes.shared_memory
 
 struct Nodes {
     Launch launch = Launch::spawn;
@@ -76,6 +76,7 @@ struct Nodes {
     double heartbeat_timeout = 10;         // s of silence after which a node is dead
     double progress_timeout = 30;          // s without progress after which a node is hung
     ChecksumArrays checksum_arrays = ChecksumArrays::automatic;  // of bulk array frames
+    ChecksumArrays shared_memory = ChecksumArrays::automatic;    // automatic: same host
 };
 
 struct Scene {

@@ -585,6 +585,10 @@ Scene build_scene(const Tree& tree) {
     nodes.checksum_arrays = sums == "auto"   ? ChecksumArrays::automatic
                             : sums == "true" ? ChecksumArrays::on
                                              : ChecksumArrays::off;
+    const std::string shm = text("nodes.shared_memory");
+    nodes.shared_memory = shm == "auto"   ? ChecksumArrays::automatic
+                          : shm == "true" ? ChecksumArrays::on
+                                          : ChecksumArrays::off;
     if (nodes.launch == Launch::external && nodes.endpoint.empty()) {
         // Point at the endpoint if it is written (empty), else at where 'external' is.
         Place place = tree.leaves.count("nodes.endpoint")

@@ -97,6 +97,10 @@ std::vector<KeySpec> make_keys() {
          {"auto", "true", "false"},
          "Checksum bulk array frames, not only their lengths. auto: only for nodes on other "
          "hosts (bytes that stay in this host's memory cannot be corrupted in transit)."},
+        {"nodes.shared_memory",     T::choice,  "",       "auto",          any(),
+         {"auto", "true", "false"},
+         "Send large arrays (particle states) through shared memory instead of the socket. "
+         "auto: for nodes on the coordinator's host."},
     };
     // clang-format on
 }

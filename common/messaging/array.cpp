@@ -49,35 +49,47 @@ Array Array::u64(std::string name, std::vector<std::uint64_t>&& values) {
     return a;
 }
 
+namespace {
+// Copies `bytes` from src into a new buffer: a segment of `pool` for a large array, else
+// uninitialised heap storage (the copy writes every byte, so no zeroing pass).
+void copy_into(const void* src, std::size_t bytes, ShmPool* pool, const void*& data,
+               std::shared_ptr<const void>& owner, std::shared_ptr<ShmPool::Slot>& slot) {
+    if (pool && bytes >= ShmPool::kMinBytes) {
+        slot = pool->allocate(bytes);
+        std::memcpy(slot->data, src, bytes);
+        data = slot->data;
+        owner = slot;
+        return;
+    }
+    std::shared_ptr<std::uint64_t[]> heap(new std::uint64_t[(bytes + 7) / 8]);
+    std::memcpy(heap.get(), src, bytes);
+    data = heap.get();
+    owner = std::move(heap);
+}
+}  // namespace
+
 Array Array::copy_f64(std::string name, const double* src, std::size_t count,
-                      std::uint32_t components) {
+                      std::uint32_t components, ShmPool* pool) {
     core::check(components > 0, "array '", name, "' needs at least one component");
-    // Uninitialised storage: the copy writes every byte, so no zeroing pass.
-    const std::size_t n = count * components;
-    std::shared_ptr<double[]> owned(new double[n]);
     Array a;
     a.descriptor_.set_name(std::move(name));
     a.descriptor_.set_dtype(v1::FLOAT64);
     a.descriptor_.set_components(components);
     a.descriptor_.set_count(count);
-    a.bytes_ = n * sizeof(double);
-    std::memcpy(owned.get(), src, a.bytes_);
-    a.data_ = owned.get();
-    a.owner_ = std::move(owned);
+    a.bytes_ = count * components * sizeof(double);
+    copy_into(src, a.bytes_, pool, a.data_, a.owner_, a.slot_);
     return a;
 }
 
-Array Array::copy_u64(std::string name, const std::uint64_t* src, std::size_t count) {
-    std::shared_ptr<std::uint64_t[]> owned(new std::uint64_t[count]);
+Array Array::copy_u64(std::string name, const std::uint64_t* src, std::size_t count,
+                      ShmPool* pool) {
     Array a;
     a.descriptor_.set_name(std::move(name));
     a.descriptor_.set_dtype(v1::UINT64);
     a.descriptor_.set_components(1);
     a.descriptor_.set_count(count);
     a.bytes_ = count * sizeof(std::uint64_t);
-    std::memcpy(owned.get(), src, a.bytes_);
-    a.data_ = owned.get();
-    a.owner_ = std::move(owned);
+    copy_into(src, a.bytes_, pool, a.data_, a.owner_, a.slot_);
     return a;
 }
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/messaging/shm_pool.hpp"
 #include "granair/v1/envelope.pb.h"
 
 namespace granair::messaging {
@@ -25,9 +26,12 @@ class Array {
     static Array u64(std::string name, std::vector<std::uint64_t>&& values);
     // Copies count x components values from `src` into a new frame buffer (one memcpy; the
     // buffer is not zeroed first).
+    // With a pool, a large array (ShmPool::kMinBytes or more) goes into a shared-memory
+    // segment of it, so a sender with shared memory enabled sends it without a frame.
     static Array copy_f64(std::string name, const double* src, std::size_t count,
-                          std::uint32_t components);
-    static Array copy_u64(std::string name, const std::uint64_t* src, std::size_t count);
+                          std::uint32_t components, ShmPool* pool = nullptr);
+    static Array copy_u64(std::string name, const std::uint64_t* src, std::size_t count,
+                          ShmPool* pool = nullptr);
     // Shares bytes kept alive by `owner`; used by the receiver (owner = the ZeroMQ message).
     static Array view(v1::ArrayDescriptor descriptor, std::shared_ptr<const void> owner,
                       const void* data, std::size_t bytes);
@@ -49,11 +53,15 @@ class Array {
     // XXH3-64 (seed 0) of the frame's bytes; computed once and remembered.
     std::uint64_t digest() const;
 
+    // The shared-memory slot holding the values, if they were copied into a pool.
+    const std::shared_ptr<ShmPool::Slot>& shm_slot() const { return slot_; }
+
   private:
     v1::ArrayDescriptor descriptor_;
     std::shared_ptr<const void> owner_;
     const void* data_ = nullptr;
     std::size_t bytes_ = 0;
+    std::shared_ptr<ShmPool::Slot> slot_;
     mutable std::uint64_t digest_ = 0;
     mutable bool has_digest_ = false;
 };

@@ -84,6 +84,10 @@ Endpoint& Endpoint::operator=(Endpoint&& o) noexcept {
         sender_ = std::move(o.sender_);
         run_id_ = std::move(o.run_id_);
         checksum_arrays_ = o.checksum_arrays_;
+        shared_memory_ = o.shared_memory_;
+        pool_ = std::move(o.pool_);
+        maps_ = std::move(o.maps_);
+        releases_ = std::move(o.releases_);
         sent_seq_ = std::move(o.sent_seq_);
         received_seq_ = std::move(o.received_seq_);
         stats_ = o.stats_;
@@ -155,8 +159,21 @@ bool Endpoint::forward(const Message& message, const std::string& peer) {
     return send_encoded(message.type(), message.payload, message.tick(), message.arrays, peer);
 }
 
+void Endpoint::flush_releases() {
+    if (flushing_) return;
+    flushing_ = true;
+    for (auto& [peer, segments] : releases_->take()) {
+        v1::ShmRelease r;
+        for (auto& s : segments)
+            r.add_segments(s);
+        send(v1::SHM_RELEASE, r, 0, {}, peer);
+    }
+    flushing_ = false;
+}
+
 bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::int64_t tick,
                             const std::vector<Array>& arrays, const std::string& peer) {
+    flush_releases();
     const auto t0 = Clock::now();
     v1::Envelope env;
     env.set_protocol_major(kProtocolMajor);
@@ -169,8 +186,21 @@ bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::
     env.set_payload_length(body.size());
     env.set_arrays_checksummed(checksum_arrays_);
     env.set_payload_checksum(checksum(body, arrays, checksum_arrays_));
-    for (const auto& a : arrays)
-        *env.add_arrays() = a.descriptor();
+    // Arrays in this endpoint's shared-memory pool travel as references (empty frames).
+    std::vector<bool> shared(arrays.size(), false);
+    for (std::size_t i = 0; i < arrays.size(); ++i) {
+        const auto& a = arrays[i];
+        auto* d = env.add_arrays();
+        *d = a.descriptor();
+        d->clear_shared();  // a forwarded shared array travels as a frame
+        const auto& slot = a.shm_slot();
+        if (shared_memory_ && slot && slot->pool == pool_) {
+            shared[i] = true;
+            d->mutable_shared()->set_segment(slot->name);
+            d->mutable_shared()->set_size(slot->size);
+            d->mutable_shared()->set_offset(0);
+        }
+    }
     std::string head = env.SerializeAsString();
     stats_.serialization_s += seconds_since(t0);
 
@@ -183,11 +213,17 @@ bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::
         sock.send(zmq::buffer(body),
                   arrays.empty() ? zmq::send_flags::none : zmq::send_flags::sndmore);
         for (std::size_t i = 0; i < arrays.size(); ++i) {
+            bytes += arrays[i].bytes();
+            if (shared[i]) {
+                arrays[i].shm_slot()->sent = true;  // busy until the peer releases it
+                sock.send(zmq::message_t(),
+                          i + 1 < arrays.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+                continue;
+            }
             // Zero copy: ZeroMQ keeps the array's owner alive until the bytes are out.
             auto* hint = new std::shared_ptr<const void>(arrays[i].owner());
             zmq::message_t frame(const_cast<void*>(arrays[i].data()), arrays[i].bytes(),
                                  release_owner, hint);
-            bytes += arrays[i].bytes();
             sock.send(frame,
                       i + 1 < arrays.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
         }
@@ -213,6 +249,36 @@ void Endpoint::send_raw(const std::vector<std::string>& frames, const std::strin
 }
 
 Received Endpoint::receive(std::chrono::milliseconds timeout) {
+    // SHM_RELEASE is handled here, not returned: the wait goes on for the rest of `timeout`.
+    const auto deadline = Clock::now() + timeout;
+    while (true) {
+        flush_releases();
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+        Received r = receive_one(std::max(left, std::chrono::milliseconds(0)));
+        if (r.status != ReceiveStatus::message || r.message.type() != v1::SHM_RELEASE) return r;
+        v1::ShmRelease rel;
+        if (rel.ParseFromString(r.message.payload))
+            for (const auto& s : rel.segments())
+                pool_->release(s);
+        if (Clock::now() >= deadline) return Received{};
+    }
+}
+
+namespace {
+// Owner of a received shared-memory array: dropping the last reference queues its release.
+struct ReleaseToken {
+    ReleaseToken(std::shared_ptr<ReleaseQueue> q, std::string p, std::string s)
+        : queue(std::move(q)), peer(std::move(p)), segment(std::move(s)) {}
+    ReleaseToken(const ReleaseToken&) = delete;
+    ReleaseToken& operator=(const ReleaseToken&) = delete;
+    ~ReleaseToken() { queue->push(peer, segment); }
+    std::shared_ptr<ReleaseQueue> queue;
+    std::string peer, segment;
+};
+}  // namespace
+
+Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
     Received r;
     zmq::pollitem_t item{socket_, 0, ZMQ_POLLIN, 0};
     try {
@@ -279,6 +345,26 @@ Received Endpoint::receive(std::chrono::milliseconds timeout) {
         auto& f = frames[first + 2 + static_cast<std::size_t>(i)];
         const std::size_t esize = Array::element_size(d.dtype());
         const std::size_t want = d.count() * d.components() * esize;
+        if (d.has_shared()) {
+            const auto& sh = d.shared();
+            if (f.size() != 0 || esize == 0 || d.components() == 0 ||
+                sh.offset() + want > sh.size())
+                return malformed(core::detail::concat(
+                    what, ": shared array '", d.name(), "' (", want, " bytes at offset ",
+                    sh.offset(), " of segment '", sh.segment(), "', ", sh.size(),
+                    " bytes) does not fit, or its frame is not empty"));
+            const void* base = nullptr;
+            try {
+                base = maps_->map(sh.segment(), sh.size());
+            } catch (const core::Error& e) {
+                return malformed(what + ": " + e.what());
+            }
+            auto token = std::make_shared<ReleaseToken>(releases_, r.peer, sh.segment());
+            m.arrays.push_back(
+                Array::view(d, token, static_cast<const char*>(base) + sh.offset(), want));
+            stats_.bytes_received += want;
+            continue;
+        }
         if (esize == 0 || d.components() == 0 || f.size() != want)
             return malformed(core::detail::concat(what, ": array '", d.name(), "' has ", f.size(),
                                                   " bytes, its descriptor (",

@@ -81,6 +81,14 @@ class Endpoint {
     void set_run_id(std::string run_id) { run_id_ = std::move(run_id); }
     // Whether sent messages checksum their array frames too (default: yes).
     void set_checksum_arrays(bool on) { checksum_arrays_ = on; }
+
+    // Shared memory (shm_pool.hpp): when enabled, arrays copied into shm_pool() are sent as
+    // references to their segment instead of frames. Receiving shared arrays needs nothing:
+    // any endpoint maps them and releases them when they are dropped.
+    void enable_shared_memory(bool on) { shared_memory_ = on; }
+    bool shared_memory() const { return shared_memory_; }
+    // The pool to copy arrays into (null unless shared memory is enabled).
+    ShmPool* shm_pool() { return shared_memory_ ? pool_.get() : nullptr; }
     const std::string& sender_name() const { return sender_; }
 
     // Sends one message. `peer` is the routing id on a ROUTER (ignored on a DEALER).
@@ -110,6 +118,8 @@ class Endpoint {
     void close();
     bool send_encoded(v1::MessageType type, const std::string& body, std::int64_t tick,
                       const std::vector<Array>& arrays, const std::string& peer);
+    Received receive_one(std::chrono::milliseconds timeout);
+    void flush_releases();
 
     void* socket_ = nullptr;  // zmq socket
     bool router_ = false;
@@ -117,6 +127,11 @@ class Endpoint {
     std::string sender_;
     std::string run_id_;
     bool checksum_arrays_ = true;
+    bool shared_memory_ = false;
+    std::shared_ptr<ShmPool> pool_ = ShmPool::create();
+    std::unique_ptr<ShmMaps> maps_ = std::make_unique<ShmMaps>();
+    std::shared_ptr<ReleaseQueue> releases_ = std::make_shared<ReleaseQueue>();
+    bool flushing_ = false;
     std::map<std::string, std::uint64_t> sent_seq_;      // per peer
     std::map<std::string, std::uint64_t> received_seq_;  // per peer
     ChannelStats stats_;

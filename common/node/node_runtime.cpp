@@ -171,6 +171,7 @@ class Runner {
                 run_id_ = welcome_.run_id();
                 endpoint_->set_run_id(run_id_);
                 endpoint_->set_checksum_arrays(welcome_.checksum_arrays());
+                endpoint_->enable_shared_memory(welcome_.shared_memory());
                 return exit_ok;
             }
             core::log_error("expected WELCOME from the coordinator, got ",
@@ -253,10 +254,11 @@ class Runner {
         }
         progress_.end(solver_.tick());
         Outbox out;
+        out.pool = endpoint_->shm_pool();
         solver_.outputs(a, out);
         const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
         compute_s_ += dt;
-        for (auto& o : out)
+        for (auto& o : out.messages)
             send(o.type, *o.payload, std::move(o.arrays));
         v1::Advanced done;
         done.set_tick_reached(solver_.tick());

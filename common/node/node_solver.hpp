@@ -52,7 +52,12 @@ struct OutMessage {
     std::unique_ptr<google::protobuf::MessageLite> payload;
     std::vector<messaging::Array> arrays;
 };
-using Outbox = std::vector<OutMessage>;
+// Where a solver puts its outputs. Arrays it copies with `pool` (Array::copy_f64(..., pool))
+// go through shared memory when the coordinator enabled it; pool may be null.
+struct Outbox {
+    messaging::ShmPool* pool = nullptr;
+    std::vector<OutMessage> messages;
+};
 
 class NodeSolver {
   public:

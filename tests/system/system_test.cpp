@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "common/io/results_reader.hpp"
@@ -128,6 +129,34 @@ TEST(DefaultScene, ParallelCouplingGivesTheSameParticlesAsSerialForGasAtRest) {
     ASSERT_EQ(fa.particle_frame_count(), fb.particle_frame_count());
     const auto last = fa.particle_frame_count() - 1;
     EXPECT_EQ(fa.particle_frame(last).position, fb.particle_frame(last).position);
+}
+
+TEST(DefaultScene, LargeParticleStatesThroughSharedMemoryEqualThoseThroughTheSocket) {
+    // 20,000 particles: each 3-vector array (480 kB) is above ShmPool::kMinBytes.
+    const std::vector<std::string> big = {"scene.duration=0.004", "dem.particles.count=20000",
+                                          "dem.particles.region.max=[0.008,0.008,0.016]"};
+    auto with = [&](const std::string& shm) {
+        auto sets = big;
+        sets.push_back("nodes.shared_memory=" + shm);
+        return sets;
+    };
+    TempDir a, b;
+    const auto ra = run_scene(a, "configs/die_filling_vacuum.yaml", with("true"));
+    const auto rb = run_scene(b, "configs/die_filling_vacuum.yaml", with("false"));
+    ASSERT_EQ(ra.code, 0) << ra.log;
+    ASSERT_EQ(rb.code, 0) << rb.log;
+    io::ResultsReader fa(a / "out/results.h5"), fb(b / "out/results.h5");
+    ASSERT_EQ(fa.particle_frame_count(), fb.particle_frame_count());
+    for (std::size_t f = 0; f < fa.particle_frame_count(); ++f) {
+        EXPECT_EQ(fa.particle_frame(f).position, fb.particle_frame(f).position) << f;
+        EXPECT_EQ(fa.particle_frame(f).id, fb.particle_frame(f).id) << f;
+    }
+    expect_uniform_acceleration(fa, 1e-5, -9.81);
+    // The dem-node removed its segments when it ended.
+    const auto pid = ra.summary["nodes"][0]["pid"].get<long>();
+    for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
+        EXPECT_NE(e.path().filename().string().rfind("granair-" + std::to_string(pid) + "-", 0), 0u)
+            << e.path();
 }
 
 TEST(DefaultScene, BadOverrideStopsBeforeAnyNodeStarts) {

@@ -1,6 +1,11 @@
 // The envelope protocol over a real ipc socket pair: what arrives is what was sent, and every
 // kind of damage is refused with a message that says what was wrong.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 
 #include "common/messaging/endpoint.hpp"
 #include "granair/v1/exchange.pb.h"
@@ -161,6 +166,117 @@ TEST_F(EndpointTest, BytesThatAreNoEnvelopeAreRefused) {
 
 TEST_F(EndpointTest, SendingToAPeerThatIsGoneReturnsFalse) {
     EXPECT_FALSE(router_.send(v1::SHUTDOWN, v1::ParticleState(), 0, {}, "nobody"));
+}
+
+// ---------------------------------------------------------------- shared memory
+
+TEST_F(EndpointTest, LargeArrayGoesThroughSharedMemoryAndIsReleasedWhenDropped) {
+    dealer_.enable_shared_memory(true);
+    ASSERT_NE(dealer_.shm_pool(), nullptr);
+    std::vector<double> values(100000);  // 800 kB: above ShmPool::kMinBytes
+    for (std::size_t i = 0; i < values.size(); ++i)
+        values[i] = 0.5 * static_cast<double>(i);
+    auto send = [&] {
+        v1::ParticleState ps;
+        ASSERT_TRUE(dealer_.send(v1::PARTICLE_STATE, ps, 0,
+                                 {Array::copy_f64("position", values.data(), values.size() / 2, 2,
+                                                  dealer_.shm_pool())}));
+    };
+    send();
+    {
+        auto r = receive();
+        ASSERT_EQ(r.status, ReceiveStatus::message) << r.error;
+        EXPECT_TRUE(r.message.envelope.arrays(0).has_shared());  // no frame: a reference
+        const auto got = r.message.array("position", v1::FLOAT64, 2, 50000).as_f64();
+        EXPECT_EQ(std::vector<double>(got.begin(), got.end()), values);
+        EXPECT_EQ(dealer_.shm_pool()->busy_count(), 1u);  // the receiver still holds it
+    }
+    // Dropped: the router announces the release with its next call; the dealer takes it in.
+    (void)router_.receive(1ms);
+    ASSERT_TRUE(testing::wait_until(
+        [&] {
+            (void)dealer_.receive(1ms);
+            return dealer_.shm_pool()->busy_count() == 0;
+        },
+        5s));
+    send();  // the segment is reused, not a new one
+    EXPECT_EQ(dealer_.shm_pool()->segment_count(), 1u);
+    EXPECT_EQ(receive().status, ReceiveStatus::message);
+}
+
+TEST_F(EndpointTest, SmallArraysAndDisabledSharedMemoryUseFrames) {
+    std::vector<double> small(100, 1.0), large(100000, 2.0);
+    v1::ParticleState ps;
+    dealer_.enable_shared_memory(true);
+    ASSERT_TRUE(dealer_.send(v1::PARTICLE_STATE, ps, 0,
+                             {Array::copy_f64("a", small.data(), 100, 1, dealer_.shm_pool())}));
+    EXPECT_FALSE(receive().message.envelope.arrays(0).has_shared());
+    dealer_.enable_shared_memory(false);
+    EXPECT_EQ(dealer_.shm_pool(), nullptr);
+    ASSERT_TRUE(dealer_.send(v1::PARTICLE_STATE, ps, 0,
+                             {Array::copy_f64("b", large.data(), large.size(), 1, nullptr)}));
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::message);
+    EXPECT_FALSE(r.message.envelope.arrays(0).has_shared());
+    EXPECT_EQ(r.message.array("b", v1::FLOAT64, 1, 100000).as_f64()[99999], 2.0);
+}
+
+TEST_F(EndpointTest, ForwardedSharedArrayTravelsOnAsAFrame) {
+    auto other = Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-2", "cfd");
+    v1::ParticleState hello;
+    ASSERT_TRUE(other.send(v1::HEARTBEAT, hello, 0));
+    ASSERT_EQ(receive().status, ReceiveStatus::message);  // the router now knows node-2
+    dealer_.enable_shared_memory(true);
+    std::vector<double> values(100000, 3.25);
+    ASSERT_TRUE(dealer_.send(
+        v1::GRID_FIELDS, hello, 0,
+        {Array::copy_f64("pressure", values.data(), values.size(), 1, dealer_.shm_pool())}));
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::message);
+    ASSERT_TRUE(router_.forward(r.message, "node-2"));
+    auto f = other.receive(5s);
+    ASSERT_EQ(f.status, ReceiveStatus::message) << f.error;
+    EXPECT_FALSE(f.message.envelope.arrays(0).has_shared());
+    EXPECT_EQ(f.message.array("pressure", v1::FLOAT64, 1, 100000).as_f64()[12345], 3.25);
+}
+
+TEST_F(EndpointTest, MissingSegmentIsRefusedNamingIt) {
+    auto f = frames(false);
+    v1::Envelope env;
+    ASSERT_TRUE(env.ParseFromString(f[0]));
+    auto* sh = env.mutable_arrays(0)->mutable_shared();
+    sh->set_segment("/granair-test-no-such-segment");
+    sh->set_size(1 << 20);
+    f[0] = env.SerializeAsString();
+    f[2].clear();  // a shared array's frame is empty
+    dealer_.send_raw(f);
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_NE(r.error.find("cannot open shared memory '/granair-test-no-such-segment'"),
+              std::string::npos)
+        << r.error;
+}
+
+TEST(ShmPool, SegmentsOfAProcessThatDiedAreRemoved) {
+    auto count_of = [](pid_t pid) {
+        int n = 0;
+        const std::string prefix = "granair-" + std::to_string(pid) + "-";
+        for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
+            n += e.path().filename().string().rfind(prefix, 0) == 0;
+        return n;
+    };
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        auto pool = ShmPool::create();
+        auto a = pool->allocate(1 << 20), b = pool->allocate(1 << 20);
+        std::_Exit(0);  // dies without unlinking, as a killed node would
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    EXPECT_EQ(count_of(child), 2);
+    remove_segments_of(child);
+    EXPECT_EQ(count_of(child), 0);
 }
 
 }  // namespace
