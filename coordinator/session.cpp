@@ -183,9 +183,9 @@ class Session {
     // the bytes may cross a network, i.e. not for ipc:// or the loopback interface.
     bool checksum_arrays(const std::string& endpoint) const {
         switch (scene_.nodes.checksum_arrays) {
-            case config::ChecksumArrays::on:
+            case config::AutoSwitch::on:
                 return true;
-            case config::ChecksumArrays::off:
+            case config::AutoSwitch::off:
                 return false;
             default:
                 return !(endpoint.starts_with("ipc://") || endpoint.starts_with("inproc://") ||
@@ -473,8 +473,8 @@ class Session {
         w.set_heartbeat_interval_s(scene_.nodes.heartbeat_interval);
         w.set_coordinator_timeout_s(scene_.nodes.heartbeat_timeout);
         w.set_checksum_arrays(checksum_arrays(endpoint_->endpoint()));
-        w.set_shared_memory(scene_.nodes.shared_memory == config::ChecksumArrays::on ||
-                            (scene_.nodes.shared_memory == config::ChecksumArrays::automatic &&
+        w.set_shared_memory(scene_.nodes.shared_memory == config::AutoSwitch::on ||
+                            (scene_.nodes.shared_memory == config::AutoSwitch::automatic &&
                              hello.host() == host_name()));
         node->connected = true;
         ++node->messages_from;

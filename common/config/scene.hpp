@@ -63,9 +63,8 @@ struct Output {
 
 enum class Launch { spawn, external };
 enum class Transport { ipc, tcp };
-// automatic: on only when nodes may be on other hosts (an external tcp endpoint that is not
-// the loopback interface).
-enum class ChecksumArrays { automatic, on, off };  // also used for nodes.shared_memory
+// A setting that is on, off, or chosen by the coordinator from where the nodes run.
+enum class AutoSwitch { automatic, on, off };
 
 struct Nodes {
     Launch launch = Launch::spawn;
@@ -75,8 +74,10 @@ struct Nodes {
     double heartbeat_interval = 0.2;       // s
     double heartbeat_timeout = 10;         // s of silence after which a node is dead
     double progress_timeout = 30;          // s without progress after which a node is hung
-    ChecksumArrays checksum_arrays = ChecksumArrays::automatic;  // of bulk array frames
-    ChecksumArrays shared_memory = ChecksumArrays::automatic;    // automatic: same host
+    // Checksum bulk arrays; automatic: only for an endpoint that is not ipc:// or loopback.
+    AutoSwitch checksum_arrays = AutoSwitch::automatic;
+    // Large arrays through shared memory; automatic: for nodes on the coordinator's host.
+    AutoSwitch shared_memory = AutoSwitch::automatic;
 };
 
 struct Scene {

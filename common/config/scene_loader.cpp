@@ -582,13 +582,13 @@ Scene build_scene(const Tree& tree) {
     nodes.heartbeat_timeout = number("nodes.heartbeat_timeout");
     nodes.progress_timeout = number("nodes.progress_timeout");
     const std::string sums = text("nodes.checksum_arrays");
-    nodes.checksum_arrays = sums == "auto"   ? ChecksumArrays::automatic
-                            : sums == "true" ? ChecksumArrays::on
-                                             : ChecksumArrays::off;
+    nodes.checksum_arrays = sums == "auto"   ? AutoSwitch::automatic
+                            : sums == "true" ? AutoSwitch::on
+                                             : AutoSwitch::off;
     const std::string shm = text("nodes.shared_memory");
-    nodes.shared_memory = shm == "auto"   ? ChecksumArrays::automatic
-                          : shm == "true" ? ChecksumArrays::on
-                                          : ChecksumArrays::off;
+    nodes.shared_memory = shm == "auto"   ? AutoSwitch::automatic
+                          : shm == "true" ? AutoSwitch::on
+                                          : AutoSwitch::off;
     if (nodes.launch == Launch::external && nodes.endpoint.empty()) {
         // Point at the endpoint if it is written (empty), else at where 'external' is.
         Place place = tree.leaves.count("nodes.endpoint")

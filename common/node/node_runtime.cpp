@@ -121,15 +121,14 @@ class Runner {
     }
 
   private:
+    // The trace line is written before the message leaves, so its time stamp precedes the
+    // receiver's (the protocol tests order events across processes by these stamps).
     void send(v1::MessageType type, const google::protobuf::MessageLite& payload,
               std::vector<messaging::Array> arrays) {
-        std::string body;
-        if (trace_) body = payload.SerializeAsString();
-        auto copy = arrays;  // shares the buffers; kept for the trace
-        endpoint_->send(type, payload, solver_.tick(), std::move(arrays));
         if (trace_)
-            trace_->record("send", type, solver_.tick(), endpoint_->stats().messages_sent, body,
-                           copy);
+            trace_->record("send", type, solver_.tick(), endpoint_->stats().messages_sent + 1,
+                           payload.SerializeAsString(), arrays);
+        endpoint_->send(type, payload, solver_.tick(), std::move(arrays));
     }
 
     void send_error(const std::string& reason) {

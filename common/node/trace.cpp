@@ -30,7 +30,7 @@ Trace::~Trace() {
 void Trace::header(long pid) {
     if (!file_) return;
     std::lock_guard lock(mutex_);
-    std::fprintf(file_, "{\"t\":%.6f,\"node\":\"%s\",\"dir\":\"start\",\"pid\":%ld}\n",
+    std::fprintf(file_, "{\"t\":%.9f,\"node\":\"%s\",\"dir\":\"start\",\"pid\":%ld}\n",
                  monotonic_s(), node_.c_str(), pid);
     std::fflush(file_);
 }
@@ -69,7 +69,7 @@ void Trace::record(const char* dir, v1::MessageType type, std::int64_t tick, std
     }
     std::lock_guard lock(mutex_);
     std::fprintf(file_,
-                 "{\"t\":%.6f,\"node\":\"%s\",\"dir\":\"%s\",\"type\":\"%s\",\"tick\":%lld,"
+                 "{\"t\":%.9f,\"node\":\"%s\",\"dir\":\"%s\",\"type\":\"%s\",\"tick\":%lld,"
                  "\"seq\":%llu%s}\n",
                  monotonic_s(), node_.c_str(), dir, messaging::type_name(type).c_str(),
                  static_cast<long long>(tick), static_cast<unsigned long long>(seq), extra.c_str());

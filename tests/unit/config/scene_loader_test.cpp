@@ -134,7 +134,7 @@ TEST(SceneLoader, VacuumSceneLoadsRequiredValuesAndDefaults) {
     EXPECT_DOUBLE_EQ(scene.nodes.heartbeat_interval, 0.2);
     EXPECT_DOUBLE_EQ(scene.nodes.heartbeat_timeout, 10);
     EXPECT_DOUBLE_EQ(scene.nodes.progress_timeout, 30);
-    EXPECT_EQ(scene.nodes.checksum_arrays, ChecksumArrays::automatic);
+    EXPECT_EQ(scene.nodes.checksum_arrays, AutoSwitch::automatic);
     EXPECT_EQ(scene.end_tick, 1000);
     EXPECT_EQ(scene.cfd_steps_per_interval, 0);
 }
