@@ -5,10 +5,12 @@
 // checks at the end that no node process is left behind.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/io/results_reader.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace granair::testing {
@@ -470,6 +472,39 @@ TEST_F(ProtocolTest, VacuumSceneStartsNoCfdNode) {
     ASSERT_EQ(r.summary["nodes"].size(), 1u);
     EXPECT_EQ(r.summary["nodes"][0]["role"], "dem");
     EXPECT_TRUE(read_file(dir_ / "cfd.trace").empty());
+    expect_no_node_left(r);
+}
+
+// The default scene through the whole protocol: summary.json and results.h5 written by the
+// coordinator from what the nodes sent, read back from disk. (The physics of the frames is
+// checked against the closed form in tests/system.)
+TEST_F(ProtocolTest, DefaultSceneRunWritesSummaryAndResultsThatReadBack) {
+    Process p({bin("coordinator"), source("configs/die_filling.yaml"), "--set",
+               "scene.duration=0.004", "--out", dir_ / "out", "--progress", "never"},
+              dir_ / "coordinator.log");
+    const auto r = finish(p, 120s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(r.summary["status"], "done");
+    EXPECT_EQ(r.summary["ticks_reached"], 400);
+    EXPECT_EQ(r.summary["particles"]["count"], 5000);
+    ASSERT_EQ(r.summary["nodes"].size(), 2u);
+    io::ResultsReader results(dir_ / "out/results.h5");
+    // output.particle_interval and field_interval are 200 ticks: frames at 0, 200, 400.
+    ASSERT_EQ(results.particle_frame_count(), 3u);
+    ASSERT_EQ(results.field_frame_count(), 3u);
+    for (std::size_t f = 0; f < 3; ++f) {
+        const auto frame = results.particle_frame(f);
+        EXPECT_EQ(frame.tick, static_cast<std::int64_t>(200 * f));
+        EXPECT_EQ(frame.id.size(), 5000u);
+        EXPECT_EQ(frame.position.size(), 3 * 5000u);
+        const auto fields = results.field_frame(f);
+        EXPECT_EQ(fields.tick, static_cast<std::int64_t>(200 * f));
+        // The DEM's void fraction and the gas's fields meet in one frame.
+        for (const std::string name : {"void_fraction", "gas_velocity", "pressure_gradient"})
+            EXPECT_NE(std::find(fields.names.begin(), fields.names.end(), name), fields.names.end())
+                << name;
+    }
+    EXPECT_LT(results.particle_frame(2).position[2], results.particle_frame(0).position[2]);
     expect_no_node_left(r);
 }
 

@@ -3,6 +3,4 @@ add_executable(system_tests system_test.cpp)
 target_link_libraries(system_tests PRIVATE test_support granair_io nlohmann_json::nlohmann_json
                       GTest::gtest_main granair_warnings)
 add_dependencies(system_tests coordinator dem-node cfd-node)
-# Also labelled protocol: the issue counts the full run of the default scene among them.
-gtest_discover_tests(system_tests PROPERTIES LABELS "system;protocol" TIMEOUT 300
-                     DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(system_tests PROPERTIES LABELS system TIMEOUT 300 DISCOVERY_TIMEOUT 30)
