@@ -8,3 +8,5 @@ target_link_libraries(dem_adapter PUBLIC dem_physics granair_node PRIVATE granai
 
 add_executable(dem-node main.cpp)
 target_link_libraries(dem-node PRIVATE dem_adapter granair_warnings)
+
+target_sources(dem_physics PRIVATE physics/neighbor_list.cpp)
