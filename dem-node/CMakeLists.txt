@@ -10,3 +10,4 @@ add_executable(dem-node main.cpp)
 target_link_libraries(dem-node PRIVATE dem_adapter granair_warnings)
 
 target_sources(dem_physics PRIVATE physics/neighbor_list.cpp)
+target_sources(dem_physics PRIVATE physics/particle_filling.cpp)
