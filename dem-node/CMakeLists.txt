@@ -1,6 +1,6 @@
 # dem-node: the particle solver. physics/ is plain C++ + Eigen (no messaging); dem_adapter
 # translates protocol messages to and from it; main.cpp is the executable.
-add_library(dem_physics STATIC physics/dem_model.cpp)
+add_library(dem_physics STATIC physics/dem_model.cpp physics/contact_model.cpp)
 target_link_libraries(dem_physics PUBLIC granair_core PRIVATE granair_warnings)
 
 add_library(dem_adapter STATIC dem_adapter.cpp)

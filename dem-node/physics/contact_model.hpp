@@ -1,0 +1,134 @@
+#pragma once
+// The linear spring-dashpot contact law of eq. (3)-(6), split into sub-models as in LAMMPS's
+// GRANULAR package: a normal spring and dashpot (eq. 4, damping from e by eq. 5) and a
+// tangential spring-dashpot with contact history and a Coulomb limit (eq. 6). One law serves
+// particle-particle and particle-wall contacts; each pairing has its own ContactParams.
+//
+// Conventions (SI units). n is the unit contact normal from body j (or the wall) to particle i;
+// the overlap delta > 0 while in contact. The arms run from each centre to the contact point,
+// taken on the particle surface: arm_i = -R_i n, arm_j = +R_j n. The velocity of i relative to j
+// at the contact point is v_c = (v_i + w_i x arm_i) - (v_j + w_j x arm_j); v_n = v_c . n (< 0
+// while approaching), v_t = v_c - v_n n. A wall is body j with infinite mass, no spin, zero arm
+// and v_j = the wall's velocity at the contact point (a moving or rotating wall).
+//
+// Call order, per candidate pair and step: build the ContactGeometry (sphere_pair_geometry or
+// sphere_wall_geometry) and the RelativeMotion, then compute_contact() with the pair's
+// TangentialHistory, which the caller keeps per pair between steps (compute_contact resets it
+// when the bodies are apart). The force on j is -force_i.
+#include <Eigen/Geometry>  // cross products
+#include <optional>
+
+#include "common/core/types.hpp"
+
+namespace granair::dem {
+
+using core::Vec3;
+
+// Default k_t / k_n, the common DEM choice: with it a solid sphere's tangential oscillation at
+// the contact point (mass kTangentialMassRatio m_eff) has the frequency of the normal one.
+inline constexpr double kDefaultTangentialStiffnessRatio = 2.0 / 7.0;
+// Effective mass of the contact point's tangential motion over m_eff for solid spheres
+// (I = 2/5 m R^2, arm R): 1/m_t = sum over bodies of (1/m + R^2/I) = 7/2 (1/m_i + 1/m_j).
+inline constexpr double kTangentialMassRatio = 2.0 / 7.0;
+
+// What happens when the total normal force k delta - eta v_n turns attractive near the end of a
+// contact (while separating, the dashpot outweighs the shrinking spring).
+enum class NormalForceClip {
+    kNone,         // default: eq. (4) as written, so that e is recovered exactly (eq. 5 assumes it)
+    kNonNegative,  // F_n = max(F_n, 0): no attraction, but a higher effective e
+};
+// With kNonNegative the body leaves force-free once F_n reaches 0, so the effective e is
+// e = 0.1 -> 0.253, 0.3 -> 0.397, 0.5 -> 0.550, 0.7 -> 0.718, 0.9 -> 0.902 (analytic, and
+// measured in tests/validation/contact_validation_test.cpp).
+
+// Parameters of one pairing (particle-particle or particle-wall). Throws core::InputError
+// unless k_n > 0, k_t > 0, 0 < e <= 1 and mu >= 0. k_t defaults to 2/7 k_n.
+struct ContactParams {
+    ContactParams(double normal_stiffness, double restitution, double friction,
+                  std::optional<double> tangential_stiffness = std::nullopt,
+                  NormalForceClip clipping = NormalForceClip::kNone);
+    double k_n;  // N/m, normal spring
+    double k_t;  // N/m, tangential spring
+    double e;    // coefficient of normal restitution
+    double mu;   // Coulomb friction coefficient
+    NormalForceClip clip;
+};
+
+// The two pairings a scene sets separately.
+struct ContactSettings {
+    ContactParams particle_particle;
+    ContactParams particle_wall;
+};
+
+// m_eff = m_i m_j / (m_i + m_j) in kg; m_j = +infinity (a wall) gives m_i.
+double effective_mass(double m_i, double m_j);
+// zeta = -ln e / sqrt(pi^2 + ln^2 e), in [0, 1) for e in (0, 1].
+double damping_ratio(double e);
+// eta = 2 zeta sqrt(m_eff k) = -2 ln e sqrt(m_eff k / (pi^2 + ln^2 e)), eq. (5), in kg/s.
+double damping_coefficient(double k, double m_eff, double e);
+// Analytic duration of an unclipped normal contact, t_c = pi / (omega0 sqrt(1 - zeta^2)) with
+// omega0 = sqrt(k / m_eff), in s: the time between touching and the overlap returning to zero.
+double contact_duration(double k, double m_eff, double e);
+
+struct ContactGeometry {
+    double overlap = 0;           // m, delta > 0 in contact
+    Vec3 normal = Vec3::UnitZ();  // unit, from j (or the wall) to i
+    Vec3 arm_i = Vec3::Zero();    // m, centre of i to the contact point
+    Vec3 arm_j = Vec3::Zero();    // m, centre of j to the contact point; zero for a wall
+};
+// Spheres at x_i, x_j with radii r_i, r_j: delta = r_i + r_j - |x_i - x_j|. Throws core::Error
+// for coincident centres (the normal is undefined).
+ContactGeometry sphere_pair_geometry(const Vec3& x_i, double r_i, const Vec3& x_j, double r_j);
+// Sphere of radius r_i against a wall whose signed distance at the sphere's centre is `distance`
+// (negative inside the solid) with unit gradient `normal` there: delta = r_i - distance.
+ContactGeometry sphere_wall_geometry(double r_i, double distance, const Vec3& normal);
+
+struct RelativeMotion {
+    Vec3 v_i, w_i;  // m/s, rad/s: particle i
+    Vec3 v_j, w_j;  // particle j, or the wall's velocity at the contact point and zero spin
+    static RelativeMotion against_wall(const Vec3& v_i, const Vec3& w_i, const Vec3& v_wall) {
+        return {v_i, w_i, v_wall, Vec3::Zero()};
+    }
+};
+
+// The accumulated tangential spring displacement xi (m) of one contact, in its tangent plane.
+struct TangentialHistory {
+    Vec3 displacement = Vec3::Zero();
+};
+
+struct ContactForce {
+    Vec3 force_i = Vec3::Zero();   // N on i: F_n n + F_t; -force_i acts on j
+    Vec3 torque_i = Vec3::Zero();  // N m on i: arm_i x F_t (eq. 2)
+    Vec3 torque_j = Vec3::Zero();  // N m on j: arm_j x (-F_t)
+    double normal_force = 0;       // N, F_n (> 0 repulsive)
+    bool sliding = false;          // the Coulomb limit was reached this step
+};
+
+// Normal sub-model, eq. (4)-(5): F_n = k_n delta - eta_n v_n with eta_n = damping_coefficient(
+// k_n, m_eff, e), then clipped at 0 if p.clip says so.
+double normal_force(const ContactParams& p, double eta_n, double overlap, double v_n);
+
+// Tangential sub-model, eq. (6). Each call: (1) rotate the stored xi onto the tangent plane of
+// `normal` (project out xi . n, rescale to the old |xi|); (2) xi += v_t dt; (3) trial force
+// F = -k_t xi - eta_t v_t; (4) if |F| > mu |F_n| (sliding): F = mu |F_n| F / |F| and
+// xi = -(F + eta_t v_t) / k_t, so that the spring-dashpot reproduces the Coulomb force (Cundall
+// and Strack; LIGGGHTS/LAMMPS hooke/history). The direction is the trial force's, which in steady
+// sliding tends to -v_t/|v_t| of eq. (6). |F_n| follows eq. (6): with NormalForceClip::kNone the
+// attractive tail of a contact still carries friction.
+struct TangentialForce {
+    Vec3 force = Vec3::Zero();
+    bool sliding = false;
+};
+TangentialForce tangential_force(const ContactParams& p, double eta_t, double f_n,
+                                 const Vec3& normal, const Vec3& v_t, double dt,
+                                 TangentialHistory& history);
+
+// The whole law for one contact over one step of dt (s). m_eff from effective_mass(); eta_n by
+// eq. (5) with k_n and m_eff, eta_t by eq. (5) with k_t and kTangentialMassRatio m_eff (the same
+// damping ratio zeta as the normal motion for solid spheres). Not in contact (delta <= 0): zero
+// force and the history is reset.
+ContactForce compute_contact(const ContactParams& p, const ContactGeometry& g,
+                             const RelativeMotion& motion, double m_eff, double dt,
+                             TangentialHistory& history);
+
+}  // namespace granair::dem
