@@ -1,5 +1,5 @@
 # Test suites. CTest labels: unit, protocol, system (validation, stability come with physics).
-foreach(d unit/config unit/io unit/messaging unit/dem)
+foreach(d unit/config unit/io unit/messaging unit/dem unit/geometry)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()
@@ -8,6 +8,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(support)
   add_subdirectory(protocol)
   add_subdirectory(system)
+  add_subdirectory(validation)
 endif()
 
 # The code follows .clang-format (STYLE.md). clang-format is installed by tools/granair.sh.
