@@ -1,0 +1,743 @@
+// Unit tests of common/geometry: every value is checked against an independent reference
+// (hand-computed distances, point-to-face distances, analytic integrals, finite differences).
+//
+// Tolerances. Coordinates are O(0.01..1) m and each distance takes a few dozen flops, so round-off
+// is ~1e-15 of the scale: kExact = 1e-12 m (or 1e-12 relative) leaves three orders of margin and
+// still fails on any formula error. Finite-difference gradients use a step of 1e-6 of the scale:
+// truncation h^2 |phi'''| / 6 ~ 1e-12, cancellation eps |phi| / h ~ 1e-10, so kFd = 1e-7.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/core/check.hpp"
+#include "common/core/grid.hpp"
+#include "common/geometry/csg.hpp"
+#include "common/geometry/die_filling.hpp"
+#include "common/geometry/motion.hpp"
+#include "common/geometry/primitives.hpp"
+#include "common/geometry/rigid_transform.hpp"
+#include "common/geometry/sampled_sdf.hpp"
+#include "common/geometry/sdf.hpp"
+
+namespace granair::geometry {
+namespace {
+
+constexpr double kExact = 1e-12;
+constexpr double kFd = 1e-7;
+
+// Central differences, written here independently of the library.
+Vec3 fd_gradient(const Sdf& s, const Vec3& x, double t = 0.0, double h = 1e-6) {
+    Vec3 g;
+    for (int a = 0; a < 3; ++a) {
+        Vec3 e = Vec3::Zero();
+        e[a] = h;
+        g[a] = (s.distance(x + e, t) - s.distance(x - e, t)) / (2.0 * h);
+    }
+    return g;
+}
+
+void expect_vec_near(const Vec3& a, const Vec3& b, double tol, const std::string& what = "") {
+    EXPECT_LE((a - b).norm(), tol)
+        << what << ": (" << a.transpose() << ") vs (" << b.transpose() << ")";
+}
+
+Vec3 random_point(std::mt19937& rng, const Vec3& lo, const Vec3& hi) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    return lo + (hi - lo).cwiseProduct(Vec3(u(rng), u(rng), u(rng)));
+}
+
+// Distance from x to an axis-aligned rectangle or box [lo, hi] (one extent may be zero: a face).
+double distance_to_rect(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+    return (x - x.cwiseMax(lo).cwiseMin(hi)).norm();
+}
+
+struct Rect {
+    Vec3 lo, hi;
+};
+
+double distance_to_faces(const Vec3& x, const std::vector<Rect>& faces) {
+    double d = INFINITY;
+    for (const Rect& f : faces)
+        d = std::min(d, distance_to_rect(x, f.lo, f.hi));
+    return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Primitives
+
+TEST(PlaneSdf, SignedDistanceAndUnitNormal) {
+    const Sdf p = plane(Vec3(0, 0, 1), Vec3(0, 0, 2));  // non-unit normal is normalized
+    EXPECT_NEAR(p.distance(Vec3(5, -3, 1.25)), 0.25, kExact);
+    EXPECT_NEAR(p.distance(Vec3(0, 0, 0.5)), -0.5, kExact);  // behind the normal: solid
+    EXPECT_NEAR(p.distance(Vec3(1, 1, 1)), 0.0, kExact);
+    expect_vec_near(p.gradient(Vec3(1, 2, 3)), Vec3::UnitZ(), kExact);
+    const Sdf tilted = plane(Vec3(1, 0, 0), Vec3(1, 2, 2));
+    const Vec3 x(2, 1, -1);  // n.(x - p) = (1 + 2 - 2) / 3
+    EXPECT_NEAR(tilted.distance(x), 1.0 / 3.0, kExact);
+    expect_vec_near(tilted.gradient(x), fd_gradient(tilted, x), kFd);
+}
+
+TEST(PlaneSdf, RejectsZeroNormal) {
+    EXPECT_THROW(plane(Vec3::Zero(), Vec3::Zero()), core::Error);
+}
+
+TEST(BoxSdf, ExactDistanceAtFacesEdgesAndCorners) {
+    const Vec3 c(1, 2, 3);
+    const Vec3 h(0.5, 1.0, 1.5);
+    const Sdf b = box(c, h);
+    // Face: 0.3 beyond +x.
+    EXPECT_NEAR(b.distance(c + Vec3(0.8, 0.2, -0.4)), 0.3, kExact);
+    expect_vec_near(b.gradient(c + Vec3(0.8, 0.2, -0.4)), Vec3::UnitX(), kExact);
+    // Edge (+x, -y): offsets 0.3 and 0.4 beyond the two faces -> 0.5 (3-4-5).
+    const Vec3 e = c + Vec3(0.8, -1.4, 0.1);
+    EXPECT_NEAR(b.distance(e), 0.5, kExact);
+    expect_vec_near(b.gradient(e), Vec3(0.6, -0.8, 0.0), kExact);
+    // Corner (-x, +y, +z): offsets 1, 2, 2 -> 3.
+    const Vec3 k = c + Vec3(-1.5, 3.0, 3.5);
+    EXPECT_NEAR(b.distance(k), 3.0, kExact);
+    expect_vec_near(b.gradient(k), Vec3(-1, 2, 2) / 3.0, kExact);
+    // Inside: minus the distance to the nearest face (-z face at 0.2).
+    const Vec3 in = c + Vec3(0.1, 0.3, -1.3);
+    EXPECT_NEAR(b.distance(in), -0.2, kExact);
+    expect_vec_near(b.gradient(in), -Vec3::UnitZ(), kExact);
+    // Centre: nearest face is +-x at 0.5.
+    EXPECT_NEAR(b.distance(c), -0.5, kExact);
+    EXPECT_NEAR(b.gradient(c).norm(), 1.0, kExact);
+    // On an edge and a corner: on the surface, with a unit outward gradient.
+    for (const Vec3& s : {Vec3(c + Vec3(0.5, 1.0, 0.0)), Vec3(c + h)}) {
+        EXPECT_NEAR(b.distance(s), 0.0, kExact);
+        const Vec3 g = b.gradient(s);
+        EXPECT_NEAR(g.norm(), 1.0, kExact);
+        EXPECT_NEAR(b.distance(s + 1e-6 * g), 1e-6, kExact);  // steps out of the solid
+    }
+}
+
+TEST(BoxSdf, MatchesProjectionReferenceAndFiniteDifferences) {
+    const Vec3 c(0.2, -0.1, 0.3);
+    const Vec3 h(0.3, 0.2, 0.4);
+    const Vec3 lo = c - h, hi = c + h;
+    const Sdf b = box(c, h);
+    std::mt19937 rng(7);
+    for (int n = 0; n < 2000; ++n) {
+        const Vec3 x = random_point(rng, lo - Vec3::Constant(0.5), hi + Vec3::Constant(0.5));
+        // Reference: outside, distance to the clamped point; inside, minus the nearest face.
+        const bool inside = (x.array() > lo.array()).all() && (x.array() < hi.array()).all();
+        const Vec3 to_faces = (x - lo).cwiseMin(hi - x);
+        const double ref = inside ? -to_faces.minCoeff() : distance_to_rect(x, lo, hi);
+        ASSERT_NEAR(b.distance(x), ref, kExact) << x.transpose();
+        const Vec3 g = b.gradient(x);
+        ASSERT_NEAR(g.norm(), 1.0, kExact);
+        // Finite differences hold off the medial planes (inside: two faces nearly tied) and,
+        // outside, beyond 1 cm of the surface, where the rounded edges' third derivative ~ 1/d^2
+        // keeps the truncation h^2 / (6 d^2) below 2e-9.
+        std::vector<double> d(to_faces.data(), to_faces.data() + 3);
+        std::sort(d.begin(), d.end());
+        if (inside ? d[1] - d[0] > 1e-4 : ref > 1e-2) {
+            expect_vec_near(g, fd_gradient(b, x), kFd, "box grad");
+        }
+    }
+}
+
+TEST(BoxSdf, RejectsNonPositiveHalfExtents) {
+    try {
+        box(Vec3::Zero(), Vec3(1, 0, 1));
+        FAIL() << "expected core::Error";
+    } catch (const core::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("half extents"), std::string::npos) << e.what();
+    }
+}
+
+TEST(SphereSdf, DistanceIsZeroOnSurfaceAndGradientRadial) {
+    const Sdf s = sphere(Vec3(1, 0, 0), 0.5);
+    EXPECT_NEAR(s.distance(Vec3(1, 0.5, 0)), 0.0, kExact);
+    EXPECT_NEAR(s.distance(Vec3(1, 0, 2)), 1.5, kExact);
+    EXPECT_NEAR(s.distance(Vec3(1.2, 0, 0)), -0.3, kExact);
+    expect_vec_near(s.gradient(Vec3(1, 3, 4)), Vec3(0, 0.6, 0.8), kExact);
+    expect_vec_near(s.closest_point(Vec3(1, 3, 4)), Vec3(1, 0.3, 0.4), kExact);
+    const Vec3 g = s.gradient(Vec3(1, 0, 0));  // the centre: singular, still a unit vector
+    EXPECT_TRUE(g.allFinite());
+    EXPECT_NEAR(g.norm(), 1.0, kExact);
+    EXPECT_THROW(sphere(Vec3::Zero(), -1.0), core::Error);
+}
+
+TEST(CylinderSdf, ExactAtMantleCapsAndRims) {
+    // Axis along (1, 1, 0)/sqrt(2); an orthonormal frame (a, u, w) to place reference points.
+    const Vec3 c(0.5, -0.5, 1.0);
+    const Vec3 a = Vec3(1, 1, 0).normalized();
+    const Vec3 u = Vec3(1, -1, 0).normalized();
+    const Vec3 w = Vec3::UnitZ();
+    const double R = 0.4, H = 0.6;
+    const Sdf cyl = cylinder(c, Vec3(2, 2, 0), R, H);  // axis normalized internally
+    auto at = [&](double h, double rho, double angle) {
+        return Vec3(c + h * a + rho * (std::cos(angle) * u + std::sin(angle) * w));
+    };
+    // Mantle: radial 0.1 beyond R, within the length.
+    EXPECT_NEAR(cyl.distance(at(0.2, 0.5, 1.0)), 0.1, kExact);
+    expect_vec_near(cyl.gradient(at(0.2, 0.5, 1.0)), std::cos(1.0) * u + std::sin(1.0) * w, kExact);
+    // Cap: 0.25 beyond +H, inside the radius.
+    EXPECT_NEAR(cyl.distance(at(0.85, 0.1, 2.0)), 0.25, kExact);
+    expect_vec_near(cyl.gradient(at(0.85, 0.1, 2.0)), a, kExact);
+    // Rim (-H side): 0.3 beyond the cap, 0.4 beyond the mantle -> 0.5.
+    const Vec3 rim = at(-0.9, 0.8, 0.5);
+    EXPECT_NEAR(cyl.distance(rim), 0.5, kExact);
+    expect_vec_near(cyl.gradient(rim), 0.8 * (std::cos(0.5) * u + std::sin(0.5) * w) - 0.6 * a,
+                    kExact);
+    // Inside: nearer the mantle (0.1) than the caps (0.3).
+    EXPECT_NEAR(cyl.distance(at(0.3, 0.3, -1.0)), -0.1, kExact);
+    // Inside on the axis near a cap: the cap at 0.05; on the axis nearer the mantle: -R.
+    EXPECT_NEAR(cyl.distance(at(-0.55, 0.0, 0.0)), -0.05, kExact);
+    expect_vec_near(cyl.gradient(at(-0.55, 0.0, 0.0)), -a, kExact);
+    EXPECT_NEAR(cyl.distance(c), -R, kExact);
+    EXPECT_NEAR(cyl.gradient(c).norm(), 1.0, kExact);
+    EXPECT_NEAR(cyl.gradient(c).dot(a), 0.0, kExact);  // any radial direction
+    // Random points: unit gradient, and finite differences away from the inner medial surfaces.
+    std::mt19937 rng(11);
+    for (int n = 0; n < 2000; ++n) {
+        const Vec3 x = random_point(rng, c - Vec3::Constant(1.2), c + Vec3::Constant(1.2));
+        const Vec3 g = cyl.gradient(x);
+        ASSERT_NEAR(g.norm(), 1.0, kExact);
+        const double h = (x - c).dot(a);
+        const double rho = (x - c - h * a).norm();
+        const bool inside = rho < R && std::abs(h) < H;
+        // As for the box: off the inner medial cone, and beyond 1 cm outside.
+        if (inside ? std::abs((R - rho) - (H - std::abs(h))) > 1e-4 : cyl.distance(x) > 1e-2) {
+            expect_vec_near(g, fd_gradient(cyl, x), kFd, "cylinder grad");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Complement and CSG
+
+TEST(ComplementSdf, InsideOfABoxContainerSeesItsWalls) {
+    const Sdf container = complement(box(Vec3::Zero(), Vec3(1, 1, 1)));
+    const Vec3 near_wall(0.9, 0.2, -0.3);  // 0.1 from the +x wall, inside the container
+    EXPECT_NEAR(container.distance(near_wall), 0.1, kExact);
+    expect_vec_near(container.gradient(near_wall), -Vec3::UnitX(), kExact);  // into the free space
+    EXPECT_NEAR(container.distance(Vec3(1.3, 1.4, 0)), -0.5, kExact);        // in the solid
+    EXPECT_NEAR(container.distance(Vec3::Zero()), 1.0, kExact);
+}
+
+TEST(CsgSdf, UnionOfOverlappingBoxesIsExactOutside) {
+    // [0,1.2]x[0,1]^2 u [0.8,2]x[0,1]^2 is the box [0,2]x[0,1]^2 (the independent reference).
+    const Sdf a = box(Vec3(0.6, 0.5, 0.5), Vec3(0.6, 0.5, 0.5));
+    const Sdf b = box(Vec3(1.4, 0.5, 0.5), Vec3(0.6, 0.5, 0.5));
+    const Sdf u = unite(a, b);
+    const Sdf whole = box(Vec3(1.0, 0.5, 0.5), Vec3(1.0, 0.5, 0.5));
+    std::mt19937 rng(3);
+    int inside_underestimated = 0;
+    for (int n = 0; n < 2000; ++n) {
+        const Vec3 x = random_point(rng, Vec3(-0.5, -0.5, -0.5), Vec3(2.5, 1.5, 1.5));
+        const double ref = whole.distance(x);
+        const double d = u.distance(x);
+        ASSERT_EQ(d < 0, ref < 0) << x.transpose();  // the sign is exact
+        if (ref > 0) {
+            ASSERT_NEAR(d, ref, kExact) << x.transpose();
+            expect_vec_near(u.gradient(x), whole.gradient(x), kExact, "union grad");
+        } else {
+            ASSERT_GE(d, ref - kExact) << x.transpose();  // depth never overestimated
+            if (d > ref + 1e-3) ++inside_underestimated;
+        }
+    }
+    EXPECT_GT(inside_underestimated, 0);  // the caveat is real: (1, .5, .5) has -0.2, not -0.5
+    EXPECT_NEAR(u.distance(Vec3(1.0, 0.5, 0.5)), -0.2, kExact);
+}
+
+TEST(CsgSdf, IntersectionOfHalfSpacesIsExactInsideAndABoundOutside) {
+    // The box [0,2]x[0,1]x[0,1] as the intersection of its six half-spaces.
+    const Sdf slabs =
+        intersect({plane(Vec3(2, 0, 0), Vec3::UnitX()), plane(Vec3(0, 0, 0), -Vec3::UnitX()),
+                   plane(Vec3(0, 1, 0), Vec3::UnitY()), plane(Vec3(0, 0, 0), -Vec3::UnitY()),
+                   plane(Vec3(0, 0, 1), Vec3::UnitZ()), plane(Vec3(0, 0, 0), -Vec3::UnitZ())});
+    const Sdf whole = box(Vec3(1.0, 0.5, 0.5), Vec3(1.0, 0.5, 0.5));
+    // Near the (+x, +y) edge: true distance hypot(0.3, 0.4) = 0.5, the intersection gives
+    // max(0.3, 0.4) (L-infinity), within the documented bound [true / sqrt(2), true].
+    EXPECT_NEAR(slabs.distance(Vec3(2.3, 1.4, 0.5)), 0.4, kExact);
+    std::mt19937 rng(5);
+    for (int n = 0; n < 2000; ++n) {
+        const Vec3 x = random_point(rng, Vec3(-0.5, -0.5, -0.5), Vec3(2.5, 1.5, 1.5));
+        const double ref = whole.distance(x);
+        const double d = slabs.distance(x);
+        ASSERT_EQ(d < 0, ref < 0);
+        if (ref < 0) {
+            ASSERT_NEAR(d, ref, kExact);
+        } else {
+            ASSERT_LE(d, ref + kExact);
+            ASSERT_GE(d, ref / std::sqrt(3.0) - kExact);  // L-infinity >= L2 / sqrt(3)
+        }
+    }
+}
+
+TEST(CsgSdf, SubtractCutsAHoleAndTiesGiveUnitGradients) {
+    const Sdf block = box(Vec3::Zero(), Vec3(1, 1, 1));
+    const Sdf hole = subtract(block, sphere(Vec3(0, 0, 1), 0.5));  // a dimple in the top face
+    EXPECT_NEAR(hole.distance(Vec3(0, 0, 0.7)), 0.2, kExact);      // in the dimple, 0.2 from wall
+    expect_vec_near(hole.gradient(Vec3(0, 0, 0.7)), Vec3::UnitZ(), kExact);
+    EXPECT_NEAR(hole.distance(Vec3(0, 0, 0.3)), -0.2, kExact);  // in the block under the dimple
+    // Exactly on the seam where the dimple meets the top face (a tie in max): finite, unit.
+    const Vec3 seam(0.5, 0, 1);
+    EXPECT_NEAR(hole.distance(seam), 0.0, kExact);
+    EXPECT_NEAR(hole.gradient(seam).norm(), 1.0, kExact);
+    EXPECT_THROW(unite(std::vector<Sdf>{}), core::Error);
+}
+
+TEST(CsgSdf, CompositionsAreOneLipschitz) {
+    const Sdf s = subtract(unite(box(Vec3::Zero(), Vec3(1, 0.5, 0.5)), sphere(Vec3(1, 0, 0), 0.7)),
+                           cylinder(Vec3(0, 0, 0), Vec3::UnitZ(), 0.3, 2.0));
+    std::mt19937 rng(9);
+    for (int n = 0; n < 2000; ++n) {
+        const Vec3 x = random_point(rng, Vec3::Constant(-2), Vec3::Constant(2));
+        const Vec3 y = random_point(rng, Vec3::Constant(-2), Vec3::Constant(2));
+        ASSERT_LE(std::abs(s.distance(x) - s.distance(y)), (x - y).norm() + kExact);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rigid transforms
+
+TEST(TransformedSdf, RotatedTranslatedBoxMatchesLocalFrame) {
+    const RigidTransform T = RigidTransform::translate(Vec3(1, 2, 3)) *
+                             RigidTransform::rotate(Vec3(0, 0, 1), std::numbers::pi / 6.0);
+    const Sdf local = box(Vec3::Zero(), Vec3(0.5, 0.2, 0.1));
+    const Sdf world = transformed(local, T);
+    // A point 0.3 beyond the local +x face lands 0.3 from the rotated face.
+    const Vec3 xl(0.8, 0.1, 0.0);
+    const Vec3 xw = T.apply(xl);
+    EXPECT_NEAR(world.distance(xw), 0.3, kExact);
+    expect_vec_near(world.gradient(xw),
+                    Vec3(std::cos(std::numbers::pi / 6), std::sin(std::numbers::pi / 6), 0),
+                    kExact);
+    expect_vec_near(T.apply_inverse(xw), xl, kExact);
+    std::mt19937 rng(13);
+    for (int n = 0; n < 500; ++n) {
+        const Vec3 p = random_point(rng, Vec3::Constant(-1), Vec3::Constant(1));
+        ASSERT_NEAR(world.distance(T.apply(p)), local.distance(p), kExact);
+        expect_vec_near(world.gradient(T.apply(p)), T.rotation * local.gradient(p), kExact);
+    }
+    // Rotation about a point keeps that point fixed.
+    const RigidTransform r = RigidTransform::rotate(Vec3(1, 1, 1), 1.0, Vec3(1, 2, 3));
+    expect_vec_near(r.apply(Vec3(1, 2, 3)), Vec3(1, 2, 3), kExact);
+}
+
+TEST(TransformedSdf, RejectsANonRotation) {
+    RigidTransform bad;
+    bad.rotation(0, 0) = 2.0;
+    EXPECT_THROW(transformed(sphere(Vec3::Zero(), 1.0), bad), core::Error);
+    RigidTransform mirror;
+    mirror.rotation(2, 2) = -1.0;  // orthonormal but improper
+    EXPECT_THROW(transformed(sphere(Vec3::Zero(), 1.0), mirror), core::Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Motion
+
+TEST(Motion, ConstantVelocityMovesTheShape) {
+    const Vec3 v(0.1, -0.2, 0.05);
+    const Sdf s = moving(sphere(Vec3(1, 0, 0), 0.5), Motion::constant_velocity(v));
+    EXPECT_FALSE(s.is_static());
+    for (double t : {-1.0, 0.0, 0.5, 3.0}) {
+        const Vec3 x(0.3, 0.4, -0.2);
+        EXPECT_NEAR(s.distance(x, t), (x - Vec3(1, 0, 0) - v * t).norm() - 0.5, kExact);
+        expect_vec_near(s.velocity_at(x, t), v, kExact);
+    }
+}
+
+TEST(Motion, PiecewiseLinearDisplacementIsTheExactIntegral) {
+    // v_x: 0 -> 2 m/s over [0, 1] s, 2 m/s to 3 s, 2 -> 0 over [3, 4] s, then at rest.
+    const Motion m = Motion::piecewise_linear(
+        {{0.0, Vec3(0, 0, 0)}, {1.0, Vec3(2, 0, 0)}, {3.0, Vec3(2, 0, 0)}, {4.0, Vec3(0, 0, 0)}});
+    // Hand integral: t^2 on [0,1]; 1 + 2(t-1) on [1,3]; 5 + 2(t-3) - (t-3)^2 on [3,4]; 6 after.
+    auto ref = [](double t) {
+        if (t <= 0) return 0.0;
+        if (t <= 1) return t * t;
+        if (t <= 3) return 1 + 2 * (t - 1);
+        if (t <= 4) return 5 + 2 * (t - 3) - (t - 3) * (t - 3);
+        return 6.0;
+    };
+    auto vref = [](double t) {
+        if (t <= 0 || t >= 4) return 0.0;
+        if (t <= 1) return 2 * t;
+        if (t <= 3) return 2.0;
+        return 2 * (4 - t);
+    };
+    for (int i = -10; i <= 60; ++i) {
+        const double t = 0.0837 * i;
+        EXPECT_NEAR(m.displacement(t).x(), ref(t), kExact) << "t = " << t;
+        EXPECT_NEAR(m.velocity(t).x(), vref(t), kExact) << "t = " << t;
+        EXPECT_EQ(m.displacement(t).y(), 0.0);
+    }
+    // A profile starting before t = 0: v = 2 + t on [-1, 1]; s(t) = 2t + t^2/2 there.
+    const Motion early = Motion::piecewise_linear({{-1.0, Vec3(0, 0, 1)}, {1.0, Vec3(0, 0, 3)}});
+    for (double t : {-2.0, -1.0, -0.3, 0.0, 0.7, 1.0, 2.5}) {
+        const double tc = std::clamp(t, -1.0, 1.0);
+        const double s = 2 * tc + tc * tc / 2 + (t - tc) * (2 + tc);  // held velocity outside
+        EXPECT_NEAR(early.displacement(t).z(), s, kExact) << "t = " << t;
+    }
+}
+
+TEST(Motion, NestedAndTransformedMotionsCompose) {
+    const Motion m1 = Motion::constant_velocity(Vec3(1, 0, 0));
+    const Motion m2 = Motion::constant_velocity(Vec3(0, 2, 0));
+    const Sdf s = moving(moving(sphere(Vec3::Zero(), 1.0), m1), m2);
+    expect_vec_near(s.velocity_at(Vec3(5, 5, 5), 0.5), Vec3(1, 2, 0), kExact);
+    EXPECT_NEAR(s.distance(Vec3(0.5, 1.0, 2.0), 0.5), 1.0, kExact);  // centre at (0.5, 1, 0)
+    const RigidTransform quarter = RigidTransform::rotate(Vec3::UnitZ(), std::numbers::pi / 2);
+    const Sdf r = transformed(moving(sphere(Vec3::Zero(), 1.0), m1), quarter);
+    expect_vec_near(r.velocity_at(Vec3(3, 0, 0), 1.0), Vec3(0, 1, 0), kExact);
+    EXPECT_NEAR(r.distance(Vec3(0, 1, 0), 1.0), -1.0, kExact);  // moved along the rotated x
+}
+
+TEST(Motion, RejectsBadKnots) {
+    EXPECT_THROW(Motion::piecewise_linear({}), core::Error);
+    EXPECT_THROW(Motion::piecewise_linear({{1.0, Vec3::Zero()}, {1.0, Vec3::Zero()}}), core::Error);
+    EXPECT_THROW(Motion::piecewise_linear({{0.0, Vec3(NAN, 0, 0)}}), core::Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sampled SDF
+
+core::GridShape cube_grid(double half, std::int64_t cells) {
+    core::GridShape g;
+    for (int a = 0; a < 3; ++a)
+        g.cells[a] = cells;
+    g.origin = Vec3::Constant(-half);
+    g.spacing = Vec3::Constant(2.0 * half / static_cast<double>(cells));
+    return g;
+}
+
+TEST(SampledSdf, ExactForAPlaneInsideTheGrid) {
+    const Sdf p = plane(Vec3(0.1, 0.2, -0.1), Vec3(1, 2, 2));
+    const Sdf s = sampled(p, cube_grid(1.0, 7));
+    std::mt19937 rng(17);
+    for (int n = 0; n < 1000; ++n) {
+        const Vec3 x = random_point(rng, Vec3::Constant(-1), Vec3::Constant(1));
+        // Trilinear reproduces linear fields; the one-sided and central differences are exact for
+        // them: only round-off (~1e-15 / h for the gradient) remains.
+        ASSERT_NEAR(s.distance(x), p.distance(x), kExact);
+        expect_vec_near(s.gradient(x), Vec3(1, 2, 2) / 3.0, 1e-11, "sampled plane grad");
+    }
+}
+
+TEST(SampledSdf, ErrorDecreasesAsHSquaredForASphere) {
+    const double R = 1.0;
+    const Sdf ball = sphere(Vec3::Zero(), R);
+    // Probe points in the shell 0.6 <= |x| <= 1.6, away from the kink at the centre.
+    std::mt19937 rng(19);
+    std::vector<Vec3> probes;
+    while (probes.size() < 2000) {
+        const Vec3 x = random_point(rng, Vec3::Constant(-1.6), Vec3::Constant(1.6));
+        if (x.norm() >= 0.6 && x.norm() <= 1.6) probes.push_back(x);
+    }
+    std::vector<double> err_phi, err_grad;
+    for (std::int64_t cells : {16, 32, 64}) {  // h = 0.25, 0.125, 0.0625 m
+        const core::GridShape g = cube_grid(2.0, cells);
+        const Sdf s = sampled(ball, g);
+        double ep = 0, eg = 0;
+        for (const Vec3& x : probes) {
+            ep = std::max(ep, std::abs(s.distance(x) - ball.distance(x)));
+            eg = std::max(eg, (s.gradient(x) - ball.gradient(x)).norm());
+        }
+        const double h = g.spacing.x();
+        // Interpolation bound: sum_a h^2/8 |d^2 phi/dx_a^2| with |d^2 |x| / dx_a^2| <= 1/|x|,
+        // |x| >= 0.6 - sqrt(3) h over the probe's cell.
+        const double r_min = 0.6 - std::sqrt(3.0) * h;
+        if (r_min > 0) {
+            EXPECT_LE(ep, 3.0 * h * h / (8.0 * r_min)) << "h = " << h;
+        }
+        err_phi.push_back(ep);
+        err_grad.push_back(eg);
+    }
+    for (std::size_t i = 1; i < err_phi.size(); ++i) {
+        // Halving h divides an O(h^2) error by 4 (observed: 4.1, 4.0 for phi; 3.4, 3.8 for the
+        // gradient); 3 allows for the pre-asymptotic coarse grid.
+        EXPECT_GT(err_phi[i - 1] / err_phi[i], 3.0) << "phi, refinement " << i;
+        EXPECT_GT(err_grad[i - 1] / err_grad[i], 3.0) << "grad, refinement " << i;
+    }
+}
+
+TEST(SampledSdf, OutsideTheGridAddsTheDistanceToTheBox) {
+    const Sdf p = plane(Vec3::Zero(), Vec3::UnitZ());
+    const Sdf s = sampled(p, cube_grid(1.0, 4));
+    // 2 m beyond +x at height 0.5: phi(c) = 0.5 at c = (1, 0, 0.5), plus 2.
+    const Vec3 x(3.0, 0.0, 0.5);
+    EXPECT_NEAR(s.distance(x), 2.5, kExact);
+    const Vec3 g = s.gradient(x);
+    EXPECT_TRUE(g.allFinite());
+    EXPECT_NEAR(g.norm(), 1.0, kExact);
+    expect_vec_near(g, Vec3(1, 0, 1).normalized(), 1e-11, "out-of-grid grad");
+}
+
+TEST(SampledSdf, ChecksItsValuesAndFreezesMotion) {
+    const core::GridShape g = cube_grid(1.0, 2);
+    EXPECT_THROW(sampled(g, std::vector<double>(26, 0.0)), core::Error);  // needs 3^3 = 27
+    std::vector<double> v(27, 0.0);
+    v[5] = NAN;
+    EXPECT_THROW(sampled(g, v), core::Error);
+    const Sdf mover =
+        moving(plane(Vec3::Zero(), Vec3::UnitZ()), Motion::constant_velocity(Vec3(0, 0, 0.5)));
+    const Sdf frozen = sampled(mover, g, 1.0);  // plane at z = 0.5 when sampled
+    EXPECT_TRUE(frozen.is_static());
+    EXPECT_NEAR(frozen.distance(Vec3(0.1, 0.2, 0.0), 7.0), -0.5, kExact);
+    expect_vec_near(frozen.velocity_at(Vec3::Zero(), 1.0), Vec3::Zero(), 0.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Die filling
+
+struct DieRef {  // the default spec's dimensions, written out for hand-computed references
+    double X0 = -0.05, X1 = 0.05, Y = 0.015, T = 0.02;
+    double a0 = -0.005, a1 = 0.005, b = 0.005, D = 0.01;
+};
+
+std::vector<Rect> table_faces(const DieRef& r) {
+    return {
+        {{r.X0, -r.Y, 0}, {r.a0, r.Y, 0}},  // top, four pieces around the die opening
+        {{r.a1, -r.Y, 0}, {r.X1, r.Y, 0}},    {{r.a0, -r.Y, 0}, {r.a1, -r.b, 0}},
+        {{r.a0, r.b, 0}, {r.a1, r.Y, 0}},     {{r.a0, -r.b, -r.D}, {r.a0, r.b, 0}},  // die walls
+        {{r.a1, -r.b, -r.D}, {r.a1, r.b, 0}}, {{r.a0, -r.b, -r.D}, {r.a1, -r.b, 0}},
+        {{r.a0, r.b, -r.D}, {r.a1, r.b, 0}},  {{r.a0, -r.b, -r.D}, {r.a1, r.b, -r.D}},  // die floor
+        {{r.X0, -r.Y, -r.T}, {r.X0, r.Y, 0}},  // table sides and bottom
+        {{r.X1, -r.Y, -r.T}, {r.X1, r.Y, 0}}, {{r.X0, -r.Y, -r.T}, {r.X1, -r.Y, 0}},
+        {{r.X0, r.Y, -r.T}, {r.X1, r.Y, 0}},  {{r.X0, -r.Y, -r.T}, {r.X1, r.Y, -r.T}},
+    };
+}
+
+bool in_table(const DieRef& r, const Vec3& x) {
+    const bool slab =
+        x.x() > r.X0 && x.x() < r.X1 && std::abs(x.y()) < r.Y && x.z() < 0 && x.z() > -r.T;
+    const bool die = x.x() > r.a0 && x.x() < r.a1 && std::abs(x.y()) < r.b && x.z() > -r.D;
+    return slab && !die;
+}
+
+TEST(DieFillingWalls, TableAndDieMatchTheFaceReference) {
+    const DieFillingWalls walls = die_filling_walls(DieFillingSpec{});
+    const DieRef r;
+    const std::vector<Rect> faces = table_faces(r);
+    std::mt19937 rng(23);
+    for (int n = 0; n < 5000; ++n) {
+        // Around the die, where the rim and its corners are.
+        const Vec3 x =
+            n % 2 == 0 ? random_point(rng, Vec3(-0.055, -0.02, -0.025), Vec3(0.055, 0.02, 0.01))
+                       : random_point(rng, Vec3(-0.008, -0.008, -0.012), Vec3(0.008, 0.008, 0.003));
+        const double ref = distance_to_faces(x, faces);
+        const SdfSample s = walls.table.sample(x, 0.0);
+        ASSERT_EQ(s.distance < 0, in_table(r, x)) << x.transpose();
+        ASSERT_NEAR(s.gradient.norm(), 1.0, kExact);
+        if (s.distance > 0) {
+            // Exact in the free space (a union of exact boxes), and x - phi grad phi lies on the
+            // surface: the gradient is the true normal.
+            ASSERT_NEAR(s.distance, ref, kExact) << x.transpose();
+            ASSERT_NEAR(distance_to_faces(x - s.distance * s.gradient, faces), 0.0, kExact);
+        } else {
+            ASSERT_LE(-s.distance, ref + kExact) << x.transpose();  // depth never overestimated
+        }
+        ASSERT_EQ(s.velocity, Vec3::Zero());
+    }
+}
+
+TEST(DieFillingWalls, HandPickedPointsInTheDieAboveTheTableAndAtTheRim) {
+    const DieFillingWalls walls = die_filling_walls(DieFillingSpec{});
+    const Sdf& table = walls.table;
+    // Above the table, away from the die: the top face.
+    EXPECT_NEAR(table.distance(Vec3(0.03, 0.0, 0.004)), 0.004, kExact);
+    expect_vec_near(table.gradient(Vec3(0.03, 0.0, 0.004)), Vec3::UnitZ(), kExact);
+    // In the die: 0.004 above the floor (walls 0.005 away), then 0.002 from the +x wall.
+    EXPECT_NEAR(table.distance(Vec3(0.0, 0.0, -0.006)), 0.004, kExact);
+    expect_vec_near(table.gradient(Vec3(0.0, 0.0, -0.006)), Vec3::UnitZ(), kExact);
+    EXPECT_NEAR(table.distance(Vec3(0.003, 0.0, -0.005)), 0.002, kExact);
+    expect_vec_near(table.gradient(Vec3(0.003, 0.0, -0.005)), -Vec3::UnitX(), kExact);
+    // In the table material, 0.003 under the top.
+    EXPECT_NEAR(table.distance(Vec3(0.03, 0.0, -0.003)), -0.003, kExact);
+    // Over the die, near the +x rim (edge x = 0.005, z = 0): 0.6 mm in, 0.8 mm up -> 1 mm, the
+    // normal pointing from the rim to the point.
+    const Vec3 p(0.005 - 0.0006, 0.0, 0.0008);
+    EXPECT_NEAR(table.distance(p), 0.001, kExact);
+    expect_vec_near(table.gradient(p), Vec3(-0.6, 0.0, 0.8), kExact);
+    expect_vec_near(table.gradient(p), fd_gradient(table, p, 0.0, 1e-8), kFd);
+    // The same solid as "slab minus cavity" underestimates there (csg.hpp): max(0.6, 0.8) mm.
+    const Sdf slab_minus_cavity =
+        subtract(box(Vec3(0, 0, -0.01), Vec3(0.05, 0.015, 0.01)),
+                 box(Vec3(0, 0, 0.0), Vec3(0.005, 0.005, 0.01)));  // cavity box sticks out above
+    EXPECT_NEAR(slab_minus_cavity.distance(p), 0.0008, kExact);
+    // Exactly on the rim edge, at rim corners and a die-floor corner (phi = 0, not differentiable:
+    // one piece's one-sided normal): finite, unit, and a step along it never enters the solid;
+    // on the convex rim edge it leaves it.
+    EXPECT_GT(table.distance(Vec3(0.005, 0.0, 0.0) + 1e-7 * table.gradient(Vec3(0.005, 0, 0))),
+              0.5e-7);
+    for (const Vec3& s : {Vec3(0.005, 0.0, 0.0), Vec3(0.005, 0.005, 0.0), Vec3(-0.005, -0.005, 0.0),
+                          Vec3(0.005, 0.005, -0.01)}) {
+        EXPECT_NEAR(table.distance(s), 0.0, kExact) << s.transpose();
+        const Vec3 g = table.gradient(s);
+        ASSERT_TRUE(g.allFinite());
+        EXPECT_NEAR(g.norm(), 1.0, kExact);
+        EXPECT_GE(table.distance(s + 1e-7 * g), -kExact) << s.transpose();
+    }
+    // Particle centres 0.1 mm from the rim edge, a rim corner and a die-floor corner, in every
+    // free-space direction: phi is the distance to the faces, the gradient the unit vector from
+    // the nearest surface point, and a step along it leaves the solid: phi grows by the step near
+    // the convex rim edge, and never shrinks (nor grows faster: 1-Lipschitz) where a concave
+    // corner lies near.
+    const std::vector<Rect> faces = table_faces(DieRef{});
+    std::mt19937 rng(37);
+    std::normal_distribution<double> n01;
+    struct Spot {
+        Vec3 at;
+        bool convex_only;
+    };
+    for (const Spot& spot :
+         {Spot{Vec3(0.005, 0.0, 0.0), true}, Spot{Vec3(0.005, 0.005, 0.0), false},
+          Spot{Vec3(-0.005, 0.005, -0.01), false}}) {
+        for (int n = 0; n < 200; ++n) {
+            const Vec3 x = spot.at + 1e-4 * Vec3(n01(rng), n01(rng), n01(rng)).normalized();
+            if (in_table(DieRef{}, x)) continue;
+            const SdfSample smp = table.sample(x, 0.0);
+            ASSERT_NEAR(smp.distance, distance_to_faces(x, faces), kExact) << x.transpose();
+            ASSERT_NEAR(smp.gradient.norm(), 1.0, kExact);
+            ASSERT_NEAR(distance_to_faces(x - smp.distance * smp.gradient, faces), 0.0, kExact);
+            const double step = 0.5 * smp.distance;
+            const double moved = table.distance(x + step * smp.gradient);
+            if (spot.convex_only) {
+                ASSERT_NEAR(moved, smp.distance + step, kExact) << x.transpose();
+            } else {
+                ASSERT_GE(moved, smp.distance - kExact) << x.transpose();
+                ASSERT_LE(moved, smp.distance + step + kExact) << x.transpose();
+            }
+        }
+    }
+    // Just outside a rim corner, over the opening: nearest is the nearer rim edge.
+    const Vec3 q(0.005 - 0.0003, 0.005 - 0.0004, 0.0004);
+    EXPECT_NEAR(table.distance(q), 0.0005, kExact);
+    expect_vec_near(table.gradient(q), Vec3(-0.6, 0, 0.8), kExact);
+}
+
+TEST(DieFillingWalls, ShoeIsAnOpenBoxMovingWithItsProfile) {
+    DieFillingSpec spec;
+    spec.shoe_gap = 0.001;
+    // 0 -> 0.2 m/s over 0.1 s, hold to 0.5 s, stop over 0.1 s.
+    spec.shoe_motion = Motion::piecewise_linear({{0.0, Vec3(0, 0, 0)},
+                                                 {0.1, Vec3(0.2, 0, 0)},
+                                                 {0.5, Vec3(0.2, 0, 0)},
+                                                 {0.6, Vec3(0, 0, 0)}});
+    const DieFillingWalls walls = die_filling_walls(spec);
+    const Sdf& shoe = walls.shoe;
+    // Shoe at t = 0: x in [-0.035, -0.015], |y| <= 0.01, z in [0.001, 0.021], walls 2 mm.
+    // In the powder space: nearest are the inner x and y faces, 8 mm away.
+    EXPECT_NEAR(shoe.distance(Vec3(-0.025, 0.0, 0.006), 0.0), 0.008, kExact);
+    // In the -x wall (mid-thickness) and in the lid.
+    EXPECT_NEAR(shoe.distance(Vec3(-0.034, 0.0, 0.01), 0.0), -0.001, kExact);
+    EXPECT_NEAR(shoe.distance(Vec3(-0.025, 0.0, 0.0205), 0.0), -0.0005, kExact);
+    // The open bottom: just under the middle of the shoe the nearest is a wall's bottom rim.
+    EXPECT_NEAR(shoe.distance(Vec3(-0.025, 0.0, 0.0), 0.0), std::hypot(0.001, 0.008), kExact);
+    // Below and outside the -x wall's bottom outer edge (x = -0.035, z = 0.001): 3-4-5.
+    const Vec3 e(-0.035 - 0.0003, 0.0, 0.001 - 0.0004);
+    EXPECT_NEAR(shoe.distance(e, 0.0), 0.0005, kExact);
+    expect_vec_near(shoe.gradient(e, 0.0), Vec3(-0.6, 0.0, -0.8), kExact);
+    // Moved: s(0.3) = 0.5 * 0.1 * 0.2 + 0.2 * 0.2 = 0.05 m; s(1) = 0.01 + 0.08 + 0.01 = 0.1 m.
+    EXPECT_NEAR(spec.shoe_motion.displacement(0.3).x(), 0.05, kExact);
+    EXPECT_NEAR(shoe.distance(Vec3(-0.034 + 0.05, 0.0, 0.01), 0.3), -0.001, kExact);
+    EXPECT_NEAR(shoe.distance(Vec3(-0.034 + 0.1, 0.0, 0.01), 1.0), -0.001, kExact);
+    expect_vec_near(shoe.velocity_at(Vec3(0.0, 0.0, 0.01), 0.3), Vec3(0.2, 0, 0), kExact);
+    expect_vec_near(shoe.velocity_at(Vec3(0.0, 0.0, 0.01), 0.55), Vec3(0.1, 0, 0), kExact);
+    // The union for sign queries: table and shoe solid, powder space free, velocities per wall.
+    const Sdf all = walls.combined();
+    EXPECT_LT(all.distance(Vec3(0.03, 0, -0.003), 0.3), 0.0);  // table
+    EXPECT_LT(all.distance(Vec3(0.016, 0, 0.01), 0.3), 0.0);   // shoe wall
+    EXPECT_GT(all.distance(Vec3(0.025, 0, 0.006), 0.3), 0.0);  // inside the shoe
+    expect_vec_near(all.velocity_at(Vec3(0.016, 0, 0.01), 0.3), Vec3(0.2, 0, 0), kExact);
+    expect_vec_near(all.velocity_at(Vec3(0.03, 0, -0.003), 0.3), Vec3::Zero(), kExact);
+}
+
+TEST(DieFillingWalls, ShoeMatchesTheFaceReferenceWhileMoving) {
+    DieFillingSpec spec;
+    spec.shoe_gap = 0.0005;
+    spec.shoe_motion = Motion::constant_velocity(Vec3(0.1, 0, 0));
+    const Sdf shoe = die_filling_walls(spec).shoe;
+    const double t = 0.2, s = 0.02;  // displacement 0.02 m
+    const double x0 = -0.035 + s, x1 = -0.015 + s, y = 0.01, z0 = 0.0005, z1 = 0.0205, e = 0.002;
+    const std::vector<Rect> faces = {
+        {{x0, -y, z0}, {x0, y, z1}},  // outer sides and top
+        {{x1, -y, z0}, {x1, y, z1}},
+        {{x0, -y, z0}, {x1, -y, z1}},
+        {{x0, y, z0}, {x1, y, z1}},
+        {{x0, -y, z1}, {x1, y, z1}},
+        {{x0 + e, -y + e, z0}, {x0 + e, y - e, z1 - e}},  // inner sides and lid underside
+        {{x1 - e, -y + e, z0}, {x1 - e, y - e, z1 - e}},
+        {{x0 + e, -y + e, z0}, {x1 - e, -y + e, z1 - e}},
+        {{x0 + e, y - e, z0}, {x1 - e, y - e, z1 - e}},
+        {{x0 + e, -y + e, z1 - e}, {x1 - e, y - e, z1 - e}},
+        {{x0, -y, z0}, {x0 + e, y, z0}},  // bottom rims of the four walls
+        {{x1 - e, -y, z0}, {x1, y, z0}},
+        {{x0, -y, z0}, {x1, -y + e, z0}},
+        {{x0, y - e, z0}, {x1, y, z0}},
+    };
+    auto in_shoe = [&](const Vec3& x) {
+        const bool outer =
+            x.x() > x0 && x.x() < x1 && std::abs(x.y()) < y && x.z() > z0 && x.z() < z1;
+        const bool inner =
+            x.x() > x0 + e && x.x() < x1 - e && std::abs(x.y()) < y - e && x.z() < z1 - e;
+        return outer && !inner;
+    };
+    std::mt19937 rng(29);
+    for (int n = 0; n < 5000; ++n) {
+        const Vec3 x = random_point(rng, Vec3(x0 - 0.004, -y - 0.004, -0.003),
+                                    Vec3(x1 + 0.004, y + 0.004, z1 + 0.004));
+        const SdfSample smp = shoe.sample(x, t);
+        ASSERT_EQ(smp.distance < 0, in_shoe(x)) << x.transpose();
+        const double ref = distance_to_faces(x, faces);
+        if (smp.distance > 0) {
+            ASSERT_NEAR(smp.distance, ref, kExact) << x.transpose();
+        } else {
+            ASSERT_LE(-smp.distance, ref + kExact) << x.transpose();
+        }
+        ASSERT_NEAR(smp.velocity.x(), 0.1, kExact);
+    }
+}
+
+TEST(DieFillingWalls, RejectsInconsistentDimensions) {
+    DieFillingSpec wide;
+    wide.die_width = 0.2;  // wider than the table
+    try {
+        die_filling_walls(wide);
+        FAIL() << "expected core::Error";
+    } catch (const core::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("die"), std::string::npos) << e.what();
+    }
+    DieFillingSpec deep;
+    deep.die_depth = 0.03;  // deeper than the table
+    EXPECT_THROW(die_filling_walls(deep), core::Error);
+    DieFillingSpec lifting;
+    lifting.shoe_motion = Motion::constant_velocity(Vec3(0.1, 0, 0.01));
+    EXPECT_THROW(die_filling_walls(lifting), core::Error);
+}
+
+TEST(DieFillingWalls, SampledCombinedGeometryKeepsTheSignAwayFromTheSurface) {
+    const DieFillingWalls walls = die_filling_walls(DieFillingSpec{});
+    const Sdf all = walls.combined();
+    core::GridShape g;
+    g.cells[0] = 60;
+    g.cells[1] = 20;
+    g.cells[2] = 25;
+    g.origin = Vec3(-0.06, -0.02, -0.025);
+    g.spacing = Vec3::Constant(0.002);
+    const Sdf s = sampled(all, g);
+    std::mt19937 rng(31);
+    for (int n = 0; n < 3000; ++n) {
+        const Vec3 x = random_point(rng, g.origin, Vec3(0.06, 0.02, 0.025));
+        const double d = all.distance(x, 0.0);
+        // Trilinear interpolation of a 1-Lipschitz field errs by < sqrt(3) h; beyond that the sign
+        // must agree.
+        if (std::abs(d) > std::sqrt(3.0) * 0.002) {
+            ASSERT_EQ(s.distance(x, 0.0) < 0, d < 0) << x.transpose();
+        }
+    }
+}
+
+}  // namespace
+}  // namespace granair::geometry
