@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 
 #include "common/messaging/endpoint.hpp"
 #include "granair/v1/exchange.pb.h"
@@ -255,6 +256,45 @@ TEST_F(EndpointTest, MissingSegmentIsRefusedNamingIt) {
     EXPECT_NE(r.error.find("cannot open shared memory '/granair-test-no-such-segment'"),
               std::string::npos)
         << r.error;
+}
+
+TEST_F(EndpointTest, RandomlyDamagedMessagesAreRefusedNeverMisread) {
+    // 3000 mutations of a valid message (bit flips, truncations, extensions, dropped or extra
+    // frames): the receiver must either refuse the message or, when the damage happens to keep
+    // it valid (a flipped bit in an unchecked array with array checksums off), deliver arrays
+    // of exactly the declared sizes. Run under ASan+UBSan in CI, this is also a memory-safety
+    // check of the decoder.
+    std::mt19937_64 rng(12345);
+    int refused = 0, delivered = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+        auto f = frames(trial % 2 == 0, static_cast<std::uint64_t>(delivered + 1));
+        const int kind = static_cast<int>(rng() % 5);
+        auto& frame = f[rng() % f.size()];
+        if (kind == 0 && !frame.empty()) {
+            frame[rng() % frame.size()] ^= static_cast<char>(1 << (rng() % 8));
+        } else if (kind == 1 && !frame.empty()) {
+            frame.resize(rng() % frame.size());
+        } else if (kind == 2) {
+            frame += std::string(1 + rng() % 16, static_cast<char>(rng()));
+        } else if (kind == 3) {
+            f.pop_back();
+        } else {
+            f.push_back(std::string(8, '\0'));
+        }
+        dealer_.send_raw(f);
+        auto r = router_.receive(5s);
+        ASSERT_NE(r.status, ReceiveStatus::timeout);
+        if (r.status == ReceiveStatus::malformed) {
+            ++refused;
+            // The sender is one connection: a refused message does not advance its sequence.
+            continue;
+        }
+        ++delivered;
+        for (const auto& a : r.message.arrays)
+            ASSERT_EQ(a.bytes(),
+                      a.count() * a.components() * Array::element_size(a.descriptor().dtype()));
+    }
+    EXPECT_GT(refused, 2500) << delivered << " delivered";  // nearly every mutation is caught
 }
 
 TEST(ShmPool, SegmentsOfAProcessThatDiedAreRemoved) {
