@@ -453,6 +453,12 @@ class Session {
                 return reject(std::string("a ") + role_label(hello.role()) +
                               " node has already joined ('" + n->name + "')");
         }
+        if (const std::string missing = missing_capability(hello); !missing.empty()) {
+            const std::string reason =
+                "node '" + hello.node_name() + "' cannot take part in this scene: " + missing;
+            reject(reason);
+            throw RunError(reason);  // no other node of this role will come
+        }
         auto node = std::make_unique<Node>();
         node->role = hello.role();
         node->name = hello.node_name().empty() ? role_label(hello.role()) : hello.node_name();
@@ -482,6 +488,31 @@ class Session {
         Node& ref = *node;
         nodes_.push_back(std::move(node));
         send(ref, v1::WELCOME, w);
+    }
+
+    // What this scene needs a node of Hello's role to provide and consume (the arrays it
+    // exchanges, exchange.proto), and the first that Hello's capabilities lack; "" if none.
+    std::string missing_capability(const v1::Hello& hello) const {
+        std::vector<std::string> provides, consumes;
+        if (hello.role() == v1::ROLE_DEM) {
+            provides = {"id", "position", "velocity", "angular_velocity", "radius"};
+            if (needs_gas()) {
+                provides.push_back("void_fraction");
+                consumes.push_back("pressure_gradient");
+            }
+        } else {
+            provides = {"gas_velocity", "pressure_gradient"};
+            consumes = {"void_fraction"};
+        }
+        const auto& caps = hello.capabilities();
+        auto has = [](const auto& list, const std::string& name) {
+            return std::find(list.begin(), list.end(), name) != list.end();
+        };
+        for (const auto& p : provides)
+            if (!has(caps.provides(), p)) return "it does not provide '" + p + "'";
+        for (const auto& c : consumes)
+            if (!has(caps.consumes(), c)) return "it does not consume '" + c + "'";
+        return "";
     }
 
     void handshake() {

@@ -153,6 +153,17 @@ TEST_F(ProtocolTest, NodeOfAnotherMajorVersionIsRefusedNamingBothVersions) {
     EXPECT_EQ(r.summary["status"], "failed");
 }
 
+TEST_F(ProtocolTest, NodeLackingACapabilityTheSceneNeedsIsRefusedNamingIt) {
+    const auto r =
+        run(write_scene(scene_text(true)),
+            {"--dem-node", bin("fault_node") + " --role dem --fault no-capabilities"}, 30s);
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("cannot take part in this scene: it does not provide 'id'"),
+              std::string::npos)
+        << r.log;
+    expect_no_node_left(r);
+}
+
 TEST_F(ProtocolTest, MissingNodeEndsTheRunAtTheHandshakeDeadline) {
     const std::string ep = "ipc://" + (dir_ / "c.sock");
     const auto r = run(write_scene(scene_text(false, "nodes: {launch: external, endpoint: " + ep +

@@ -9,6 +9,7 @@
 //   --fault unexpected@T    ... with a READY
 //   --fault hang@T          stops making progress at tick T (heartbeats go on)
 //   --fault exit@T          exits with code 7 when asked to advance to tick T
+//   --fault no-capabilities says Hello without capabilities
 //   --protocol-major K      says Hello with protocol major version K
 // Exit codes: 0 after Shutdown, 3 if rejected, 4 if the coordinator went silent, 7 (exit@).
 #include <unistd.h>
@@ -98,6 +99,20 @@ int main(int argc, char** argv) {
     hello.set_protocol_major(o.major);
     hello.set_pid(::getpid());
     hello.set_software("granair fault_node");
+    // What it sends (see below); --fault no-capabilities declares nothing.
+    if (kind != "no-capabilities") {
+        auto* caps = hello.mutable_capabilities();
+        if (o.role == "dem") {
+            for (const char* a :
+                 {"id", "position", "velocity", "angular_velocity", "radius", "void_fraction"})
+                caps->add_provides(a);
+            caps->add_consumes("pressure_gradient");
+        } else {
+            for (const char* a : {"gas_velocity", "pressure_gradient"})
+                caps->add_provides(a);
+            caps->add_consumes("void_fraction");
+        }
+    }
     ep.send(v1::HELLO, hello, 0);
 
     v1::Welcome welcome;
