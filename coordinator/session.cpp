@@ -212,6 +212,7 @@ class Session {
         endpoint_ = std::make_unique<messaging::Endpoint>(
             messaging::Endpoint::bind_router(context_, ep, "coordinator"));
         endpoint_->set_run_id(run_id_);
+        endpoint_->expect_run_id(run_id_);
         endpoint_->set_checksum_arrays(checksum_arrays(ep));
         core::log_info("run ", run_id_, ": scene '", scene_.name, "', coordinator at ",
                        endpoint_->endpoint());

@@ -83,6 +83,7 @@ Endpoint& Endpoint::operator=(Endpoint&& o) noexcept {
         endpoint_ = std::move(o.endpoint_);
         sender_ = std::move(o.sender_);
         run_id_ = std::move(o.run_id_);
+        expected_run_id_ = std::move(o.expected_run_id_);
         checksum_arrays_ = o.checksum_arrays_;
         shared_memory_ = o.shared_memory_;
         pool_ = std::move(o.pool_);
@@ -326,6 +327,9 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
         return malformed(core::detail::concat(what, " speaks protocol ", env.protocol_major(), ".",
                                               env.protocol_minor(), ", this process speaks ",
                                               kProtocolMajor, ".", kProtocolMinor));
+    if (!expected_run_id_.empty() && env.type() != v1::HELLO && env.run_id() != expected_run_id_)
+        return malformed(core::detail::concat(what, " belongs to run '", env.run_id(),
+                                              "', this is run '", expected_run_id_, "'"));
     if (!v1::MessageType_IsValid(env.type()) || env.type() == v1::MESSAGE_TYPE_UNSPECIFIED)
         return malformed(core::detail::concat("a message of unknown type ",
                                               static_cast<int>(env.type()), " from '", env.sender(),

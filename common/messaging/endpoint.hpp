@@ -79,6 +79,8 @@ class Endpoint {
     // The endpoint actually bound or connected (the real port for "tcp://...:*").
     const std::string& endpoint() const { return endpoint_; }
     void set_run_id(std::string run_id) { run_id_ = std::move(run_id); }
+    // Refuse received messages (other than HELLO) whose envelope names another run.
+    void expect_run_id(std::string run_id) { expected_run_id_ = std::move(run_id); }
     // Whether sent messages checksum their array frames too (default: yes).
     void set_checksum_arrays(bool on) { checksum_arrays_ = on; }
 
@@ -126,6 +128,7 @@ class Endpoint {
     std::string endpoint_;
     std::string sender_;
     std::string run_id_;
+    std::string expected_run_id_;  // "" = not checked
     bool checksum_arrays_ = true;
     bool shared_memory_ = false;
     std::shared_ptr<ShmPool> pool_ = ShmPool::create();

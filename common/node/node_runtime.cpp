@@ -169,6 +169,7 @@ class Runner {
                 welcome_ = r.message.parse<v1::Welcome>();
                 run_id_ = welcome_.run_id();
                 endpoint_->set_run_id(run_id_);
+                endpoint_->expect_run_id(run_id_);
                 endpoint_->set_checksum_arrays(welcome_.checksum_arrays());
                 endpoint_->enable_shared_memory(welcome_.shared_memory());
                 return exit_ok;

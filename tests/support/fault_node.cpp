@@ -203,6 +203,7 @@ int main(int argc, char** argv) {
                     env.set_protocol_major(messaging::kProtocolMajor);
                     env.set_type(v1::ADVANCED);
                     env.set_sender(o.name);
+                    env.set_run_id(welcome.run_id());
                     env.set_tick(target);
                     env.set_sequence(ep.stats().messages_sent + 1);
                     env.set_payload_length(body.size());

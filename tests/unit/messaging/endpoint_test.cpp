@@ -154,6 +154,22 @@ TEST_F(EndpointTest, OtherMajorVersionIsRefusedNamingBoth) {
         << r.error;
 }
 
+TEST_F(EndpointTest, MessageOfAnotherRunIsRefusedNamingBothRuns) {
+    router_.expect_run_id("run-b");
+    dealer_.set_run_id("run-a");
+    v1::ParticleState ps;
+    ASSERT_TRUE(dealer_.send(v1::HEARTBEAT, ps, 0));
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_NE(r.error.find("belongs to run 'run-a', this is run 'run-b'"), std::string::npos)
+        << r.error;
+    // A Hello is the one message sent before a run exists (a new connection: the refused
+    // message above left a gap in the first one's sequence).
+    auto fresh = Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-3", "dem");
+    ASSERT_TRUE(fresh.send(v1::HELLO, ps, 0));
+    EXPECT_EQ(receive().status, ReceiveStatus::message);
+}
+
 TEST_F(EndpointTest, BytesThatAreNoEnvelopeAreRefused) {
     dealer_.send_raw({std::string("\xff\xff\xff\xff\xff\xff", 6), "x"});
     auto r = receive();
