@@ -4,58 +4,33 @@
 #include <numbers>
 
 #include "common/core/check.hpp"
+#include "dem-node/physics/particle_filling.hpp"
 
 namespace granair::dem {
-namespace {
-constexpr double kSpacingFactor = 2.1;  // lattice spacing in radii: a 5% gap between spheres
-// Each particle moves at most this far (per axis) from its site: a quarter of the gap, so two
-// neighbours never touch and no particle leaves the region.
-constexpr double kJitterFactor = 0.25 * (kSpacingFactor - 2.0);
-
-std::int64_t sites(double length, double radius) {
-    const double usable = length - 2 * radius * (1 + kJitterFactor);
-    if (usable < 0) return 0;
-    return static_cast<std::int64_t>(std::floor(usable / (kSpacingFactor * radius))) + 1;
-}
-}  // namespace
-
-std::int64_t lattice_capacity(const Lattice& region, double radius) {
-    const Vec3 l = region.max - region.min;
-    return sites(l.x(), radius) * sites(l.y(), radius) * sites(l.z(), radius);
-}
-
 DemModel::DemModel(const ParticleSpec& spec, const Vec3& gravity, double dt)
     : dt_(dt), gravity_(gravity) {
     core::check(spec.count > 0 && spec.radius > 0 && spec.density > 0 && dt > 0,
                 "invalid particle set: count ", spec.count, ", radius ", spec.radius,
                 " m, density ", spec.density, " kg/m^3, dt ", dt, " s");
-    const std::int64_t capacity = lattice_capacity(spec.region, spec.radius);
-    core::check(capacity >= spec.count, "the region holds at most ", capacity,
-                " particles of radius ", spec.radius, " m, the scene asks for ", spec.count);
+    // The initial particles: particle_filling's jittered lattice, at rest (its capacity check
+    // names the limit when the region is too small).
+    FillSpec fs;
+    fs.min = spec.region.min;
+    fs.max = spec.region.max;
+    fs.count = spec.count;
+    fs.sizes = {SizeDistribution::Kind::mono, spec.radius, 0, 0};
+    fs.seed = spec.seed;
+    FilledParticles filled = fill(fs);
     const auto n = spec.count;
     id_.resize(static_cast<std::size_t>(n));
-    position_.resize(3, n);
+    for (std::int64_t p = 0; p < n; ++p)
+        id_[static_cast<std::size_t>(p)] = static_cast<std::uint64_t>(p);
+    position_ = std::move(filled.position);
+    radius_ = std::move(filled.radius);
     velocity_ = Eigen::Matrix3Xd::Zero(3, n);
     angular_velocity_ = Eigen::Matrix3Xd::Zero(3, n);
-    radius_ = Eigen::VectorXd::Constant(n, spec.radius);
-    const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(spec.radius, 3);
-    volume_ = Eigen::VectorXd::Constant(n, v);
+    volume_ = (4.0 / 3.0 * std::numbers::pi) * radius_.array().cube().matrix();
     mass_ = volume_ * spec.density;
-
-    const Vec3 l = spec.region.max - spec.region.min;
-    const std::int64_t nx = sites(l.x(), spec.radius), ny = sites(l.y(), spec.radius);
-    const double s = kSpacingFactor * spec.radius;
-    const double jitter = kJitterFactor * spec.radius;
-    std::mt19937_64 rng(spec.seed);
-    std::uniform_real_distribution<double> u(-jitter, jitter);
-    for (std::int64_t p = 0; p < n; ++p) {
-        const std::int64_t i = p % nx, j = (p / nx) % ny, k = p / (nx * ny);
-        const Vec3 site =
-            spec.region.min + Vec3::Constant(spec.radius + jitter) +
-            s * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
-        position_.col(p) = site + Vec3(u(rng), u(rng), u(rng));
-        id_[static_cast<std::size_t>(p)] = static_cast<std::uint64_t>(p);
-    }
 }
 
 void DemModel::set_pressure_gradient(const GridShape& grid, std::vector<double> grad_p) {

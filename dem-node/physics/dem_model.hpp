@@ -1,12 +1,11 @@
 #pragma once
-// The DEM particle model. For now: particles created on a jittered lattice, moved by gravity
-// and by the gas pressure-gradient force -V_s grad p of eq. (1), with symplectic Euler steps.
-// Contacts (eq. 3-6) and drag (eq. 7) come with the dem-node issue.
+// The DEM particle model. For now: particles created on a jittered lattice (fill()), moved by
+// gravity and by the gas pressure-gradient force -V_s grad p of eq. (1), with symplectic Euler
+// steps. Contacts (eq. 3-6) and drag (eq. 7) come with the dem-node issue.
 //
 // Storage is structure-of-arrays with 3 x N column-major matrices, so particle i's position is
 // position.col(i) and the whole array is contiguous x0 y0 z0 x1 ... (the wire layout).
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "common/core/grid.hpp"
@@ -24,12 +23,9 @@ struct ParticleSpec {
     std::int64_t count = 0;
     double radius = 0;   // m
     double density = 0;  // kg/m^3
-    Lattice region;      // where the particles start, at rest
+    Lattice region;      // where the particles start, at rest (particle_filling.hpp)
     std::uint64_t seed = 1;
 };
-
-// How many particles of `radius` a lattice in `region` holds (site spacing 2.1 radius).
-std::int64_t lattice_capacity(const Lattice& region, double radius);
 
 using core::GridShape;
 
