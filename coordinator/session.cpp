@@ -308,7 +308,8 @@ class Session {
         hb.set_tick(clock_tick_);
         for (auto& n : nodes_)
             if (n->connected && !n->gone)
-                endpoint_->send(v1::HEARTBEAT, hb, clock_tick_, {}, n->identity + ".hb");
+                endpoint_->send(v1::HEARTBEAT, hb, clock_tick_, {},
+                                n->identity + std::string(messaging::kHeartbeatSuffix));
     }
 
     void on_heartbeat(Node& n, const Message& m) {
@@ -337,8 +338,10 @@ class Session {
                 check_liveness();
                 continue;
             }
-            const bool hb_peer = r.peer.size() > 3 && r.peer.ends_with(".hb");
-            Node* n = node_by_identity(hb_peer ? r.peer.substr(0, r.peer.size() - 3) : r.peer);
+            const auto& suffix = messaging::kHeartbeatSuffix;
+            const bool hb_peer = r.peer.size() > suffix.size() && r.peer.ends_with(suffix);
+            Node* n = node_by_identity(hb_peer ? r.peer.substr(0, r.peer.size() - suffix.size())
+                                               : r.peer);
             if (r.status == messaging::ReceiveStatus::malformed) {
                 if (!n) {
                     core::log_warn("ignored a malformed message from an unknown peer: ", r.error);

@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/messaging/message.hpp"
@@ -46,6 +47,10 @@ struct Received {
 // Tunes the process's allocator so that large message buffers are reused (called by
 // Context; see endpoint.cpp for the measured reason).
 void keep_large_buffers();
+
+// A node's heartbeat connection has its command connection's routing id plus this suffix
+// (session.proto).
+inline constexpr std::string_view kHeartbeatSuffix = ".hb";
 
 // One ZeroMQ context per process.
 class Context {

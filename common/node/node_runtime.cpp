@@ -36,8 +36,8 @@ class HeartbeatThread {
     HeartbeatThread(messaging::Context& ctx, const NodeOptions& opt, const std::string& identity,
                     const std::string& run_id, const v1::Welcome& welcome, Progress& progress)
         : progress_(progress) {
-        endpoint_ = std::make_unique<messaging::Endpoint>(
-            messaging::Endpoint::connect_dealer(ctx, opt.endpoint, identity + ".hb", opt.name));
+        endpoint_ = std::make_unique<messaging::Endpoint>(messaging::Endpoint::connect_dealer(
+            ctx, opt.endpoint, identity + std::string(messaging::kHeartbeatSuffix), opt.name));
         endpoint_->set_run_id(run_id);
         interval_ = std::chrono::duration<double>(welcome.heartbeat_interval_s());
         timeout_ = std::chrono::duration<double>(welcome.coordinator_timeout_s());

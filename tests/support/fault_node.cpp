@@ -44,7 +44,8 @@ std::atomic<bool> g_busy{false}, g_stop{false}, g_lost{false};
 
 void heartbeats(messaging::Context& ctx, const Options& o, const std::string& identity,
                 const v1::Welcome& w) {
-    auto ep = messaging::Endpoint::connect_dealer(ctx, o.endpoint, identity + ".hb", o.name);
+    auto ep = messaging::Endpoint::connect_dealer(
+        ctx, o.endpoint, identity + std::string(messaging::kHeartbeatSuffix), o.name);
     ep.set_run_id(w.run_id());
     auto last_heard = std::chrono::steady_clock::now();
     auto next = last_heard;
