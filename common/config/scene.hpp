@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/core/types.hpp"
 
@@ -30,16 +31,75 @@ struct Grid {
 
 struct ParticleSet {
     std::int64_t count = 0;
-    double radius = 0;   // m
-    double density = 0;  // kg/m^3
-    Box region;          // initial positions: a jittered lattice inside this box
+    double radius = 0;      // m: the radius (monodisperse), or the smallest radius
+    double radius_max = 0;  // m: > radius for radii uniform in [radius, radius_max]; 0: mono
+    double density = 0;     // kg/m^3
+    Box region;             // initial positions: a jittered lattice inside this box
     std::uint64_t seed = 1;
+    double settle_time = 0;  // s the DEM runs alone (walls at their t = 0 place) before tick 0
+    double min_radius() const { return radius; }
+    double max_radius() const { return radius_max > radius ? radius_max : radius; }
 };
 
+// One pairing of the contact law, eq. (4)-(6).
+struct ContactPairing {
+    double stiffness = 0;             // N/m, k_n
+    double restitution = 0;           // e in (0, 1]
+    double friction = 0;              // mu >= 0
+    double tangential_stiffness = 0;  // N/m, k_t; 0: 2/7 k_n
+};
+
+struct ContactScene {
+    ContactPairing particle_particle;
+    ContactPairing particle_wall;
+};
+
+// A velocity knot of a wall's prescribed translation (geometry/motion.hpp).
+struct VelocityKnot {
+    double time = 0;  // s
+    Vec3 velocity = Vec3::Zero();
+};
+
+enum class WallShape { plane, box, cylinder, sphere };
+
+// A wall: one primitive solid (geometry/primitives.hpp), optionally inverted (the solid is
+// everything outside the shape: a container), rotated then translated, and moved.
+struct WallScene {
+    std::string name;
+    WallShape shape = WallShape::plane;
+    Vec3 point = Vec3::Zero();      // plane: a point on it (m)
+    Vec3 normal = Vec3::UnitZ();    // plane: outward normal, into the free space
+    Vec3 centre = Vec3::Zero();     // box, cylinder, sphere (m)
+    Vec3 half_extents = Vec3::Zero();  // box (m)
+    Vec3 axis = Vec3::UnitZ();      // cylinder
+    double radius = 0;              // cylinder, sphere (m)
+    double half_length = 0;         // cylinder (m)
+    bool inverted = false;          // true: particles live inside the shape
+    std::vector<VelocityKnot> motion;  // empty: static
+    std::string source_place;       // "file:line" of the item, for messages
+};
+
+enum class FluidForce { per_substep, fixed };
+
 struct DemScene {
-    double dt = 0;              // s, one tick
+    double dt = 0;              // s, one tick (resolved when the file says auto)
+    bool dt_auto = false;       // the file said dt: auto (t_c / 50 of the lightest contact)
     Vec3 gravity{0, 0, -9.81};  // m/s^2
+    std::int64_t threads = 1;   // 0: every core
+    double neighbor_skin = 0;   // m; 0: 0.1 x the largest diameter
+    FluidForce fluid_force = FluidForce::per_substep;
+    ContactScene contact;
     ParticleSet particles;
+    std::vector<WallScene> walls;
+};
+
+// A probe: a time series computed from the particle state (coordinator/probes.hpp).
+enum class ProbeKind { count_in_box, mean_velocity_in_box, particle };
+struct ProbeScene {
+    std::string name;
+    ProbeKind kind = ProbeKind::count_in_box;
+    Box region;                 // count_in_box, mean_velocity_in_box
+    std::uint64_t particle_id = 0;  // particle
 };
 
 struct GasScene {
@@ -59,6 +119,8 @@ struct Coupling {
 struct Output {
     std::int64_t particle_interval = 0;  // ticks between particle frames; 0: none
     std::int64_t field_interval = 0;     // ticks between gas field frames; 0: none
+    std::int64_t probe_interval = 0;     // ticks between probe samples; 0: none
+    std::vector<ProbeScene> probes;
 };
 
 enum class Launch { spawn, external };

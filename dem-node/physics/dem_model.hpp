@@ -1,65 +1,183 @@
 #pragma once
-// The DEM particle model. For now: particles created on a jittered lattice (fill()), moved by
-// gravity and by the gas pressure-gradient force -V_s grad p of eq. (1), with symplectic Euler
-// steps. Contacts (eq. 3-6) and drag (eq. 7) come with the dem-node issue.
+// The DEM particle model of the paper's section 2.1: spheres with the linear spring-dashpot
+// contact law of eq. (2)-(6) (contact_model.hpp) against each other and against walls given as
+// signed distance functions (eq. 14, common/geometry), gravity, and the fluid forces of eq. (1)
+// and (7) supplied by the coupling.
 //
-// Storage is structure-of-arrays with 3 x N column-major matrices, so particle i's position is
-// position.col(i) and the whole array is contiguous x0 y0 z0 x1 ... (the wire layout).
+// Call order: construct (the particles from particle_filling's fill(), or given), optionally
+// settle(), then step() repeatedly; between steps the coupling may replace the fluid forces
+// (set_fluid_drag / set_fixed_fluid_force / set_pressure_gradient), which then hold until
+// replaced.
+//
+// Time integration: velocity Verlet (as LIGGGHTS's nve/sphere), per step of dt:
+//   v += dt/2 F/m; w += dt/2 T/I; x += dt v; (forces at the new x, with the half-step v, w);
+//   v += dt/2 F/m; w += dt/2 T/I.
+// Drag of mode per_substep enters both half kicks implicitly: v is solved from
+// m dv/dt = F_other + beta (u - v), so a particle whose relaxation time m/beta is below dt stays
+// stable (it relaxes to u + F_other/beta instead of oscillating).
+//
+// Storage is structure-of-arrays, 3 x N column-major matrices: particle s's position is
+// position().col(s). Slots are reordered along the neighbour grid at each neighbour-list rebuild
+// (cache locality); id()[s] is the stable id of slot s (ids are 0..N-1, assigned at creation).
+// Use by_id() for arrays in id order.
+//
+// Threads: the pair loop, wall contacts and integration run on `threads` OpenMP threads. Results
+// with different thread counts agree to round-off (the force sums are added in another order).
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "common/core/grid.hpp"
+#include "common/geometry/motion.hpp"
+#include "common/geometry/sdf.hpp"
+#include "dem-node/physics/contact_model.hpp"
+#include "dem-node/physics/particle_filling.hpp"
 
 namespace granair::dem {
 
+using core::GridShape;
 using core::Vec3;
 
-struct Lattice {
-    Vec3 min = Vec3::Zero();
-    Vec3 max = Vec3::Zero();
+// A wall: a static shape at its t = 0 place, translated by `motion` (geometry/motion.hpp).
+struct Wall {
+    std::string name;
+    geometry::Sdf shape;
+    geometry::Motion motion;  // at rest by default
 };
 
-struct ParticleSpec {
-    std::int64_t count = 0;
-    double radius = 0;   // m
-    double density = 0;  // kg/m^3
-    Lattice region;      // where the particles start, at rest (particle_filling.hpp)
-    std::uint64_t seed = 1;
+enum class FluidForceMode {
+    per_substep,  // drag beta (u - v) with the particle's current v at every step
+    fixed,        // a fixed force per particle over the interval
 };
 
-using core::GridShape;
+struct DemParameters {
+    double dt = 0;                       // s
+    Vec3 gravity = Vec3(0, 0, -9.81);    // m/s^2
+    double density = 0;                  // kg/m^3, of every particle
+    ContactSettings contacts{ContactParams(1, 1, 0), ContactParams(1, 1, 0)};
+    double skin = 0;                     // m, Verlet skin; 0: 0.1 x the largest diameter
+    int threads = 1;                     // 0: every core (omp_get_max_threads)
+    FluidForceMode fluid_force = FluidForceMode::per_substep;
+};
+
+// The largest safe step: the shortest contact duration (contact_duration(), eq. 4-5) over the
+// particle-particle pairing of the lightest two particles and the particle-wall pairing of the
+// lightest particle, divided by kMaxStepFraction. `min_mass` in kg.
+inline constexpr double kMaxStepFraction = 20;   // dt <= t_c / 20 (VALIDATION.md: common bound)
+inline constexpr double kAutoStepFraction = 50;  // dt = t_c / 50 for dem.dt: auto (well resolved)
+double shortest_contact_duration(const ContactSettings& contacts, double min_mass);
+
+// Per-particle fluid coupling, indexed by particle id (row k is id k), held until replaced.
+struct FluidDrag {
+    Eigen::VectorXd beta;              // kg/s, drag coefficient: F = beta (u - v)
+    Eigen::Matrix3Xd gas_velocity;     // m/s, u at the particle
+    Eigen::Matrix3Xd pressure_gradient;  // Pa/m, force -V_s grad p
+};
+
+// Particle arrays in id order (row/column k is id k).
+struct ParticlesById {
+    Eigen::Matrix3Xd position, velocity, angular_velocity, force;
+    Eigen::VectorXd radius;
+};
+
+// Counters for logs and benchmarks.
+struct DemCounters {
+    std::int64_t steps = 0;
+    std::int64_t neighbor_builds = 0;
+    std::int64_t pairs = 0;           // in the neighbour list now
+    std::int64_t contacts = 0;        // particle-particle contacts at the last step
+    std::int64_t wall_contacts = 0;   // particle-wall contacts at the last step
+};
 
 class DemModel {
   public:
-    DemModel(const ParticleSpec& spec, const Vec3& gravity, double dt);
+    // Throws core::InputError for invalid parameters (naming them), for dt above
+    // shortest_contact_duration() / kMaxStepFraction (giving the limit), and for particles that
+    // overlap each other or a wall at the start.
+    DemModel(const DemParameters& params, FilledParticles particles, std::vector<Wall> walls);
 
-    // One step of dt: v += (g + F_p/m) dt; x += v dt.
+    // One step of dt at time t = time(); walls are where their motion puts them at t + dt.
     void step();
+    // Runs steps without advancing time() (walls stay at their t = 0 place) for `duration` s
+    // or until the largest particle speed falls below `speed_tolerance` m/s; returns the
+    // simulated time spent.
+    double settle(double duration, double speed_tolerance = 0);
 
-    // The gas pressure gradient (Pa/m) per cell of `grid`, 3 values per cell; applied as the
-    // force -V_s grad p to particles in that cell until replaced. Empty: no gas force.
+    // Fluid forces from the coupling (see FluidDrag). set_fluid_drag needs mode per_substep,
+    // set_fixed_fluid_force (3 x N, N, by id) mode fixed. set_pressure_gradient takes the
+    // gradient per cell of `grid` (3 values per cell; empty: none) applied as -V_s grad p in the
+    // cell holding the particle's centre; it adds to the per-particle forces.
+    void set_fluid_drag(FluidDrag drag);
+    void set_fixed_fluid_force(Eigen::Matrix3Xd force_by_id);
     void set_pressure_gradient(const GridShape& grid, std::vector<double> grad_p);
 
-    // Void fraction of each cell of `grid` with each particle's volume in the cell holding
-    // its centre (cell-centre model): eps = 1 - sum V_s / V_cell, at least 0.
+    // Void fraction of each cell of `grid` with each particle's volume in the cell holding its
+    // centre (cell-centre model): eps = 1 - sum V_s / V_cell, at least 0.
     std::vector<double> void_fraction(const GridShape& grid) const;
 
+    // Initial velocity of every particle (m/s), e.g. for impact tests; by id.
+    void set_velocity(std::int64_t id, const Vec3& v);
+    void set_angular_velocity(std::int64_t id, const Vec3& w);
+
     std::int64_t size() const { return static_cast<std::int64_t>(id_.size()); }
+    double dt() const { return params_.dt; }
+    double time() const { return time_; }
+    // Slot order (see the class comment).
     const std::vector<std::uint64_t>& id() const { return id_; }
     const Eigen::Matrix3Xd& position() const { return position_; }
     const Eigen::Matrix3Xd& velocity() const { return velocity_; }
     const Eigen::Matrix3Xd& angular_velocity() const { return angular_velocity_; }
+    const Eigen::Matrix3Xd& force() const { return force_; }  // N, total, last step
     const Eigen::VectorXd& radius() const { return radius_; }
-    double dt() const { return dt_; }
+    const Eigen::VectorXd& mass() const { return mass_; }
+    std::int64_t slot_of(std::int64_t id) const { return slot_of_id_[static_cast<std::size_t>(id)]; }
+    ParticlesById by_id() const;
+
+    // Energies (J): translational + rotational kinetic; gravitational potential -m g.x;
+    // elastic energy stored in the normal and tangential springs of current contacts.
+    double kinetic_energy() const;
+    double potential_energy() const;
+    double elastic_energy() const;
+
+    const std::vector<Wall>& walls() const { return walls_; }
+    const DemCounters& counters() const { return counters_; }
+    const DemParameters& parameters() const { return params_; }
 
   private:
-    double dt_;
-    Vec3 gravity_;
+    // Implementation details live in dem_model.cpp.
+    struct Impl;
+    void rebuild_neighbors();
+    void compute_forces(double wall_time);
+    void kick(double half_dt);
+
+    DemParameters params_;
+    double time_ = 0;
+    std::vector<Wall> walls_;
+    std::vector<geometry::Sdf> wall_sdf_;  // moving(shape, motion)
     std::vector<std::uint64_t> id_;
-    Eigen::Matrix3Xd position_, velocity_, angular_velocity_;
-    Eigen::VectorXd radius_, mass_, volume_;
+    std::vector<std::int64_t> slot_of_id_;
+    Eigen::Matrix3Xd position_, velocity_, angular_velocity_, force_, torque_;
+    Eigen::VectorXd radius_, mass_, inv_mass_, inv_inertia_, volume_;
+    DemCounters counters_;
+    // Neighbour list (CSR by slot: row s lists slots j > s), its tangential histories, and the
+    // positions and wall displacements at the last build.
+    std::vector<std::int32_t> row_start_, neighbor_;
+    std::vector<Vec3> pair_history_;
+    Eigen::Matrix3Xd position_at_build_;
+    std::vector<Vec3> wall_shift_at_build_;
+    double skin_ = 0;
+    // Wall candidates: (slot, wall) pairs within r + skin at the last build, with history.
+    std::vector<std::int32_t> wall_row_start_;
+    std::vector<std::int32_t> wall_candidate_;
+    std::vector<Vec3> wall_history_;
+    // Fluid forces.
+    std::optional<FluidDrag> drag_;
+    Eigen::Matrix3Xd fixed_force_;  // by id; empty: none
     GridShape gas_grid_;
     std::vector<double> grad_p_;
+    bool first_forces_ = true;
+    int threads_ = 1;
 };
 
 }  // namespace granair::dem
