@@ -584,7 +584,53 @@ class Session {
                 *ps->mutable_region()->mutable_min() = messaging::to_proto(p.region.min);
                 *ps->mutable_region()->mutable_max() = messaging::to_proto(p.region.max);
                 ps->set_seed(p.seed);
+                ps->set_radius_max(p.radius_max);
+                ps->set_settle_time_s(p.settle_time);
                 if (needs_gas()) *d->mutable_coupling_grid() = messaging::to_proto(gas_grid());
+                const auto pairing = [](const config::ContactPairing& c, v1::ContactPairing* out) {
+                    out->set_stiffness(c.stiffness);
+                    out->set_restitution(c.restitution);
+                    out->set_friction(c.friction);
+                    out->set_tangential_stiffness(c.tangential_stiffness);
+                };
+                pairing(scene_.dem.contact.particle_particle, d->mutable_particle_particle());
+                pairing(scene_.dem.contact.particle_wall, d->mutable_particle_wall());
+                for (const config::WallScene& w : scene_.dem.walls) {
+                    auto* wall = d->add_walls();
+                    wall->set_name(w.name);
+                    switch (w.shape) {
+                        case config::WallShape::plane:
+                            wall->set_shape(v1::Wall::PLANE);
+                            break;
+                        case config::WallShape::box:
+                            wall->set_shape(v1::Wall::BOX);
+                            break;
+                        case config::WallShape::cylinder:
+                            wall->set_shape(v1::Wall::CYLINDER);
+                            break;
+                        case config::WallShape::sphere:
+                            wall->set_shape(v1::Wall::SPHERE);
+                            break;
+                    }
+                    *wall->mutable_point() = messaging::to_proto(w.point);
+                    *wall->mutable_normal() = messaging::to_proto(w.normal);
+                    *wall->mutable_centre() = messaging::to_proto(w.centre);
+                    *wall->mutable_half_extents() = messaging::to_proto(w.half_extents);
+                    *wall->mutable_axis() = messaging::to_proto(w.axis);
+                    wall->set_radius(w.radius);
+                    wall->set_half_length(w.half_length);
+                    wall->set_inverted(w.inverted);
+                    for (const config::VelocityKnot& k : w.motion) {
+                        auto* knot = wall->add_motion();
+                        knot->set_time_s(k.time);
+                        *knot->mutable_velocity() = messaging::to_proto(k.velocity);
+                    }
+                }
+                d->set_threads(static_cast<std::uint32_t>(scene_.dem.threads));
+                d->set_neighbor_skin(scene_.dem.neighbor_skin);
+                d->set_fluid_force(scene_.dem.fluid_force == config::FluidForce::fixed
+                                       ? v1::FIXED
+                                       : v1::PER_SUBSTEP);
             } else {
                 auto* c = s.mutable_cfd();
                 c->set_density(scene_.gas->density);
