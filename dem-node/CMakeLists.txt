@@ -1,7 +1,9 @@
 # dem-node: the particle solver. physics/ is plain C++ + Eigen (no messaging); dem_adapter
 # translates protocol messages to and from it; main.cpp is the executable.
-add_library(dem_physics STATIC physics/dem_model.cpp physics/contact_model.cpp)
-target_link_libraries(dem_physics PUBLIC granair_core PRIVATE granair_warnings)
+add_library(dem_physics STATIC physics/dem_model.cpp physics/contact_model.cpp
+                               physics/neighbor_list.cpp physics/particle_filling.cpp)
+target_link_libraries(dem_physics PUBLIC granair_core granair_geometry OpenMP::OpenMP_CXX
+                      PRIVATE granair_warnings)
 
 add_library(dem_adapter STATIC dem_adapter.cpp)
 target_link_libraries(dem_adapter PUBLIC dem_physics granair_node PRIVATE granair_warnings)
@@ -9,5 +11,3 @@ target_link_libraries(dem_adapter PUBLIC dem_physics granair_node PRIVATE granai
 add_executable(dem-node main.cpp)
 target_link_libraries(dem-node PRIVATE dem_adapter granair_warnings)
 
-target_sources(dem_physics PRIVATE physics/neighbor_list.cpp)
-target_sources(dem_physics PRIVATE physics/particle_filling.cpp)

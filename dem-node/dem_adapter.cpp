@@ -1,5 +1,8 @@
 #include "dem-node/dem_adapter.hpp"
 
+#include "common/core/log.hpp"
+#include "common/geometry/csg.hpp"
+#include "common/geometry/primitives.hpp"
 #include "common/messaging/grid_spec.hpp"
 #include "granair/v1/exchange.pb.h"
 
@@ -7,30 +10,108 @@ namespace granair::dem {
 using messaging::from_proto;
 using messaging::to_proto;
 
+namespace {
+
+ContactParams contact_params(const v1::ContactPairing& c, const char* pairing) {
+    try {
+        return ContactParams(c.stiffness(), c.restitution(), c.friction(),
+                             c.tangential_stiffness() > 0
+                                 ? std::optional<double>(c.tangential_stiffness())
+                                 : std::nullopt);
+    } catch (const core::InputError& e) {
+        throw core::InputError(std::string(pairing) + " contact: " + e.what());
+    }
+}
+
+// The scene's wall as an Sdf (common/geometry) with its motion.
+Wall make_wall(const v1::Wall& w) {
+    const std::string what = "wall '" + w.name() + "': ";
+    geometry::Sdf shape = [&] {
+        try {
+            switch (w.shape()) {
+                case v1::Wall::PLANE:
+                    return geometry::plane(from_proto(w.point()), from_proto(w.normal()));
+                case v1::Wall::BOX:
+                    return geometry::box(from_proto(w.centre()), from_proto(w.half_extents()));
+                case v1::Wall::CYLINDER:
+                    return geometry::cylinder(from_proto(w.centre()), from_proto(w.axis()),
+                                              w.radius(), w.half_length());
+                case v1::Wall::SPHERE:
+                    return geometry::sphere(from_proto(w.centre()), w.radius());
+                default:
+                    break;
+            }
+        } catch (const core::Error& e) {
+            throw core::InputError(what + e.what());
+        }
+        throw core::InputError(what + "no shape given");
+    }();
+    if (w.inverted()) shape = geometry::complement(shape);
+    Wall wall{w.name(), shape, geometry::Motion()};
+    if (w.motion_size() > 0) {
+        std::vector<geometry::VelocityKnot> knots;
+        for (const auto& k : w.motion())
+            knots.push_back({k.time_s(), from_proto(k.velocity())});
+        try {
+            wall.motion = geometry::Motion::piecewise_linear(std::move(knots));
+        } catch (const core::Error& e) {
+            throw core::InputError(what + "motion: " + e.what());
+        }
+    }
+    return wall;
+}
+
+}  // namespace
+
 v1::Capabilities DemSolver::capabilities() const {
     v1::Capabilities c;
     for (const char* a :
-         {"id", "position", "velocity", "angular_velocity", "radius", "void_fraction"})
+         {"id", "position", "velocity", "angular_velocity", "radius", "force", "void_fraction"})
         c.add_provides(a);
-    c.add_consumes("pressure_gradient");
-    c.add_models("gravity");
-    c.add_models("pressure_gradient_force");
-    c.add_models("void_fraction_cell_centre");
+    for (const char* a : {"pressure_gradient", "drag_coefficient", "gas_velocity", "force"})
+        c.add_consumes(a);
+    for (const char* m : {"gravity", "contact_hooke_history", "walls_sdf", "moving_walls",
+                          "pressure_gradient_force", "drag_per_substep", "fluid_force_fixed",
+                          "void_fraction_cell_centre"})
+        c.add_models(m);
     return c;
 }
 
 v1::Ready DemSolver::setup(const v1::Setup& setup) {
     core::check(setup.has_dem(), "the DEM node got a setup without a DEM part");
     const auto& d = setup.dem();
-    ParticleSpec spec;
-    spec.count = static_cast<std::int64_t>(d.particles().count());
-    spec.radius = d.particles().radius();
-    spec.density = d.particles().density();
-    spec.region.min = from_proto(d.particles().region().min());
-    spec.region.max = from_proto(d.particles().region().max());
-    spec.seed = d.particles().seed();
+    const auto& ps = d.particles();
+    FillSpec fill_spec;
+    fill_spec.min = from_proto(ps.region().min());
+    fill_spec.max = from_proto(ps.region().max());
+    fill_spec.count = static_cast<std::int64_t>(ps.count());
+    fill_spec.sizes =
+        ps.radius_max() > ps.radius()
+            ? SizeDistribution{SizeDistribution::Kind::uniform, 0, ps.radius(), ps.radius_max()}
+            : SizeDistribution{SizeDistribution::Kind::mono, ps.radius(), 0, 0};
+    fill_spec.seed = ps.seed();
+
+    DemParameters params;
     dt_ = setup.schedule().dem_dt_s();
-    model_ = std::make_unique<DemModel>(spec, from_proto(d.gravity()), dt_);
+    params.dt = dt_;
+    params.gravity = from_proto(d.gravity());
+    params.density = ps.density();
+    params.contacts = {contact_params(d.particle_particle(), "particle-particle"),
+                       contact_params(d.particle_wall(), "particle-wall")};
+    params.skin = d.neighbor_skin();
+    params.threads = static_cast<int>(d.threads());
+    params.fluid_force =
+        d.fluid_force() == v1::FIXED ? FluidForceMode::fixed : FluidForceMode::per_substep;
+    std::vector<Wall> walls;
+    for (const auto& w : d.walls())
+        walls.push_back(make_wall(w));
+    model_ = std::make_unique<DemModel>(params, fill(fill_spec), std::move(walls));
+    if (ps.settle_time_s() > 0) {
+        const double spent = model_->settle(ps.settle_time_s());
+        const double v_max = model_->velocity().colwise().norm().maxCoeff();
+        core::log_info("settled ", model_->size(), " particles for ", spent,
+                       " s; largest speed now ", v_max, " m/s");
+    }
     if (setup.gas_coupled()) coupling_grid_ = from_proto(d.coupling_grid());
     v1::Ready ready;
     ready.set_tick(tick_);
@@ -39,12 +120,39 @@ v1::Ready DemSolver::setup(const v1::Setup& setup) {
 }
 
 void DemSolver::accept(const messaging::Message& m) {
-    core::check(m.type() == v1::GRID_FIELDS, "the DEM node does not use ",
+    if (m.type() == v1::GRID_FIELDS) {
+        const auto fields = m.parse<v1::GridFields>();
+        const GridShape grid = from_proto(fields.grid());
+        const auto& gp = m.array("pressure_gradient", v1::FLOAT64, 3, grid.count()).as_f64();
+        model_->set_pressure_gradient(grid, std::vector<double>(gp.begin(), gp.end()));
+        return;
+    }
+    core::check(m.type() == v1::PARTICLE_FLUID_FORCES, "the DEM node does not use ",
                 messaging::type_name(m.type()));
-    const auto fields = m.parse<v1::GridFields>();
-    const GridShape grid = from_proto(fields.grid());
-    const auto& gp = m.array("pressure_gradient", v1::FLOAT64, 3, grid.count()).as_f64();
-    model_->set_pressure_gradient(grid, std::vector<double>(gp.begin(), gp.end()));
+    const auto n = model_->size();
+    const auto& ids = m.array("id", v1::UINT64, 1, n).as_u64();
+    auto by_id = [&](const std::string& name, std::uint32_t components) {
+        const auto& values = m.array(name, v1::FLOAT64, components, n).as_f64();
+        Eigen::MatrixXd out(components, n);
+        for (std::int64_t r = 0; r < n; ++r) {
+            const std::uint64_t id = ids[static_cast<std::size_t>(r)];
+            core::check(id < static_cast<std::uint64_t>(n), "fluid forces for particle id ", id,
+                        ", the DEM has ids 0..", n - 1);
+            for (std::uint32_t c = 0; c < components; ++c)
+                out(c, static_cast<Eigen::Index>(id)) =
+                    values[static_cast<std::size_t>(r) * components + c];
+        }
+        return out;
+    };
+    if (model_->parameters().fluid_force == FluidForceMode::fixed) {
+        model_->set_fixed_fluid_force(by_id("force", 3));
+    } else {
+        FluidDrag drag;
+        drag.beta = by_id("drag_coefficient", 1).row(0).transpose();
+        drag.gas_velocity = by_id("gas_velocity", 3);
+        drag.pressure_gradient = by_id("pressure_gradient", 3);
+        model_->set_fluid_drag(std::move(drag));
+    }
 }
 
 void DemSolver::advance(const v1::Advance& request, node::Progress& progress) {
@@ -67,16 +175,19 @@ void DemSolver::outputs(const v1::Advance& request, node::Outbox& out) {
         state->set_time_s(time);
         state->set_count(static_cast<std::uint64_t>(model_->size()));
         const auto n = static_cast<std::size_t>(model_->size());
+        // In id order, so that row k is particle k in every frame (the model reorders slots).
+        const ParticlesById p = model_->by_id();
+        std::vector<std::uint64_t> ids(n);
+        for (std::size_t k = 0; k < n; ++k)
+            ids[k] = k;
         std::vector<messaging::Array> arrays;
-        arrays.push_back(messaging::Array::copy_u64("id", model_->id().data(), n, out.pool));
-        arrays.push_back(
-            messaging::Array::copy_f64("position", model_->position().data(), n, 3, out.pool));
-        arrays.push_back(
-            messaging::Array::copy_f64("velocity", model_->velocity().data(), n, 3, out.pool));
-        arrays.push_back(messaging::Array::copy_f64(
-            "angular_velocity", model_->angular_velocity().data(), n, 3, out.pool));
-        arrays.push_back(
-            messaging::Array::copy_f64("radius", model_->radius().data(), n, 1, out.pool));
+        arrays.push_back(messaging::Array::copy_u64("id", ids.data(), n, out.pool));
+        arrays.push_back(messaging::Array::copy_f64("position", p.position.data(), n, 3, out.pool));
+        arrays.push_back(messaging::Array::copy_f64("velocity", p.velocity.data(), n, 3, out.pool));
+        arrays.push_back(messaging::Array::copy_f64("angular_velocity", p.angular_velocity.data(),
+                                                    n, 3, out.pool));
+        arrays.push_back(messaging::Array::copy_f64("radius", p.radius.data(), n, 1, out.pool));
+        arrays.push_back(messaging::Array::copy_f64("force", p.force.data(), n, 3, out.pool));
         out.messages.push_back({v1::PARTICLE_STATE, std::move(state), std::move(arrays)});
     }
     if (request.send_fields() && coupling_grid_) {

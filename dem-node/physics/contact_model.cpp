@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "common/core/check.hpp"
+#include "common/core/contact_time.hpp"
 
 namespace granair::dem {
 
@@ -14,12 +15,18 @@ ContactParams::ContactParams(double normal_stiffness, double restitution, double
       k_t(tangential_stiffness.value_or(kDefaultTangentialStiffnessRatio * normal_stiffness)),
       e(restitution),
       mu(friction),
-      clip(clipping) {
+      clip(clipping),
+      zeta(0),
+      damping_n(0),
+      damping_t(0) {
     core::check_input(k_n > 0, "contact normal stiffness k_n must be positive, got ", k_n, " N/m");
     core::check_input(k_t > 0, "contact tangential stiffness k_t must be positive, got ", k_t,
                       " N/m");
     core::check_input(e > 0 && e <= 1, "coefficient of restitution e must be in (0, 1], got ", e);
     core::check_input(mu >= 0, "friction coefficient mu must be >= 0, got ", mu);
+    zeta = damping_ratio(e);
+    damping_n = 2.0 * zeta * std::sqrt(k_n);
+    damping_t = 2.0 * zeta * std::sqrt(kTangentialMassRatio * k_t);
 }
 
 double effective_mass(double m_i, double m_j) {
@@ -29,8 +36,7 @@ double effective_mass(double m_i, double m_j) {
 
 double damping_ratio(double e) {
     GRANAIR_ASSERT(e > 0 && e <= 1);
-    const double ln_e = std::log(e);
-    return -ln_e / std::sqrt(std::numbers::pi * std::numbers::pi + ln_e * ln_e);
+    return core::damping_ratio(e);
 }
 
 double damping_coefficient(double k, double m_eff, double e) {
@@ -40,8 +46,7 @@ double damping_coefficient(double k, double m_eff, double e) {
 
 double contact_duration(double k, double m_eff, double e) {
     GRANAIR_ASSERT(k > 0 && m_eff > 0);
-    const double zeta = damping_ratio(e);
-    return std::numbers::pi / (std::sqrt(k / m_eff) * std::sqrt(1.0 - zeta * zeta));
+    return core::contact_duration(k, m_eff, e);
 }
 
 ContactGeometry sphere_pair_geometry(const Vec3& x_i, double r_i, const Vec3& x_j, double r_j) {
@@ -64,63 +69,6 @@ ContactGeometry sphere_wall_geometry(double r_i, double distance, const Vec3& no
     g.overlap = r_i - distance;
     g.arm_i = -r_i * normal;
     return g;
-}
-
-double normal_force(const ContactParams& p, double eta_n, double overlap, double v_n) {
-    const double f = p.k_n * overlap - eta_n * v_n;  // eq. (4), positive = repulsive
-    return p.clip == NormalForceClip::kNonNegative ? std::max(f, 0.0) : f;
-}
-
-TangentialForce tangential_force(const ContactParams& p, double eta_t, double f_n,
-                                 const Vec3& normal, const Vec3& v_t, double dt,
-                                 TangentialHistory& history) {
-    Vec3& xi = history.displacement;
-    // (1) The contact frame turned since the last step: rotate xi into the new tangent plane.
-    const double old_length = xi.norm();
-    xi -= xi.dot(normal) * normal;
-    const double projected = xi.norm();
-    if (projected > 0) xi *= old_length / projected;
-    // (2)-(3) Accumulate the tangential displacement; spring-dashpot trial force.
-    xi += v_t * dt;
-    TangentialForce out;
-    out.force = -p.k_t * xi - eta_t * v_t;
-    // (4) Coulomb limit, eq. (6); rescale the spring so that it is consistent with it.
-    const double limit = p.mu * std::abs(f_n);
-    const double trial = out.force.norm();
-    if (trial > limit) {
-        out.sliding = true;
-        out.force *= limit / trial;
-        xi = -(out.force + eta_t * v_t) / p.k_t;
-    }
-    return out;
-}
-
-ContactForce compute_contact(const ContactParams& p, const ContactGeometry& g,
-                             const RelativeMotion& motion, double m_eff, double dt,
-                             TangentialHistory& history) {
-    GRANAIR_ASSERT(m_eff > 0 && dt > 0);
-    ContactForce out;
-    if (g.overlap <= 0) {
-        history.displacement.setZero();
-        return out;
-    }
-    const Vec3& n = g.normal;
-    const Vec3 v_c =
-        (motion.v_i + motion.w_i.cross(g.arm_i)) - (motion.v_j + motion.w_j.cross(g.arm_j));
-    const double v_n = v_c.dot(n);
-    const Vec3 v_t = v_c - v_n * n;
-
-    const double zeta = damping_ratio(p.e);
-    const double eta_n = 2.0 * zeta * std::sqrt(m_eff * p.k_n);
-    const double eta_t = 2.0 * zeta * std::sqrt(kTangentialMassRatio * m_eff * p.k_t);
-
-    out.normal_force = normal_force(p, eta_n, g.overlap, v_n);
-    const TangentialForce t = tangential_force(p, eta_t, out.normal_force, n, v_t, dt, history);
-    out.sliding = t.sliding;
-    out.force_i = out.normal_force * n + t.force;
-    out.torque_i = g.arm_i.cross(t.force);
-    out.torque_j = g.arm_j.cross(-t.force);
-    return out;
 }
 
 }  // namespace granair::dem

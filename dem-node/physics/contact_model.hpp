@@ -16,6 +16,7 @@
 // TangentialHistory, which the caller keeps per pair between steps (compute_contact resets it
 // when the bodies are apart). The force on j is -force_i.
 #include <Eigen/Geometry>  // cross products
+#include <cmath>
 #include <optional>
 
 #include "common/core/types.hpp"
@@ -52,6 +53,11 @@ struct ContactParams {
     double e;    // coefficient of normal restitution
     double mu;   // Coulomb friction coefficient
     NormalForceClip clip;
+    // Derived once (the hot loop multiplies by sqrt(m_eff) only): zeta = damping_ratio(e),
+    // eta_n = damping_n sqrt(m_eff), eta_t = damping_t sqrt(m_eff).
+    double zeta;
+    double damping_n;  // 2 zeta sqrt(k_n)
+    double damping_t;  // 2 zeta sqrt(kTangentialMassRatio k_t)
 };
 
 // The two pairings a scene sets separately.
@@ -106,7 +112,10 @@ struct ContactForce {
 
 // Normal sub-model, eq. (4)-(5): F_n = k_n delta - eta_n v_n with eta_n = damping_coefficient(
 // k_n, m_eff, e), then clipped at 0 if p.clip says so.
-double normal_force(const ContactParams& p, double eta_n, double overlap, double v_n);
+inline double normal_force(const ContactParams& p, double eta_n, double overlap, double v_n) {
+    const double f = p.k_n * overlap - eta_n * v_n;  // eq. (4), positive = repulsive
+    return p.clip == NormalForceClip::kNonNegative ? (f > 0 ? f : 0.0) : f;
+}
 
 // Tangential sub-model, eq. (6). Each call: (1) rotate the stored xi onto the tangent plane of
 // `normal` (project out xi . n, rescale to the old |xi|); (2) xi += v_t dt; (3) trial force
@@ -119,16 +128,58 @@ struct TangentialForce {
     Vec3 force = Vec3::Zero();
     bool sliding = false;
 };
-TangentialForce tangential_force(const ContactParams& p, double eta_t, double f_n,
-                                 const Vec3& normal, const Vec3& v_t, double dt,
-                                 TangentialHistory& history);
+inline TangentialForce tangential_force(const ContactParams& p, double eta_t, double f_n,
+                                        const Vec3& normal, const Vec3& v_t, double dt,
+                                        TangentialHistory& history) {
+    Vec3& xi = history.displacement;
+    // (1) The contact frame turned since the last step: rotate xi into the new tangent plane.
+    const double old_length2 = xi.squaredNorm();
+    TangentialForce out;
+    if (old_length2 > 0) {
+        xi -= xi.dot(normal) * normal;
+        const double projected2 = xi.squaredNorm();
+        if (projected2 > 0) xi *= std::sqrt(old_length2 / projected2);
+    }
+    // (2)-(3) Accumulate the tangential displacement; spring-dashpot trial force.
+    xi += v_t * dt;
+    out.force = -p.k_t * xi - eta_t * v_t;
+    // (4) Coulomb limit, eq. (6); rescale the spring so that it is consistent with it.
+    const double limit = p.mu * std::abs(f_n);
+    const double trial2 = out.force.squaredNorm();
+    if (trial2 > limit * limit) {
+        out.sliding = true;
+        out.force *= limit / std::sqrt(trial2);
+        xi = -(out.force + eta_t * v_t) / p.k_t;
+    }
+    return out;
+}
 
 // The whole law for one contact over one step of dt (s). m_eff from effective_mass(); eta_n by
 // eq. (5) with k_n and m_eff, eta_t by eq. (5) with k_t and kTangentialMassRatio m_eff (the same
 // damping ratio zeta as the normal motion for solid spheres). Not in contact (delta <= 0): zero
 // force and the history is reset.
-ContactForce compute_contact(const ContactParams& p, const ContactGeometry& g,
-                             const RelativeMotion& motion, double m_eff, double dt,
-                             TangentialHistory& history);
+inline ContactForce compute_contact(const ContactParams& p, const ContactGeometry& g,
+                                    const RelativeMotion& motion, double m_eff, double dt,
+                                    TangentialHistory& history) {
+    ContactForce out;
+    if (g.overlap <= 0) {
+        history.displacement.setZero();
+        return out;
+    }
+    const Vec3& n = g.normal;
+    const Vec3 v_c =
+        (motion.v_i + motion.w_i.cross(g.arm_i)) - (motion.v_j + motion.w_j.cross(g.arm_j));
+    const double v_n = v_c.dot(n);
+    const Vec3 v_t = v_c - v_n * n;
+    const double sqrt_m = std::sqrt(m_eff);
+    out.normal_force = normal_force(p, p.damping_n * sqrt_m, g.overlap, v_n);
+    const TangentialForce t =
+        tangential_force(p, p.damping_t * sqrt_m, out.normal_force, n, v_t, dt, history);
+    out.sliding = t.sliding;
+    out.force_i = out.normal_force * n + t.force;
+    out.torque_i = g.arm_i.cross(t.force);
+    out.torque_j = g.arm_j.cross(-t.force);
+    return out;
+}
 
 }  // namespace granair::dem

@@ -1,36 +1,586 @@
 #include "dem-node/physics/dem_model.hpp"
 
+#include <omp.h>
+
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "common/core/check.hpp"
-#include "dem-node/physics/particle_filling.hpp"
+#include "common/core/contact_time.hpp"
 
 namespace granair::dem {
-DemModel::DemModel(const ParticleSpec& spec, const Vec3& gravity, double dt)
-    : dt_(dt), gravity_(gravity) {
-    core::check(spec.count > 0 && spec.radius > 0 && spec.density > 0 && dt > 0,
-                "invalid particle set: count ", spec.count, ", radius ", spec.radius,
-                " m, density ", spec.density, " kg/m^3, dt ", dt, " s");
-    // The initial particles: particle_filling's jittered lattice, at rest (its capacity check
-    // names the limit when the region is too small).
-    FillSpec fs;
-    fs.min = spec.region.min;
-    fs.max = spec.region.max;
-    fs.count = spec.count;
-    fs.sizes = {SizeDistribution::Kind::mono, spec.radius, 0, 0};
-    fs.seed = spec.seed;
-    FilledParticles filled = fill(fs);
-    const auto n = spec.count;
+
+namespace {
+
+constexpr double kSolidSphereInertia = 0.4;  // I = 2/5 m r^2
+// Overlap tolerated at the start (relative to the smaller radius): round-off of hand-placed
+// particles that touch exactly, far below any real overlap.
+constexpr double kInitialOverlapTolerance = 1e-9;
+
+bool is_at_rest(const geometry::Motion& motion) {
+    return std::all_of(motion.knots().begin(), motion.knots().end(),
+                       [](const geometry::VelocityKnot& k) { return k.velocity.isZero(0.0); });
+}
+
+// A contact force on j that a thread could not write itself (j belongs to another thread).
+struct Deferred {
+    std::int32_t slot;
+    Vec3 force;
+    Vec3 torque;
+};
+
+}  // namespace
+
+double shortest_contact_duration(const ContactSettings& contacts, double min_mass) {
+    GRANAIR_ASSERT(min_mass > 0);
+    const ContactParams& pp = contacts.particle_particle;
+    const ContactParams& pw = contacts.particle_wall;
+    return std::min(core::contact_duration(pp.k_n, 0.5 * min_mass, pp.e),
+                    core::contact_duration(pw.k_n, min_mass, pw.e));
+}
+
+struct DemModel::Impl {
+    std::vector<std::vector<Deferred>> deferred;  // per thread, reused
+    std::vector<std::int32_t> thread_first;       // slot ranges of the pair loop, threads + 1
+};
+
+DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::vector<Wall> walls)
+    : params_(params), walls_(std::move(walls)) {
+    const auto n = static_cast<std::int64_t>(particles.radius.size());
+    core::check_input(n > 0, "the DEM needs at least one particle");
+    core::check_input(n < std::numeric_limits<std::int32_t>::max(),
+                      "at most 2^31 - 1 particles, got ", n);
+    core::check_input(particles.position.cols() == n, "particle positions (",
+                      particles.position.cols(), ") and radii (", n, ") differ in count");
+    core::check_input(params.dt > 0, "the DEM time step must be positive, got ", params.dt, " s");
+    core::check_input(params.density > 0, "particle density must be positive, got ", params.density,
+                      " kg/m^3");
+    core::check_input(params.skin >= 0, "neighbour skin must be >= 0, got ", params.skin, " m");
+    core::check_input(particles.radius.minCoeff() > 0, "particle radii must be positive");
+
     id_.resize(static_cast<std::size_t>(n));
-    for (std::int64_t p = 0; p < n; ++p)
+    slot_of_id_.resize(static_cast<std::size_t>(n));
+    for (std::int64_t p = 0; p < n; ++p) {
         id_[static_cast<std::size_t>(p)] = static_cast<std::uint64_t>(p);
-    position_ = std::move(filled.position);
-    radius_ = std::move(filled.radius);
+        slot_of_id_[static_cast<std::size_t>(p)] = p;
+    }
+    position_ = std::move(particles.position);
+    radius_ = std::move(particles.radius);
     velocity_ = Eigen::Matrix3Xd::Zero(3, n);
     angular_velocity_ = Eigen::Matrix3Xd::Zero(3, n);
+    force_ = Eigen::Matrix3Xd::Zero(3, n);
+    torque_ = Eigen::Matrix3Xd::Zero(3, n);
     volume_ = (4.0 / 3.0 * std::numbers::pi) * radius_.array().cube().matrix();
-    mass_ = volume_ * spec.density;
+    mass_ = volume_ * params.density;
+    inv_mass_ = mass_.cwiseInverse();
+    inv_inertia_ =
+        (kSolidSphereInertia * mass_.array() * radius_.array().square()).inverse().matrix();
+
+    const double min_mass = mass_.minCoeff();
+    const double t_c = shortest_contact_duration(params.contacts, min_mass);
+    core::check_input(params.dt <= t_c / kMaxStepFraction, "the DEM step ", params.dt,
+                      " s exceeds t_c/", kMaxStepFraction, " = ", t_c / kMaxStepFraction,
+                      " s, the limit for the lightest particle (m = ", min_mass,
+                      " kg; contact duration t_c = ", t_c, " s)");
+
+    skin_ = params.skin > 0 ? params.skin : 0.2 * radius_.maxCoeff();
+    threads_ = params.threads > 0 ? params.threads : omp_get_max_threads();
+    impl_ = std::make_unique<Impl>();
+    impl_->deferred.resize(static_cast<std::size_t>(threads_));
+
+    for (const Wall& w : walls_)
+        wall_sdf_.push_back(is_at_rest(w.motion) ? w.shape : geometry::moving(w.shape, w.motion));
+
+    rebuild_neighbors(0.0);
+
+    // Nothing may overlap at the start: the springs would release energy that no one put in.
+    for (std::int32_t i = 0; i < n; ++i) {
+        for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+            const std::int32_t j = neighbor_[k];
+            const double gap =
+                (position_.col(i) - position_.col(j)).norm() - radius_[i] - radius_[j];
+            core::check_input(gap >= -kInitialOverlapTolerance * std::min(radius_[i], radius_[j]),
+                              "particles ", id_[i], " and ", id_[j], " overlap by ", -gap,
+                              " m at the start");
+        }
+        for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
+            const std::int32_t w = wall_candidate_[k];
+            const double gap = wall_sdf_[w].distance(position_.col(i), 0.0) - radius_[i];
+            core::check_input(gap >= -kInitialOverlapTolerance * radius_[i], "particle ", id_[i],
+                              " overlaps wall '", walls_[w].name, "' by ", -gap,
+                              " m at the start (centre at ", position_(0, i), ", ", position_(1, i),
+                              ", ", position_(2, i), ")");
+        }
+    }
+}
+
+DemModel::~DemModel() = default;
+DemModel::DemModel(DemModel&&) noexcept = default;
+
+void DemModel::set_velocity(std::int64_t id, const Vec3& v) {
+    velocity_.col(slot_of(id)) = v;
+}
+
+void DemModel::set_angular_velocity(std::int64_t id, const Vec3& w) {
+    angular_velocity_.col(slot_of(id)) = w;
+}
+
+// ---- Neighbour list ------------------------------------------------------------------------
+
+void DemModel::rebuild_neighbors(double wall_time) {
+    const auto n = static_cast<std::int32_t>(size());
+    const double r_max = radius_.maxCoeff();
+    double cell = 2.0 * r_max + skin_;
+
+    // Grid over the particles' bounding box; coordinates outside it are clamped into the border
+    // cells, which keeps "near in space" => "in the same or an adjacent cell".
+    const Vec3 lo = position_.rowwise().minCoeff();
+    const Vec3 hi = position_.rowwise().maxCoeff();
+    if (!lo.allFinite() || !hi.allFinite()) {
+        Eigen::Index bad = 0;
+        (!position_.array().isFinite()).colwise().any().maxCoeff(&bad);
+        throw core::Error("particle " + std::to_string(id_[static_cast<std::size_t>(bad)]) +
+                          " has a non-finite position at t = " + std::to_string(time_) +
+                          " s: the DEM step is unstable (reduce dem.dt or the fluid forces)");
+    }
+    const Vec3 extent = (hi - lo).cwiseMax(cell);
+    // At most ~4 cells per particle, so a few strays far away cannot blow up memory.
+    const double budget = 4.0 * n + 64.0;
+    const double cells_wanted =
+        (extent.x() / cell + 1) * (extent.y() / cell + 1) * (extent.z() / cell + 1);
+    if (cells_wanted > budget) cell *= std::cbrt(cells_wanted / budget);
+    std::int64_t dims[3];
+    for (int a = 0; a < 3; ++a)
+        dims[a] = static_cast<std::int64_t>(extent[a] / cell) + 1;
+    const std::int64_t cell_count = dims[0] * dims[1] * dims[2];
+    const double inv_cell = 1.0 / cell;
+    auto cell_coord = [&](double x, int a) {
+        auto c = static_cast<std::int64_t>((x - lo[a]) * inv_cell);
+        return std::clamp<std::int64_t>(c, 0, dims[a] - 1);
+    };
+
+    // Counting sort of the slots by cell: the new slot order.
+    std::vector<std::int64_t> cell_of(static_cast<std::size_t>(n));
+    cell_start_.assign(static_cast<std::size_t>(cell_count + 1), 0);
+    for (std::int32_t s = 0; s < n; ++s) {
+        const std::int64_t c =
+            cell_coord(position_(0, s), 0) +
+            dims[0] * (cell_coord(position_(1, s), 1) + dims[1] * cell_coord(position_(2, s), 2));
+        cell_of[s] = c;
+        ++cell_start_[c + 1];
+    }
+    for (std::int64_t c = 0; c < cell_count; ++c)
+        cell_start_[c + 1] += cell_start_[c];
+    std::vector<std::int32_t> order(static_cast<std::size_t>(n));  // new slot -> old slot
+    {
+        std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+        for (std::int32_t s = 0; s < n; ++s)
+            order[fill[cell_of[s]]++] = s;
+    }
+    std::vector<std::int32_t> new_of_old(static_cast<std::size_t>(n));
+    for (std::int32_t s = 0; s < n; ++s)
+        new_of_old[order[s]] = s;
+
+    // Permute every per-slot array.
+    auto permute3 = [&](Eigen::Matrix3Xd& m) {
+        Eigen::Matrix3Xd out(3, n);
+        for (std::int32_t s = 0; s < n; ++s)
+            out.col(s) = m.col(order[s]);
+        m.swap(out);
+    };
+    auto permute1 = [&](Eigen::VectorXd& v) {
+        Eigen::VectorXd out(n);
+        for (std::int32_t s = 0; s < n; ++s)
+            out[s] = v[order[s]];
+        v.swap(out);
+    };
+    permute3(position_);
+    permute3(velocity_);
+    permute3(angular_velocity_);
+    permute3(force_);
+    permute3(torque_);
+    permute1(radius_);
+    permute1(mass_);
+    permute1(inv_mass_);
+    permute1(inv_inertia_);
+    permute1(volume_);
+    {
+        std::vector<std::uint64_t> ids(static_cast<std::size_t>(n));
+        for (std::int32_t s = 0; s < n; ++s) {
+            ids[s] = id_[order[s]];
+            slot_of_id_[ids[s]] = s;
+        }
+        id_.swap(ids);
+    }
+
+    // The pairs: row s lists the slots j > s within r_s + r_j + skin.
+    const std::vector<std::int32_t> old_row_start = std::move(row_start_);
+    const std::vector<std::int32_t> old_neighbor = std::move(neighbor_);
+    const std::vector<Vec3> old_history = std::move(pair_history_);
+    const std::vector<std::int32_t> old_wall_row_start = std::move(wall_row_start_);
+    const std::vector<std::int32_t> old_wall_candidate = std::move(wall_candidate_);
+    const std::vector<Vec3> old_wall_history = std::move(wall_history_);
+    const bool have_old = !old_row_start.empty();
+
+    std::vector<std::vector<std::int32_t>> rows_of_thread(static_cast<std::size_t>(threads_));
+    std::vector<std::vector<std::int32_t>> count_of_thread(static_cast<std::size_t>(threads_));
+    std::vector<std::int32_t> first(static_cast<std::size_t>(threads_ + 1));
+    for (int t = 0; t <= threads_; ++t)
+        first[t] = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / threads_);
+
+    auto cell_xyz = [&](std::int32_t s, std::int64_t xyz[3]) {
+        for (int a = 0; a < 3; ++a)
+            xyz[a] = cell_coord(position_(a, s), a);
+    };
+    std::int64_t checks = 0;
+#pragma omp parallel num_threads(threads_) reduction(+ : checks)
+    {
+        const int t = omp_get_thread_num();
+        std::vector<std::int32_t>& list = rows_of_thread[t];
+        std::vector<std::int32_t>& counts = count_of_thread[t];
+        list.clear();
+        counts.assign(static_cast<std::size_t>(first[t + 1] - first[t]), 0);
+        for (std::int32_t i = first[t]; i < first[t + 1]; ++i) {
+            std::int64_t c[3];
+            cell_xyz(i, c);
+            const Vec3 xi = position_.col(i);
+            const double reach = radius_[i] + skin_;
+            const auto before = list.size();
+            for (std::int64_t dz = -1; dz <= 1; ++dz) {
+                const std::int64_t z = c[2] + dz;
+                if (z < 0 || z >= dims[2]) continue;
+                for (std::int64_t dy = -1; dy <= 1; ++dy) {
+                    const std::int64_t y = c[1] + dy;
+                    if (y < 0 || y >= dims[1]) continue;
+                    const std::int64_t x0 = std::max<std::int64_t>(c[0] - 1, 0);
+                    const std::int64_t x1 = std::min<std::int64_t>(c[0] + 1, dims[0] - 1);
+                    // Cells x0..x1 of this row are contiguous in slot order.
+                    const std::int64_t base = dims[0] * (y + dims[1] * z);
+                    std::int32_t j = std::max(cell_start_[base + x0], i + 1);
+                    const std::int32_t end = cell_start_[base + x1 + 1];
+                    for (; j < end; ++j) {
+                        ++checks;
+                        const double cut = reach + radius_[j];
+                        if ((position_.col(j) - xi).squaredNorm() < cut * cut) list.push_back(j);
+                    }
+                }
+            }
+            counts[i - first[t]] = static_cast<std::int32_t>(list.size() - before);
+            // Within a row, keep ascending j (the stencil visits cells out of slot order).
+            std::sort(list.begin() + static_cast<std::ptrdiff_t>(before), list.end());
+        }
+    }
+    row_start_.assign(static_cast<std::size_t>(n + 1), 0);
+    for (int t = 0; t < threads_; ++t)
+        for (std::int32_t i = first[t]; i < first[t + 1]; ++i)
+            row_start_[i + 1] = row_start_[i] + count_of_thread[t][i - first[t]];
+    neighbor_.resize(static_cast<std::size_t>(row_start_[n]));
+    for (int t = 0; t < threads_; ++t)
+        std::copy(rows_of_thread[t].begin(), rows_of_thread[t].end(),
+                  neighbor_.begin() + row_start_[first[t]]);
+
+    // Tangential histories survive the rebuild: a pair (a, b) with a < b in old slots sat in old
+    // row a.
+    pair_history_.assign(neighbor_.size(), Vec3::Zero());
+    if (have_old) {
+#pragma omp parallel for num_threads(threads_) schedule(static)
+        for (std::int32_t i = 0; i < n; ++i) {
+            for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+                std::int32_t a = order[i], b = order[neighbor_[k]];
+                if (a > b) std::swap(a, b);
+                for (std::int32_t q = old_row_start[a]; q < old_row_start[a + 1]; ++q) {
+                    if (old_neighbor[q] == b) {
+                        pair_history_[k] = old_history[q];
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    // Wall candidates: walls within r + skin of the centre (phi is 1-Lipschitz, so no contact
+    // is missed while particle and wall together moved less than the skin).
+    const auto walls = static_cast<std::int32_t>(wall_sdf_.size());
+    wall_row_start_.assign(static_cast<std::size_t>(n + 1), 0);
+    wall_candidate_.clear();
+    wall_history_.clear();
+    if (walls > 0) {
+        std::vector<std::uint8_t> near(static_cast<std::size_t>(n) * walls, 0);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+        for (std::int32_t i = 0; i < n; ++i)
+            for (std::int32_t w = 0; w < walls; ++w)
+                near[static_cast<std::size_t>(i) * walls + w] =
+                    wall_sdf_[w].distance(position_.col(i), wall_time) < radius_[i] + skin_;
+        for (std::int32_t i = 0; i < n; ++i) {
+            for (std::int32_t w = 0; w < walls; ++w) {
+                if (!near[static_cast<std::size_t>(i) * walls + w]) continue;
+                wall_candidate_.push_back(w);
+                Vec3 h = Vec3::Zero();
+                if (have_old) {
+                    const std::int32_t o = order[i];
+                    for (std::int32_t q = old_wall_row_start[o]; q < old_wall_row_start[o + 1]; ++q)
+                        if (old_wall_candidate[q] == w) h = old_wall_history[q];
+                }
+                wall_history_.push_back(h);
+            }
+            wall_row_start_[i + 1] = static_cast<std::int32_t>(wall_candidate_.size());
+        }
+    }
+
+    position_at_build_ = position_;
+    wall_shift_at_build_.clear();
+    for (const Wall& w : walls_)
+        wall_shift_at_build_.push_back(w.motion.displacement(wall_time));
+
+    // Balance the pair loop: equal numbers of pairs per thread.
+    impl_->thread_first.assign(static_cast<std::size_t>(threads_ + 1), n);
+    impl_->thread_first[0] = 0;
+    const std::int64_t total = row_start_[n];
+    std::int32_t s = 0;
+    for (int t = 1; t < threads_; ++t) {
+        const std::int64_t target = total * t / threads_;
+        while (s < n && row_start_[s] < target)
+            ++s;
+        impl_->thread_first[t] = s;
+    }
+    ++counters_.neighbor_builds;
+    counters_.pairs = total;
+    counters_.distance_checks = checks;
+}
+
+bool DemModel::needs_rebuild(double max_particle_shift2, double wall_time) const {
+    double wall_shift = 0;
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+        wall_shift =
+            std::max(wall_shift,
+                     (walls_[w].motion.displacement(wall_time) - wall_shift_at_build_[w]).norm());
+    // A pair closes by at most twice the largest particle shift, a particle and a wall by the
+    // particle's shift plus the wall's: both stay below the skin while this holds.
+    return 2.0 * std::sqrt(max_particle_shift2) + wall_shift >= skin_;
+}
+
+// ---- Forces --------------------------------------------------------------------------------
+
+void DemModel::compute_forces(double wall_time) {
+    const auto n = static_cast<std::int32_t>(size());
+    const double dt = params_.dt;
+    const ContactParams& pp = params_.contacts.particle_particle;
+    const ContactParams& pw = params_.contacts.particle_wall;
+    const Vec3 g = params_.gravity;
+    std::int64_t contacts = 0, wall_contacts = 0;
+
+#pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts)
+    {
+        const int t = omp_get_thread_num();
+        // Gravity; the fluid forces are added in kick() (they change between steps).
+#pragma omp for schedule(static)
+        for (std::int32_t i = 0; i < n; ++i) {
+            force_.col(i) = mass_[i] * g;
+            torque_.col(i).setZero();
+        }
+        // (implicit barrier: every force is initialised before the pair loop writes into it)
+
+        // Particle-particle contacts, eq. (3)-(6). Thread t owns slots [lo, hi); a force on
+        // j >= hi belongs to a later thread and is deferred.
+        const std::int32_t lo = impl_->thread_first[t], hi = impl_->thread_first[t + 1];
+        std::vector<Deferred>& later = impl_->deferred[t];
+        later.clear();
+        for (std::int32_t i = lo; i < hi; ++i) {
+            const Vec3 xi = position_.col(i);
+            const double ri = radius_[i];
+            Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+            for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+                const std::int32_t j = neighbor_[k];
+                const Vec3 d = xi - position_.col(j);
+                const double rsum = ri + radius_[j];
+                const double dist2 = d.squaredNorm();
+                Vec3& xi_t = pair_history_[k];
+                if (dist2 >= rsum * rsum) {
+                    xi_t.setZero();
+                    continue;
+                }
+                ++contacts;
+                const double dist = std::sqrt(dist2);
+                ContactGeometry geo;
+                geo.normal = d / dist;
+                geo.overlap = rsum - dist;
+                geo.arm_i = -ri * geo.normal;
+                geo.arm_j = radius_[j] * geo.normal;
+                const RelativeMotion motion{velocity_.col(i), angular_velocity_.col(i),
+                                            velocity_.col(j), angular_velocity_.col(j)};
+                const double m_eff = 1.0 / (inv_mass_[i] + inv_mass_[j]);
+                TangentialHistory h{xi_t};
+                const ContactForce c = compute_contact(pp, geo, motion, m_eff, dt, h);
+                xi_t = h.displacement;
+                fi += c.force_i;
+                ti += c.torque_i;
+                if (j < hi) {
+                    force_.col(j) -= c.force_i;
+                    torque_.col(j) += c.torque_j;
+                } else {
+                    later.push_back({j, -c.force_i, c.torque_j});
+                }
+            }
+            force_.col(i) += fi;
+            torque_.col(i) += ti;
+        }
+
+        // Particle-wall contacts: each of the thread's particles against its candidate walls.
+        for (std::int32_t i = lo; i < hi; ++i) {
+            for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
+                const std::int32_t w = wall_candidate_[k];
+                const Vec3 xi = position_.col(i);
+                const double ri = radius_[i];
+                // Cheap test first: only a touching particle needs the normal and velocity.
+                const double phi = wall_sdf_[w].distance(xi, wall_time);
+                if (phi >= ri) {
+                    wall_history_[k].setZero();
+                    continue;
+                }
+                ++wall_contacts;
+                const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
+                const ContactGeometry geo =
+                    sphere_wall_geometry(ri, sample.distance, sample.gradient);
+                const RelativeMotion motion = RelativeMotion::against_wall(
+                    velocity_.col(i), angular_velocity_.col(i), sample.velocity);
+                TangentialHistory h{wall_history_[k]};
+                const ContactForce c = compute_contact(pw, geo, motion, mass_[i], dt, h);
+                wall_history_[k] = h.displacement;
+                force_.col(i) += c.force_i;
+                torque_.col(i) += c.torque_i;
+            }
+        }
+#pragma omp barrier
+        // Every thread is done with its own slots: add the forces deferred to their owners.
+#pragma omp single
+        {
+            for (const auto& list : impl_->deferred)
+                for (const Deferred& d : list) {
+                    force_.col(d.slot) += d.force;
+                    torque_.col(d.slot) += d.torque;
+                }
+        }
+    }
+    counters_.contacts = contacts;
+    counters_.wall_contacts = wall_contacts;
+}
+
+Vec3 DemModel::fluid_force(std::int32_t slot) const {
+    Vec3 f = Vec3::Zero();
+    if (!grad_p_.empty()) {
+        const std::int64_t c = gas_grid_.locate(position_.col(slot));
+        if (c >= 0)
+            f -= volume_[slot] * Vec3(grad_p_[3 * c], grad_p_[3 * c + 1], grad_p_[3 * c + 2]);
+    }
+    const auto id = static_cast<Eigen::Index>(id_[static_cast<std::size_t>(slot)]);
+    if (fixed_force_.cols() > 0) f += fixed_force_.col(id);
+    if (drag_) f -= volume_[slot] * drag_->pressure_gradient.col(id);  // eq. (1)
+    return f;
+}
+
+void DemModel::kick(double h) {
+    const auto n = static_cast<std::int32_t>(size());
+    const bool fluid = !grad_p_.empty() || fixed_force_.cols() > 0 || drag_;
+    if (drag_) {
+        // m dv/dt = F + beta (u - v) with F, beta and u held over the half step: the exact
+        // solution, v(h) = E v + (1 - E) u + phi h F / m with a = h beta / m, E = exp(-a) and
+        // phi = (1 - E) / a. Stable for any m / beta (a particle whose relaxation time is below
+        // the step goes straight to its terminal velocity u + F / beta), exact for slow drag.
+#pragma omp parallel for num_threads(threads_) schedule(static)
+        for (std::int32_t i = 0; i < n; ++i) {
+            const auto id = static_cast<Eigen::Index>(id_[i]);
+            const double a = drag_->beta[id] * inv_mass_[i] * h;
+            const double decay = std::exp(-a);
+            const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
+            velocity_.col(i) = decay * velocity_.col(i) +
+                               (1.0 - decay) * drag_->gas_velocity.col(id) +
+                               (phi * h * inv_mass_[i]) * (force_.col(i) + fluid_force(i));
+            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+        }
+    } else if (fluid) {
+#pragma omp parallel for num_threads(threads_) schedule(static)
+        for (std::int32_t i = 0; i < n; ++i) {
+            velocity_.col(i) += h * inv_mass_[i] * (force_.col(i) + fluid_force(i));
+            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+        }
+    } else {
+#pragma omp parallel for num_threads(threads_) schedule(static)
+        for (std::int32_t i = 0; i < n; ++i) {
+            velocity_.col(i) += h * inv_mass_[i] * force_.col(i);
+            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+        }
+    }
+}
+
+void DemModel::advance(bool move_clock) {
+    const double dt = params_.dt;
+    const double wall_now = move_clock ? time_ : 0.0;
+    const double wall_next = move_clock ? time_ + dt : 0.0;
+    if (first_forces_) {
+        compute_forces(wall_now);
+        first_forces_ = false;
+    }
+    kick(0.5 * dt);
+    const auto n = static_cast<std::int32_t>(size());
+    double shift2 = 0;
+    std::int64_t non_finite = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : shift2) \
+    reduction(+ : non_finite)
+    for (std::int32_t i = 0; i < n; ++i) {
+        position_.col(i) += dt * velocity_.col(i);
+        const double d2 = (position_.col(i) - position_at_build_.col(i)).squaredNorm();
+        shift2 = std::max(shift2, d2);
+        non_finite += !std::isfinite(d2);
+    }
+    if (move_clock) time_ += dt;
+    // A non-finite position forces a rebuild, which names the particle.
+    if (non_finite > 0 || needs_rebuild(shift2, wall_next)) rebuild_neighbors(wall_next);
+    compute_forces(wall_next);
+    kick(0.5 * dt);
+    ++counters_.steps;
+}
+
+void DemModel::step() {
+    advance(true);
+}
+
+double DemModel::settle(double duration, double speed_tolerance) {
+    core::check_input(duration >= 0, "settle time must be >= 0, got ", duration, " s");
+    const auto steps = static_cast<std::int64_t>(std::floor(duration / params_.dt));
+    const double tol2 = speed_tolerance * speed_tolerance;
+    std::int64_t s = 0;
+    for (; s < steps; ++s) {
+        advance(false);
+        if (tol2 > 0 && (s + 1) % 100 == 0 && velocity_.colwise().squaredNorm().maxCoeff() < tol2) {
+            ++s;
+            break;
+        }
+    }
+    // The walls stayed at their t = 0 place, where time() = 0 finds them: the forces hold.
+    return static_cast<double>(s) * params_.dt;
+}
+
+// ---- Fluid coupling ------------------------------------------------------------------------
+
+void DemModel::set_fluid_drag(FluidDrag drag) {
+    const auto n = size();
+    core::check(params_.fluid_force == FluidForceMode::per_substep,
+                "drag coefficients arrived but the scene's fluid force is 'fixed'");
+    core::check(drag.beta.size() == n && drag.gas_velocity.cols() == n &&
+                    drag.pressure_gradient.cols() == n,
+                "fluid drag for ", drag.beta.size(), " particles, the DEM has ", n);
+    core::check((drag.beta.array() >= 0).all(), "a drag coefficient is negative");
+    drag_ = std::move(drag);
+}
+
+void DemModel::set_fixed_fluid_force(Eigen::Matrix3Xd force_by_id) {
+    core::check(params_.fluid_force == FluidForceMode::fixed,
+                "fixed fluid forces arrived but the scene's fluid force is 'per_substep'");
+    core::check(force_by_id.cols() == size(), "fixed fluid forces for ", force_by_id.cols(),
+                " particles, the DEM has ", size());
+    fixed_force_ = std::move(force_by_id);
 }
 
 void DemModel::set_pressure_gradient(const GridShape& grid, std::vector<double> grad_p) {
@@ -38,22 +588,6 @@ void DemModel::set_pressure_gradient(const GridShape& grid, std::vector<double> 
                 "pressure gradient has ", grad_p.size(), " values for ", grid.count(), " cells");
     gas_grid_ = grid;
     grad_p_ = std::move(grad_p);
-}
-
-void DemModel::step() {
-    const auto n = size();
-    for (std::int64_t p = 0; p < n; ++p) {
-        Vec3 a = gravity_;
-        if (!grad_p_.empty()) {
-            const std::int64_t c = gas_grid_.locate(position_.col(p));
-            if (c >= 0) {
-                const Vec3 g(grad_p_[3 * c], grad_p_[3 * c + 1], grad_p_[3 * c + 2]);
-                a -= volume_[p] / mass_[p] * g;  // eq. (1): -V_s grad p
-            }
-        }
-        velocity_.col(p) += a * dt_;
-        position_.col(p) += velocity_.col(p) * dt_;
-    }
 }
 
 std::vector<double> DemModel::void_fraction(const GridShape& grid) const {
@@ -66,6 +600,69 @@ std::vector<double> DemModel::void_fraction(const GridShape& grid) const {
     for (double& s : solid)
         s = std::max(0.0, 1.0 - s / cell_volume);
     return solid;
+}
+
+// ---- Views and energies --------------------------------------------------------------------
+
+ParticlesById DemModel::by_id() const {
+    const auto n = size();
+    ParticlesById out;
+    out.position.resize(3, n);
+    out.velocity.resize(3, n);
+    out.angular_velocity.resize(3, n);
+    out.force.resize(3, n);
+    out.radius.resize(n);
+    for (std::int64_t s = 0; s < n; ++s) {
+        const auto k = static_cast<Eigen::Index>(id_[static_cast<std::size_t>(s)]);
+        out.position.col(k) = position_.col(s);
+        out.velocity.col(k) = velocity_.col(s);
+        out.angular_velocity.col(k) = angular_velocity_.col(s);
+        Vec3 f = force_.col(s) + fluid_force(static_cast<std::int32_t>(s));
+        if (drag_) f += drag_->beta[k] * (drag_->gas_velocity.col(k) - velocity_.col(s));
+        out.force.col(k) = f;
+        out.radius[k] = radius_[s];
+    }
+    return out;
+}
+
+double DemModel::kinetic_energy() const {
+    double e = 0;
+    for (std::int64_t s = 0; s < size(); ++s)
+        e += 0.5 * mass_[s] * velocity_.col(s).squaredNorm() +
+             0.5 / inv_inertia_[s] * angular_velocity_.col(s).squaredNorm();
+    return e;
+}
+
+double DemModel::potential_energy() const {
+    double e = 0;
+    for (std::int64_t s = 0; s < size(); ++s)
+        e -= mass_[s] * params_.gravity.dot(position_.col(s));
+    return e;
+}
+
+double DemModel::elastic_energy() const {
+    const ContactParams& pp = params_.contacts.particle_particle;
+    const ContactParams& pw = params_.contacts.particle_wall;
+    double e = 0;
+    const auto n = static_cast<std::int32_t>(size());
+    for (std::int32_t i = 0; i < n; ++i) {
+        for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+            const std::int32_t j = neighbor_[k];
+            const double overlap =
+                radius_[i] + radius_[j] - (position_.col(i) - position_.col(j)).norm();
+            if (overlap > 0)
+                e += 0.5 * pp.k_n * overlap * overlap +
+                     0.5 * pp.k_t * pair_history_[k].squaredNorm();
+        }
+        for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
+            const double overlap =
+                radius_[i] - wall_sdf_[wall_candidate_[k]].distance(position_.col(i), time_);
+            if (overlap > 0)
+                e += 0.5 * pw.k_n * overlap * overlap +
+                     0.5 * pw.k_t * wall_history_[k].squaredNorm();
+        }
+    }
+    return e;
 }
 
 }  // namespace granair::dem

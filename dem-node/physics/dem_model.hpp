@@ -12,9 +12,10 @@
 // Time integration: velocity Verlet (as LIGGGHTS's nve/sphere), per step of dt:
 //   v += dt/2 F/m; w += dt/2 T/I; x += dt v; (forces at the new x, with the half-step v, w);
 //   v += dt/2 F/m; w += dt/2 T/I.
-// Drag of mode per_substep enters both half kicks implicitly: v is solved from
-// m dv/dt = F_other + beta (u - v), so a particle whose relaxation time m/beta is below dt stays
-// stable (it relaxes to u + F_other/beta instead of oscillating).
+// Drag of mode per_substep enters both half kicks exactly: v follows the solution of
+// m dv/dt = F_other + beta (u - v) over each half step (F_other, beta, u held), so a particle
+// whose relaxation time m/beta is below dt stays stable (it relaxes to u + F_other/beta instead
+// of oscillating).
 //
 // Storage is structure-of-arrays, 3 x N column-major matrices: particle s's position is
 // position().col(s). Slots are reordered along the neighbour grid at each neighbour-list rebuild
@@ -24,6 +25,7 @@
 // Threads: the pair loop, wall contacts and integration run on `threads` OpenMP threads. Results
 // with different thread counts agree to round-off (the force sums are added in another order).
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,12 +54,12 @@ enum class FluidForceMode {
 };
 
 struct DemParameters {
-    double dt = 0;                       // s
-    Vec3 gravity = Vec3(0, 0, -9.81);    // m/s^2
-    double density = 0;                  // kg/m^3, of every particle
+    double dt = 0;                     // s
+    Vec3 gravity = Vec3(0, 0, -9.81);  // m/s^2
+    double density = 0;                // kg/m^3, of every particle
     ContactSettings contacts{ContactParams(1, 1, 0), ContactParams(1, 1, 0)};
-    double skin = 0;                     // m, Verlet skin; 0: 0.1 x the largest diameter
-    int threads = 1;                     // 0: every core (omp_get_max_threads)
+    double skin = 0;  // m, Verlet skin; 0: 0.1 x the largest diameter
+    int threads = 1;  // 0: every core (omp_get_max_threads)
     FluidForceMode fluid_force = FluidForceMode::per_substep;
 };
 
@@ -70,8 +72,8 @@ double shortest_contact_duration(const ContactSettings& contacts, double min_mas
 
 // Per-particle fluid coupling, indexed by particle id (row k is id k), held until replaced.
 struct FluidDrag {
-    Eigen::VectorXd beta;              // kg/s, drag coefficient: F = beta (u - v)
-    Eigen::Matrix3Xd gas_velocity;     // m/s, u at the particle
+    Eigen::VectorXd beta;                // kg/s, drag coefficient: F = beta (u - v)
+    Eigen::Matrix3Xd gas_velocity;       // m/s, u at the particle
     Eigen::Matrix3Xd pressure_gradient;  // Pa/m, force -V_s grad p
 };
 
@@ -85,9 +87,10 @@ struct ParticlesById {
 struct DemCounters {
     std::int64_t steps = 0;
     std::int64_t neighbor_builds = 0;
-    std::int64_t pairs = 0;           // in the neighbour list now
-    std::int64_t contacts = 0;        // particle-particle contacts at the last step
-    std::int64_t wall_contacts = 0;   // particle-wall contacts at the last step
+    std::int64_t pairs = 0;            // in the neighbour list now
+    std::int64_t contacts = 0;         // particle-particle contacts at the last step
+    std::int64_t wall_contacts = 0;    // particle-wall contacts at the last step
+    std::int64_t distance_checks = 0;  // of the last neighbour-list build
 };
 
 class DemModel {
@@ -96,6 +99,9 @@ class DemModel {
     // shortest_contact_duration() / kMaxStepFraction (giving the limit), and for particles that
     // overlap each other or a wall at the start.
     DemModel(const DemParameters& params, FilledParticles particles, std::vector<Wall> walls);
+    ~DemModel();
+    DemModel(DemModel&&) noexcept;
+    DemModel& operator=(DemModel&&) = delete;
 
     // One step of dt at time t = time(); walls are where their motion puts them at t + dt.
     void step();
@@ -116,7 +122,8 @@ class DemModel {
     // centre (cell-centre model): eps = 1 - sum V_s / V_cell, at least 0.
     std::vector<double> void_fraction(const GridShape& grid) const;
 
-    // Initial velocity of every particle (m/s), e.g. for impact tests; by id.
+    // Initial velocity of a particle (m/s), by id, e.g. for impact tests. Before the first step:
+    // the forces of the step in progress keep the dashpot force of the old velocity.
     void set_velocity(std::int64_t id, const Vec3& v);
     void set_angular_velocity(std::int64_t id, const Vec3& w);
 
@@ -128,10 +135,13 @@ class DemModel {
     const Eigen::Matrix3Xd& position() const { return position_; }
     const Eigen::Matrix3Xd& velocity() const { return velocity_; }
     const Eigen::Matrix3Xd& angular_velocity() const { return angular_velocity_; }
-    const Eigen::Matrix3Xd& force() const { return force_; }  // N, total, last step
+    // N: contacts and gravity of the last step (by_id() adds the fluid forces).
+    const Eigen::Matrix3Xd& force() const { return force_; }
     const Eigen::VectorXd& radius() const { return radius_; }
     const Eigen::VectorXd& mass() const { return mass_; }
-    std::int64_t slot_of(std::int64_t id) const { return slot_of_id_[static_cast<std::size_t>(id)]; }
+    std::int64_t slot_of(std::int64_t id) const {
+        return slot_of_id_[static_cast<std::size_t>(id)];
+    }
     ParticlesById by_id() const;
 
     // Energies (J): translational + rotational kinetic; gravitational potential -m g.x;
@@ -145,11 +155,15 @@ class DemModel {
     const DemParameters& parameters() const { return params_; }
 
   private:
-    // Implementation details live in dem_model.cpp.
-    struct Impl;
-    void rebuild_neighbors();
-    void compute_forces(double wall_time);
+    struct Impl;  // per-thread scratch (dem_model.cpp)
+    void advance(bool move_clock);
+    void rebuild_neighbors(double wall_time);
+    bool needs_rebuild(double max_particle_shift2, double wall_time) const;
+    void compute_forces(double wall_time);      // contacts and gravity into force_, torque_
+    Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     void kick(double half_dt);
+
+    std::unique_ptr<Impl> impl_;
 
     DemParameters params_;
     double time_ = 0;
@@ -162,7 +176,7 @@ class DemModel {
     DemCounters counters_;
     // Neighbour list (CSR by slot: row s lists slots j > s), its tangential histories, and the
     // positions and wall displacements at the last build.
-    std::vector<std::int32_t> row_start_, neighbor_;
+    std::vector<std::int32_t> row_start_, neighbor_, cell_start_;
     std::vector<Vec3> pair_history_;
     Eigen::Matrix3Xd position_at_build_;
     std::vector<Vec3> wall_shift_at_build_;

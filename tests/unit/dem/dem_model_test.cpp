@@ -1,0 +1,220 @@
+// DemModel as a whole: integration, neighbour bookkeeping, threads, fluid forces and the input
+// checks. Physics validation against references is in tests/validation.
+#include "dem-node/physics/dem_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "common/core/check.hpp"
+#include "common/geometry/csg.hpp"
+#include "common/geometry/primitives.hpp"
+
+namespace granair::dem {
+namespace {
+
+constexpr double kRadius = 0.5e-3;
+constexpr double kDensity = 2500;
+const double kMass = kDensity * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
+
+DemParameters params(double dt, double skin = 0, int threads = 1) {
+    DemParameters p;
+    p.dt = dt;
+    p.density = kDensity;
+    p.contacts = {ContactParams(1e3, 0.5, 0.5), ContactParams(1e3, 0.5, 0.5)};
+    p.skin = skin;
+    p.threads = threads;
+    return p;
+}
+
+FilledParticles particles(std::vector<Vec3> x, double r = kRadius) {
+    FilledParticles f;
+    f.position.resize(3, static_cast<Eigen::Index>(x.size()));
+    for (std::size_t i = 0; i < x.size(); ++i)
+        f.position.col(static_cast<Eigen::Index>(i)) = x[i];
+    f.radius = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(x.size()), r);
+    return f;
+}
+
+FilledParticles pour(std::int64_t count, std::uint64_t seed = 3) {
+    FillSpec s;
+    s.min = Vec3(0, 0, 0);
+    s.max = Vec3(0.012, 0.012, 0.1);
+    s.count = count;
+    s.sizes = {SizeDistribution::Kind::uniform, 0, 0.8 * kRadius, kRadius};
+    s.seed = seed;
+    return fill(s);
+}
+
+std::vector<Wall> box_walls() {
+    // Particles live inside the box: its complement is the solid.
+    return {
+        {"box",
+         geometry::complement(geometry::box(Vec3(0.006, 0.006, 0.05), Vec3(0.006, 0.006, 0.05))),
+         geometry::Motion()}};
+}
+
+// With a constant force, velocity Verlet is exact: x_n = x_0 + g (n dt)^2 / 2.
+TEST(DemModel, FreeFallIsExactForVelocityVerlet) {
+    const double dt = 2e-6;
+    DemModel m(params(dt), particles({Vec3(0, 0, 1), Vec3(0.01, 0, 1)}), {});
+    for (int s = 0; s < 1000; ++s)
+        m.step();
+    const double t = 1000 * dt;
+    const auto p = m.by_id();
+    // Round-off of 1000 additions of O(1) m positions: ~1e-13 m.
+    EXPECT_NEAR(p.position(2, 0), 1.0 - 0.5 * 9.81 * t * t, 1e-12);
+    EXPECT_NEAR(p.velocity(2, 1), -9.81 * t, 1e-12);
+    EXPECT_NEAR(m.time(), t, 1e-15);
+}
+
+// The contacts the model counts are exactly the overlapping pairs a brute-force search finds,
+// after the pour has moved particles far past many rebuilds.
+TEST(DemModel, ContactsAreThoseABruteForceSearchFinds) {
+    DemParameters p = params(2e-6);
+    p.gravity = Vec3(0, 0, -1000);  // 100 g: a packed bed within the test's 8 ms
+    DemModel m(p, pour(1500), box_walls());
+    for (int s = 0; s < 4000; ++s)
+        m.step();
+    ASSERT_GT(m.counters().neighbor_builds, 5);
+    const auto q = m.by_id();
+    std::int64_t overlapping = 0;
+    for (Eigen::Index i = 0; i < q.radius.size(); ++i)
+        for (Eigen::Index j = i + 1; j < q.radius.size(); ++j)
+            if ((q.position.col(i) - q.position.col(j)).norm() < q.radius[i] + q.radius[j])
+                ++overlapping;
+    ASSERT_GT(overlapping, 100);  // the test means something only if particles touch
+    // counters() are of the last step's force evaluation, at the current positions.
+    EXPECT_EQ(m.counters().contacts, overlapping);
+}
+
+// Tangential histories survive neighbour-list rebuilds and slot reordering: a tiny skin
+// (rebuilds every few steps) and a huge one (no rebuild) give the same trajectories.
+TEST(DemModel, TangentialHistorySurvivesRebuilds) {
+    auto run = [](double skin) {
+        DemParameters p = params(1e-6, skin);
+        p.gravity = Vec3::Zero();
+        DemModel m(p, particles({Vec3(0, 0, 0), Vec3(0.0005, 0, 0.00095)}), {});
+        m.set_velocity(0, Vec3(0, 0, 0.3));
+        m.set_velocity(1, Vec3(0.05, 0, -0.3));
+        for (int s = 0; s < 600; ++s)
+            m.step();
+        return std::make_pair(m.by_id(), m.counters().neighbor_builds);
+    };
+    const auto [small, small_builds] = run(1e-6);
+    const auto [large, large_builds] = run(5e-3);
+    EXPECT_GT(small_builds, 20);
+    EXPECT_EQ(large_builds, 1);
+    // Friction acted (the spin is far from zero) ...
+    ASSERT_GT(small.angular_velocity.col(0).norm(), 1.0);
+    // ... and the two runs agree to round-off (same operations, other pair bookkeeping).
+    EXPECT_LT((small.angular_velocity - large.angular_velocity).norm(), 1e-9);
+    EXPECT_LT((small.velocity - large.velocity).norm(), 1e-12);
+}
+
+// Two threads give the one-thread result up to the order of force sums.
+TEST(DemModel, TwoThreadsAgreeWithOne) {
+    auto run = [](int threads) {
+        DemModel m(params(2e-6, 0, threads), pour(2000), box_walls());
+        for (int s = 0; s < 300; ++s)
+            m.step();
+        return m.by_id().position;
+    };
+    const Eigen::Matrix3Xd one = run(1), two = run(2);
+    // Round-off (1e-16 relative) amplified by a few hundred steps of contacts stays far below
+    // a nanometre.
+    EXPECT_LT((one - two).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(DemModel, StepAboveTheContactLimitIsRefusedWithTheLimit) {
+    // VALIDATION.md: t_c = pi / (omega0 sqrt(1 - zeta^2)), zeta = -ln e / sqrt(pi^2 + ln^2 e),
+    // with the pair's m_eff = m / 2 (the shorter of the pairings here: same k and e).
+    const double ln_e = std::log(0.5);
+    const double zeta = -ln_e / std::sqrt(std::numbers::pi * std::numbers::pi + ln_e * ln_e);
+    const double t_c =
+        std::numbers::pi / (std::sqrt(1e3 / (0.5 * kMass)) * std::sqrt(1 - zeta * zeta));
+    try {
+        DemModel m(params(t_c / 10), particles({Vec3(0, 0, 0)}), {});
+        FAIL() << "expected an InputError";
+    } catch (const core::InputError& e) {
+        const std::string text = e.what();
+        const std::string key = "t_c/20 = ";
+        const auto at = text.find(key);
+        ASSERT_NE(at, std::string::npos) << text;
+        EXPECT_NEAR(std::stod(text.substr(at + key.size())), t_c / 20, 1e-9 * t_c) << text;
+    }
+    EXPECT_NO_THROW(DemModel(params(t_c / 21), particles({Vec3(0, 0, 0)}), {}));
+}
+
+TEST(DemModel, OverlapAtTheStartIsRefusedNamingParticlesAndWall) {
+    EXPECT_THROW(DemModel(params(1e-6), particles({Vec3(0, 0, 0), Vec3(0.0009, 0, 0)}), {}),
+                 core::InputError);
+    try {
+        DemModel m(params(1e-6), particles({Vec3(0, 0, 0.0004)}),
+                   {{"floor", geometry::plane(Vec3::Zero(), Vec3::UnitZ()), geometry::Motion()}});
+        FAIL();
+    } catch (const core::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("wall 'floor'"), std::string::npos) << e.what();
+    }
+}
+
+// Per-substep drag: m dv/dt = m g + beta (u - v). For m / beta >> dt the velocity follows the
+// exact exponential relaxation; for m / beta << dt it stays stable and settles on u + m g / beta.
+TEST(DemModel, PerSubstepDragRelaxesExactlyAndStaysStableWhenStiff) {
+    const double dt = 1e-6;
+    for (double tau : {2e-4, 1e-8}) {  // relaxation times m / beta: 200 dt, and dt / 100
+        DemModel m(params(dt), particles({Vec3(0, 0, 0)}), {});
+        FluidDrag drag;
+        drag.beta = Eigen::VectorXd::Constant(1, kMass / tau);
+        drag.gas_velocity = Eigen::Matrix3Xd::Zero(3, 1);
+        drag.gas_velocity(0, 0) = 1.0;
+        drag.pressure_gradient = Eigen::Matrix3Xd::Zero(3, 1);
+        m.set_fluid_drag(drag);
+        for (int s = 0; s < 400; ++s)
+            m.step();
+        const double t = 400 * dt;
+        const Vec3 v = m.by_id().velocity.col(0);
+        const Vec3 terminal(1.0, 0, -9.81 * tau);
+        const Vec3 exact = terminal * (1 - std::exp(-t / tau));
+        // The kick integrates this equation exactly (constant coefficients): round-off only.
+        EXPECT_NEAR(v.x(), exact.x(), 1e-12) << "tau " << tau;
+        EXPECT_NEAR(v.z(), exact.z(), 1e-12) << "tau " << tau;
+    }
+}
+
+TEST(DemModel, FixedFluidForceAndPressureGradientAddToGravity) {
+    DemParameters p = params(2e-6);
+    p.fluid_force = FluidForceMode::fixed;
+    DemModel m(p, particles({Vec3(0.5e-3, 0.5e-3, 0.5e-3)}), {});
+    m.set_fixed_fluid_force(Eigen::Matrix3Xd::Constant(3, 1, 2 * kMass));  // 2 g up on each axis
+    GridShape grid;
+    grid.cells[0] = grid.cells[1] = grid.cells[2] = 1;
+    grid.origin = Vec3(-1, -1, -1);
+    grid.spacing = Vec3(2, 2, 2);
+    const double volume = kMass / kDensity;
+    m.set_pressure_gradient(grid, {0, 0, kMass / volume});  // -V grad p = -m (1 m/s^2) in z
+    for (int s = 0; s < 100; ++s)
+        m.step();
+    const Vec3 v = m.by_id().velocity.col(0);
+    const double t = 100 * 2e-6;
+    EXPECT_NEAR(v.x(), 2.0 * t, 1e-12);
+    EXPECT_NEAR(v.z(), (2.0 - 1.0 - 9.81) * t, 1e-12);
+    EXPECT_THROW(m.set_fluid_drag(FluidDrag{}), core::Error);  // the scene said 'fixed'
+}
+
+TEST(DemModel, UnstableStepIsReportedNotSilentlyNaN) {
+    DemParameters p = params(2e-6);
+    p.fluid_force = FluidForceMode::fixed;
+    DemModel m(p, particles({Vec3(0, 0, 0)}), {});
+    m.set_fixed_fluid_force(Eigen::Matrix3Xd::Constant(3, 1, std::nan("")));
+    EXPECT_THROW(
+        {
+            for (int s = 0; s < 1000; ++s)
+                m.step();
+        },
+        core::Error);
+}
+
+}  // namespace
+}  // namespace granair::dem
