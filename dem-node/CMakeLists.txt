@@ -1,7 +1,7 @@
 # dem-node: the particle solver. physics/ is plain C++ + Eigen (no messaging); dem_adapter
 # translates protocol messages to and from it; main.cpp is the executable.
 add_library(dem_physics STATIC physics/dem_model.cpp physics/contact_model.cpp
-                               physics/neighbor_list.cpp physics/particle_filling.cpp)
+                               physics/particle_filling.cpp)
 target_link_libraries(dem_physics PUBLIC granair_core granair_geometry OpenMP::OpenMP_CXX
                       PRIVATE granair_warnings)
 

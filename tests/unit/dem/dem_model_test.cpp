@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -87,6 +88,28 @@ TEST(DemModel, ContactsAreThoseABruteForceSearchFinds) {
     ASSERT_GT(overlapping, 100);  // the test means something only if particles touch
     // counters() are of the last step's force evaluation, at the current positions.
     EXPECT_EQ(m.counters().contacts, overlapping);
+}
+
+// O(N) neighbour search: at a fixed number density the distance checks per particle of a
+// build do not grow with N.
+TEST(DemModel, NeighborSearchCostPerParticleStaysFlatFrom1e3To6e4) {
+    std::vector<double> per_particle;
+    for (std::int64_t n : {1000, 8000, 64000}) {
+        FillSpec s;
+        const double side = 0.02 * std::cbrt(static_cast<double>(n) / 1000.0);
+        s.min = Vec3::Zero();
+        s.max = Vec3(side, side, side);
+        s.count = n;
+        s.sizes = {SizeDistribution::Kind::mono, kRadius, 0, 0};
+        DemModel m(params(2e-6), fill(s), {});
+        per_particle.push_back(static_cast<double>(m.counters().distance_checks) /
+                               static_cast<double>(n));
+    }
+    // Boundary cells hold fewer neighbours, so small sets check somewhat less per particle;
+    // 30 % covers that surface effect, while O(N^2) would grow the ratio 64-fold.
+    const auto [lo, hi] = std::minmax_element(per_particle.begin(), per_particle.end());
+    EXPECT_LT(*hi / *lo, 1.3) << per_particle[0] << " " << per_particle[1] << " "
+                              << per_particle[2];
 }
 
 // Tangential histories survive neighbour-list rebuilds and slot reordering: a tiny skin

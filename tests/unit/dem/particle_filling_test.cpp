@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "common/core/check.hpp"
-#include "dem-node/physics/neighbor_list.hpp"
 #include "dem-node/physics/particle_filling.hpp"
 
 namespace granair::dem {
@@ -35,11 +34,11 @@ void expect_no_overlap_inside(const FillSpec& s, const FilledParticles& p) {
             ASSERT_GE(p.position(a, i) - p.radius[i], s.min[a]) << "particle " << i;
             ASSERT_LE(p.position(a, i) + p.radius[i], s.max[a]) << "particle " << i;
         }
-    NeighborList list(1e-9);  // every pair closer than r_i + r_j + 1 nm
-    list.build(p.position, p.radius);
-    for (const auto& [i, j] : list.pairs())
-        EXPECT_GE((p.position.col(i) - p.position.col(j)).norm(), p.radius[i] + p.radius[j])
-            << i << "-" << j;
+    // Brute force over all pairs: independent of any neighbour search.
+    for (std::int64_t i = 0; i < s.count; ++i)
+        for (std::int64_t j = i + 1; j < s.count; ++j)
+            ASSERT_GE((p.position.col(i) - p.position.col(j)).norm(), p.radius[i] + p.radius[j])
+                << i << "-" << j;
 }
 
 TEST(ParticleFilling, MonodisperseParticlesDoNotOverlapAndStayInside) {
