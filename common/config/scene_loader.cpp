@@ -9,11 +9,13 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <variant>
 
 #include "common/config/scene_schema.hpp"
 #include "common/core/check.hpp"
+#include "common/core/contact_time.hpp"
 
 namespace granair::config {
 
@@ -21,17 +23,21 @@ namespace {
 
 // Loading runs in four passes, each on the output of the one before:
 //  1. parse the YAML file and flatten it into a Tree: dotted key path -> YAML value + where it
-//     was written (unknown keys, duplicates and non-mapping sections are refused here);
-//  2. apply the --set overrides onto the Tree (creating sections as needed);
+//     was written (unknown keys, duplicates and non-mapping sections are refused here). A list
+//     of records flattens into indexed paths: walls: [{shape: box}] gives "walls[0].shape";
+//  2. apply the --set overrides onto the Tree (creating sections as needed; an indexed key
+//     reaches an item the file wrote, a whole list replaces the file's);
 //  3. type- and range-check every schema key present, take defaults for the others, refuse
 //     missing required ones;
 //  4. fill the Scene, then check the relations between keys and the schedule.
 // Every error is an InputError "<where>: <key>: <what>", <where> being "file:line", the file
-// alone, or "--set key=value".
+// alone, or "--set key=value"; <key> carries item indices ("walls[2].radius").
 
 using core::InputError;
 using Int3 = std::array<std::int64_t, 3>;
+// number_or_auto gives a double or the string "auto".
 using Value = std::variant<double, std::int64_t, std::string, Vec3, Int3>;
+using Values = std::map<std::string, Value>;
 
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
@@ -52,11 +58,17 @@ struct Entry {
     Place place;
 };
 
-// The scene as written: flat, not yet typed.
+struct ListEntry {
+    std::size_t count = 0;  // items
+    Place place;            // where the list was written
+};
+
+// The scene as written: flat, not yet typed. Paths are concrete ("walls[0].radius").
 struct Tree {
-    std::string source;                     // the file name
-    std::map<std::string, Entry> leaves;    // key path -> value
-    std::map<std::string, Place> sections;  // sections present -> where they begin
+    std::string source;                      // the file name
+    std::map<std::string, Entry> leaves;     // key path -> value
+    std::map<std::string, Place> sections;   // sections and list items present -> where they begin
+    std::map<std::string, ListEntry> lists;  // lists present
 };
 
 // ---- Suggestions ---------------------------------------------------------------------------
@@ -99,29 +111,53 @@ std::string parent_of(std::string_view path) {
     return dot == std::string_view::npos ? std::string() : std::string(path.substr(0, dot));
 }
 
-std::string unknown_key_message(const std::string& path) {
-    std::vector<std::string> known = section_paths();
-    for (const KeySpec& key : scene_keys())
-        known.emplace_back(key.path);
-    if (auto suggestion = closest(path, known)) {
-        return "unknown key (did you mean '" + *suggestion + "'?)";
-    }
-    // No likely typo: list what the enclosing section does hold, in reference order.
-    std::string parent = parent_of(path);
-    std::string prefix = parent.empty() ? "" : parent + ".";
+bool is_item(std::string_view path) {
+    return !path.empty() && path.back() == ']';
+}
+
+// The names directly inside section or item `schema_prefix` (schema form, "" for the top
+// level), in reference order: "dt, gravity, ...", "name, shape, ..., motion".
+std::vector<std::string> names_in(const std::string& schema_prefix) {
+    const std::string prefix = schema_prefix.empty() ? "" : schema_prefix + ".";
     std::vector<std::string> names;
     for (const KeySpec& key : scene_keys()) {
         if (key.path.substr(0, prefix.size()) != prefix) continue;
         std::string_view rest = key.path.substr(prefix.size());
-        std::string name(rest.substr(0, rest.find('.')));
+        std::string name(rest.substr(0, rest.find_first_of(".[")));
         if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
     }
-    if (names.empty()) return "unknown key";
+    return names;
+}
+
+std::string comma_list(const std::vector<std::string>& names) {
     std::string list;
     for (const std::string& name : names)
         list += (list.empty() ? "" : ", ") + name;
-    return parent.empty() ? "unknown section (the sections are: " + list + ")"
-                          : "unknown key (section '" + parent + "' holds: " + list + ")";
+    return list;
+}
+
+// `path` is concrete ("walls[2].raduis"); suggestions keep its item indices.
+std::string unknown_key_message(const std::string& path) {
+    const std::string schema = schema_path(path).value_or(path);
+    const std::string parent = parent_of(path);
+    const std::string schema_parent = parent_of(schema);
+    std::vector<std::string> known = section_paths();
+    for (const KeySpec& key : scene_keys())
+        known.emplace_back(key.path);
+    if (auto suggestion = closest(schema, known)) {
+        std::string text = *suggestion;
+        if (!schema_parent.empty() && text.size() > schema_parent.size() &&
+            text.compare(0, schema_parent.size() + 1, schema_parent + ".") == 0) {
+            text = parent + text.substr(schema_parent.size());
+        }
+        return "unknown key (did you mean '" + text + "'?)";
+    }
+    // No likely typo: list what the enclosing section does hold, in reference order.
+    const std::vector<std::string> names = names_in(schema_parent);
+    if (names.empty()) return "unknown key";
+    if (parent.empty()) return "unknown section (the sections are: " + comma_list(names) + ")";
+    return std::string("unknown key (") + (is_item(parent) ? "item '" : "section '") + parent +
+           "' holds: " + comma_list(names) + ")";
 }
 
 // ---- Pass 1 and 2: the flat tree -----------------------------------------------------------
@@ -173,13 +209,92 @@ void add_mapping(Tree& tree, const std::string& prefix, const YAML::Node& map,
             fail(place, join(prefix, key.Scalar()),
                  "dotted keys are for --set; in a file, nest the sections");
         }
+        if (from_file && key.Scalar().find_first_of("[]") != std::string::npos) {
+            fail(place, join(prefix, key.Scalar()),
+                 "indexed keys are for --set; in a file, write the items as a YAML list");
+        }
         add_node(tree, join(prefix, key.Scalar()), value, place, from_file);
+    }
+}
+
+// An override may only reach into items the file wrote: each index of `path` must be below
+// its list's length.
+void check_indices(const Tree& tree, const std::string& path, const Place& place) {
+    for (std::size_t open = path.find('['); open != std::string::npos;
+         open = path.find('[', open + 1)) {
+        const std::size_t close = path.find(']', open);
+        const std::string list = path.substr(0, open);
+        const std::string digits = path.substr(open + 1, close - open - 1);  // schema_path: digits
+        const std::size_t index = digits.size() > 9 ? SIZE_MAX : std::stoul(digits);
+        auto it = tree.lists.find(list);
+        const std::size_t count = it == tree.lists.end() ? 0 : it->second.count;
+        if (index >= count) {
+            fail(place, path.substr(0, close + 1),
+                 "no such item: " + list + " has " + std::to_string(count) +
+                     (count == 1 ? " item" : " items") +
+                     " (add items in the file, or set the whole list: --set '" + list +
+                     "=[{...}, ...]')");
+        }
+    }
+}
+
+// Removes every entry under list `path` ("walls": "walls[0].name", "walls[0].motion", ...).
+void erase_list(Tree& tree, const std::string& path) {
+    const std::string prefix = path + "[";
+    auto erase_under = [&](auto& map) {
+        for (auto it = map.lower_bound(prefix); it != map.end() && it->first.rfind(prefix, 0) == 0;)
+            it = map.erase(it);
+    };
+    erase_under(tree.leaves);
+    erase_under(tree.sections);
+    erase_under(tree.lists);
+    tree.lists.erase(path);
+}
+
+void add_list(Tree& tree, const std::string& path, const YAML::Node& value, const Place& place,
+              bool from_file) {
+    if (!value.IsSequence() && !value.IsNull()) {
+        fail(place, path,
+             "expected a list (items written '- {...}' or [{...}, ...]), got " + describe(value));
+    }
+    auto existing = tree.lists.find(path);
+    if (existing != tree.lists.end()) {
+        if (from_file) {
+            fail(place, path,
+                 "duplicate list (first at line " + std::to_string(existing->second.place.line) +
+                     ")");
+        }
+        erase_list(tree, path);  // an override replaces the whole list
+    }
+    note_ancestors(tree, path, place);
+    const std::size_t count = value.IsSequence() ? value.size() : 0;
+    tree.lists[path] = {count, place};
+    for (std::size_t i = 0; i < count; ++i) {
+        const YAML::Node item = value[i];
+        const std::string item_path = path + "[" + std::to_string(i) + "]";
+        Place item_place{place.origin, from_file ? item.Mark().line + 1 : 0};
+        if (!item.IsMap()) {
+            fail(item_place, item_path,
+                 "expected a mapping of keys (an item {key: value, ...}), got " + describe(item));
+        }
+        tree.sections.emplace(item_path, item_place);
+        add_mapping(tree, item_path, item, place.origin, from_file);
     }
 }
 
 void add_node(Tree& tree, const std::string& path, const YAML::Node& value, const Place& place,
               bool from_file) {
-    if (find_key(path)) {
+    const std::optional<std::string> schema = schema_path(path);
+    if (!schema) {
+        fail(place, path,
+             "unknown key (an item of a list is named by its index from 0: walls[0].radius)");
+    }
+    const bool known = find_key(*schema) || find_list(*schema) || is_section(*schema);
+    if (!known) fail(place, path, unknown_key_message(path));
+    if (!from_file) check_indices(tree, path, place);
+    if (find_list(*schema)) {
+        add_list(tree, path, value, place, from_file);
+    } else if (find_key(*schema)) {
         auto existing = tree.leaves.find(path);
         if (from_file && existing != tree.leaves.end()) {
             fail(place, path,
@@ -188,7 +303,7 @@ void add_node(Tree& tree, const std::string& path, const YAML::Node& value, cons
         }
         note_ancestors(tree, path, place);
         tree.leaves[path] = {value, place};
-    } else if (is_section(path)) {
+    } else {
         if (!value.IsMap() && !value.IsNull()) {
             fail(place, path, "expected a section (a mapping of keys), got " + describe(value));
         }
@@ -200,8 +315,6 @@ void add_node(Tree& tree, const std::string& path, const YAML::Node& value, cons
         note_ancestors(tree, path, place);
         tree.sections.emplace(path, place);
         if (value.IsMap()) add_mapping(tree, path, value, place.origin, from_file);
-    } else {
-        fail(place, path, unknown_key_message(path));
     }
 }
 
@@ -287,10 +400,10 @@ std::string unit_suffix(const KeySpec& spec) {
     return spec.unit.empty() ? std::string() : " (" + std::string(spec.unit) + ")";
 }
 
-void check_range(const KeySpec& spec, double value, const std::string& written, const Place& place,
-                 const std::string& component) {
+void check_range(const KeySpec& spec, const std::string& key, double value,
+                 const std::string& written, const Place& place, const std::string& component) {
     if (spec.range.contains(value)) return;
-    fail(place, spec.path,
+    fail(place, key,
          component + written + " is out of range " + spec.range.to_string() + unit_suffix(spec));
 }
 
@@ -306,28 +419,36 @@ std::string choices_text(const KeySpec& spec) {
     return text;
 }
 
-Value parse_value(const KeySpec& spec, const YAML::Node& node, const Place& place) {
+// `key` is the concrete path the messages name ("walls[2].radius" for spec "walls[].radius").
+Value parse_value(const KeySpec& spec, const std::string& key, const YAML::Node& node,
+                  const Place& place) {
     switch (spec.type) {
         case ValueType::number: {
             auto value = node.IsScalar() ? parse_number(node.Scalar()) : std::nullopt;
-            if (!value) fail(place, spec.path, "expected a number, got " + describe(node));
-            check_range(spec, *value, node.Scalar(), place, "");
+            if (!value) fail(place, key, "expected a number, got " + describe(node));
+            check_range(spec, key, *value, node.Scalar(), place, "");
+            return *value;
+        }
+        case ValueType::number_or_auto: {
+            if (node.IsScalar() && node.Scalar() == "auto") return std::string("auto");
+            auto value = node.IsScalar() ? parse_number(node.Scalar()) : std::nullopt;
+            if (!value) fail(place, key, "expected a number or 'auto', got " + describe(node));
+            check_range(spec, key, *value, node.Scalar(), place, "");
             return *value;
         }
         case ValueType::integer: {
             auto value = node.IsScalar() ? parse_integer(node.Scalar()) : std::nullopt;
-            if (!value) fail(place, spec.path, "expected an integer, got " + describe(node));
-            check_range(spec, static_cast<double>(*value), node.Scalar(), place, "");
+            if (!value) fail(place, key, "expected an integer, got " + describe(node));
+            check_range(spec, key, static_cast<double>(*value), node.Scalar(), place, "");
             return *value;
         }
         case ValueType::string: {
-            if (!node.IsScalar())
-                fail(place, spec.path, "expected a string, got " + describe(node));
+            if (!node.IsScalar()) fail(place, key, "expected a string, got " + describe(node));
             return node.Scalar();
         }
         case ValueType::choice: {
             std::string what = "expected one of " + choices_text(spec) + ", got " + describe(node);
-            if (!node.IsScalar()) fail(place, spec.path, what);
+            if (!node.IsScalar()) fail(place, key, what);
             const std::string& text = node.Scalar();
             if (std::find(spec.choices.begin(), spec.choices.end(), text) != spec.choices.end()) {
                 return text;
@@ -336,15 +457,14 @@ Value parse_value(const KeySpec& spec, const YAML::Node& node, const Place& plac
             if (auto suggestion = closest(text, choices)) {
                 what += " (did you mean '" + *suggestion + "'?)";
             }
-            fail(place, spec.path, what);
+            fail(place, key, what);
         }
         case ValueType::vec3:
         case ValueType::int3: {
             bool integers = spec.type == ValueType::int3;
             std::string what = std::string("expected a list of 3 ") +
                                (integers ? "integers [i, j, k]" : "numbers [x, y, z]") + ", got ";
-            if (!node.IsSequence() || node.size() != 3)
-                fail(place, spec.path, what + describe(node));
+            if (!node.IsSequence() || node.size() != 3) fail(place, key, what + describe(node));
             Vec3 real = Vec3::Zero();
             Int3 whole{};
             for (std::size_t i = 0; i < 3; ++i) {
@@ -352,13 +472,14 @@ Value parse_value(const KeySpec& spec, const YAML::Node& node, const Place& plac
                 std::string component = std::string("component ") + kAxis[i] + " = ";
                 if (integers) {
                     auto value = item.IsScalar() ? parse_integer(item.Scalar()) : std::nullopt;
-                    if (!value) fail(place, spec.path, what + describe(item) + " as " + kAxis[i]);
-                    check_range(spec, static_cast<double>(*value), item.Scalar(), place, component);
+                    if (!value) fail(place, key, what + describe(item) + " as " + kAxis[i]);
+                    check_range(spec, key, static_cast<double>(*value), item.Scalar(), place,
+                                component);
                     whole[i] = *value;
                 } else {
                     auto value = item.IsScalar() ? parse_number(item.Scalar()) : std::nullopt;
-                    if (!value) fail(place, spec.path, what + describe(item) + " as " + kAxis[i]);
-                    check_range(spec, *value, item.Scalar(), place, component);
+                    if (!value) fail(place, key, what + describe(item) + " as " + kAxis[i]);
+                    check_range(spec, key, *value, item.Scalar(), place, component);
                     real[static_cast<Eigen::Index>(i)] = *value;
                 }
             }
@@ -366,7 +487,7 @@ Value parse_value(const KeySpec& spec, const YAML::Node& node, const Place& plac
             return real;
         }
     }
-    fail(place, spec.path, "unsupported type");
+    fail(place, key, "unsupported type");
 }
 
 // Where to point for `path`: where it was written, else where its closest enclosing section
@@ -383,31 +504,90 @@ bool section_present(const Tree& tree, std::string_view name) {
     return tree.sections.count(std::string(name)) > 0;
 }
 
-std::map<std::string, Value> typed_values(const Tree& tree) {
-    std::map<std::string, Value> values;
+// The names of the keys in the same section or item as `spec` that apply when its `when_key`
+// is `which`: "centre, radius" for a sphere.
+std::string conditional_names(const KeySpec& spec, const std::string& which) {
+    const std::string parent = parent_of(spec.path);
+    std::vector<std::string> names;
+    for (const KeySpec& key : scene_keys()) {
+        if (key.when_key != spec.when_key || parent_of(key.path) != parent) continue;
+        if (std::find(key.when_values.begin(), key.when_values.end(), which) ==
+            key.when_values.end()) {
+            continue;
+        }
+        names.push_back(std::string(key.path.substr(parent.size() + 1)));
+    }
+    return names.empty() ? "none of these" : comma_list(names);
+}
+
+// Types key `path` (concrete) of schema key `spec` into `values`: as written, else its default,
+// else (a required key) an error. A conditional key is typed after its `when_key` sibling.
+void type_key(const Tree& tree, const KeySpec& spec, const std::string& path, Values& values) {
+    const auto leaf = tree.leaves.find(path);
+    const bool written = leaf != tree.leaves.end();
+    if (spec.conditional()) {
+        const std::string sibling = join(parent_of(path), std::string(spec.when_key));
+        const auto it = values.find(sibling);
+        const std::string which = it == values.end() ? "" : std::get<std::string>(it->second);
+        const bool applies = std::find(spec.when_values.begin(), spec.when_values.end(), which) !=
+                             spec.when_values.end();
+        const std::string when = std::string(spec.when_key) + " '" + which + "'";
+        if (written && !applies) {
+            fail(leaf->second.place, path,
+                 "not used by " + when + " (it takes " + conditional_names(spec, which) + ")");
+        }
+        if (!written && applies) {
+            fail(place_of(tree, path), path,
+                 "required key is missing (" + when + " needs " + conditional_names(spec, which) +
+                     ")");
+        }
+        if (!written) return;
+    }
+    if (written) {
+        values.emplace(path, parse_value(spec, path, leaf->second.value, leaf->second.place));
+    } else if (spec.required()) {
+        std::string enclosing;
+        for (std::string s = parent_of(path); !s.empty(); s = parent_of(s)) {
+            if (section_present(tree, s)) {
+                enclosing = s;
+                break;
+            }
+        }
+        fail(place_of(tree, path), path,
+             "required key is missing" +
+                 (enclosing.empty()
+                      ? std::string()
+                      : std::string(is_item(enclosing) ? " (in item '" : " (in section '") +
+                            enclosing + "')"));
+    } else {
+        // Defaults come from the schema; a unit test checks that each one is valid.
+        values.emplace(path, parse_value(spec, path, YAML::Load(std::string(*spec.default_yaml)),
+                                         Place{"(default)", 0}));
+    }
+}
+
+Values typed_values(const Tree& tree) {
+    Values values;
     for (const KeySpec& spec : scene_keys()) {
+        if (spec.path.find('[') != std::string_view::npos) continue;  // list items: below
         std::string path(spec.path);
-        std::string top = path.substr(0, path.find('.'));
+        std::string top(top_section(path));
         const SectionSpec* section = find_section(top);
         if (section && section->optional && !section_present(tree, top)) continue;
-
-        if (auto leaf = tree.leaves.find(path); leaf != tree.leaves.end()) {
-            values.emplace(path, parse_value(spec, leaf->second.value, leaf->second.place));
-        } else if (spec.required()) {
-            std::string enclosing;
-            for (std::string s = parent_of(path); !s.empty(); s = parent_of(s)) {
-                if (section_present(tree, s)) {
-                    enclosing = s;
-                    break;
-                }
+        type_key(tree, spec, path, values);
+    }
+    // Each list written (nested ones too: walls[0].motion), item by item, key by key in schema
+    // order. Sorted paths put a list before the lists inside its items.
+    for (const auto& [list, entry] : tree.lists) {
+        const std::string prefix = *schema_path(list) + "[].";
+        for (std::size_t i = 0; i < entry.count; ++i) {
+            const std::string item = list + "[" + std::to_string(i) + "]";
+            for (const KeySpec& spec : scene_keys()) {
+                if (spec.path.substr(0, prefix.size()) != prefix) continue;
+                const std::string rest(spec.path.substr(prefix.size()));
+                if (rest.find('[') != std::string::npos) continue;  // a nested list's key
+                type_key(tree, spec, item + "." + rest, values);
             }
-            fail(place_of(tree, path), path,
-                 "required key is missing" +
-                     (enclosing.empty() ? std::string() : " (in section '" + enclosing + "')"));
-        } else {
-            // Defaults come from the schema; a unit test checks that each one is valid.
-            values.emplace(path, parse_value(spec, YAML::Load(std::string(*spec.default_yaml)),
-                                             Place{"(default)", 0}));
         }
     }
     return values;
@@ -461,23 +641,28 @@ std::string tolerance_note() {
     return " (to a relative " + format_number(kScheduleTolerance) + ")";
 }
 
+// "dem.dt = 1e-5 s", and which rule chose it when the file said auto.
+std::string dt_text(const Scene& scene) {
+    return "dem.dt = " + format_number(scene.dem.dt) + " s" +
+           (scene.dem.dt_auto ? " (auto: t_c/50 rounded down)" : "");
+}
+
 void check_schedule(const Tree& tree, Scene& scene) {
     const double dt = scene.dem.dt;
     const double ticks = scene.duration / dt;
     constexpr double kMaxTicks = 1e15;
     if (ticks > kMaxTicks) {
         fail(place_of_pair(tree, "scene.duration", "dem.dt"), "scene.duration",
-             format_number(scene.duration) + " s is " + format_ratio(ticks) +
-                 " ticks of dem.dt = " + format_number(dt) + " s, more than " +
-                 format_number(kMaxTicks));
+             format_number(scene.duration) + " s is " + format_ratio(ticks) + " ticks of " +
+                 dt_text(scene) + ", more than " + format_number(kMaxTicks));
     }
     auto end_tick = whole(ticks);
     if (!end_tick) {
         double n = std::max(1.0, std::round(ticks));
         fail(place_of_pair(tree, "scene.duration", "dem.dt"), "scene.duration",
-             format_number(scene.duration) + " s is not a whole number of dem.dt = " +
-                 format_number(dt) + " s steps (ratio " + format_ratio(ticks) + ")" +
-                 tolerance_note() + "; e.g. scene.duration = " + format_number(n * dt) + " s");
+             format_number(scene.duration) + " s is not a whole number of " + dt_text(scene) +
+                 " steps (ratio " + format_ratio(ticks) + ")" + tolerance_note() +
+                 "; e.g. scene.duration = " + format_number(n * dt) + " s");
     }
     scene.end_tick = *end_tick;
 
@@ -490,9 +675,8 @@ void check_schedule(const Tree& tree, Scene& scene) {
         suggestion += format_number(static_cast<double>(above) * dt) + " s";
         fail(place_of_pair(tree, "scene.duration", "coupling.interval"), "scene.duration",
              format_number(scene.duration) + " s is " + std::to_string(scene.end_tick) +
-                 " ticks of dem.dt = " + format_number(dt) +
-                 " s, not a multiple of coupling.interval = " + std::to_string(interval) +
-                 " ticks; e.g. scene.duration = " + suggestion);
+                 " ticks of " + dt_text(scene) + ", not a multiple of coupling.interval = " +
+                 std::to_string(interval) + " ticks; e.g. scene.duration = " + suggestion);
     }
 
     scene.cfd_steps_per_interval = 0;
@@ -502,7 +686,8 @@ void check_schedule(const Tree& tree, Scene& scene) {
         const double ratio = interval_s / gas_dt;
         const std::string product = "coupling.interval x dem.dt = " + std::to_string(interval) +
                                     " x " + format_number(dt) +
-                                    " s = " + format_number(interval_s) + " s";
+                                    " s = " + format_number(interval_s) + " s" +
+                                    (scene.dem.dt_auto ? " (dem.dt: auto)" : "");
         auto steps = whole(ratio);
         if (!steps && ratio < 1) {
             fail(place_of_pair(tree, "gas.dt", "coupling.interval"), "gas.dt",
@@ -522,6 +707,7 @@ void check_schedule(const Tree& tree, Scene& scene) {
     const std::pair<const char*, std::int64_t> outputs[] = {
         {"output.particle_interval", scene.output.particle_interval},
         {"output.field_interval", scene.output.field_interval},
+        {"output.probe_interval", scene.output.probe_interval},
     };
     for (const auto& [key, every] : outputs) {
         if (every % interval != 0) {
@@ -532,27 +718,231 @@ void check_schedule(const Tree& tree, Scene& scene) {
     }
 }
 
+// ---- dem.dt against the contact duration ---------------------------------------------------
+
+// The largest 1, 2 or 5 x 10^k at most `x` (> 0), as the double its decimal text gives.
+double round_down_125(double x) {
+    int exponent = static_cast<int>(std::floor(std::log10(x)));
+    double mantissa = x / std::pow(10.0, exponent);
+    constexpr double kSlack = 1 + 1e-12;  // log10 and pow round; 2e-5 must stay 2e-5
+    if (mantissa * kSlack >= 10) {
+        ++exponent;
+        mantissa /= 10;
+    } else if (mantissa * kSlack < 1) {
+        --exponent;
+        mantissa *= 10;
+    }
+    const int step = mantissa * kSlack >= 5 ? 5 : mantissa * kSlack >= 2 ? 2 : 1;
+    return std::stod(std::to_string(step) + "e" + std::to_string(exponent));
+}
+
+// `value` (> 0) rounded down to 3 significant digits, written: a bound one can use.
+std::string format_down(double value) {
+    const double scale = std::pow(10.0, std::floor(std::log10(value)) - 2);
+    return format_number(std::floor(value / scale * (1 + 1e-12)) * scale, 3);
+}
+
+// Resolves dem.dt: auto -> t_c/50 rounded down; a number is refused above t_c/20. t_c is the
+// shorter of the two contact durations of the lightest particle (the smallest radius, mass
+// m = 4/3 pi r^3 rho): against another one (m_eff = m/2) and against a wall (m_eff = m).
+void resolve_dt(const Tree& tree, const Values& values, Scene& scene) {
+    const ParticleSet& p = scene.dem.particles;
+    const double r = p.min_radius();
+    const double m = 4.0 / 3.0 * std::numbers::pi * r * r * r * p.density;
+    const ContactPairing& pp = scene.dem.contact.particle_particle;
+    const ContactPairing& pw = scene.dem.contact.particle_wall;
+    const double t_pp = core::contact_duration(pp.stiffness, m / 2, pp.restitution);
+    const double t_pw = core::contact_duration(pw.stiffness, m, pw.restitution);
+    const bool wall = t_pw < t_pp;
+    const double t_c = wall ? t_pw : t_pp;
+
+    const Value& written = values.at("dem.dt");
+    if (std::holds_alternative<std::string>(written)) {
+        scene.dem.dt_auto = true;
+        scene.dem.dt = std::min(round_down_125(t_c / kDtAutoDivisor), 0.01);  // 0.01: its range
+        return;
+    }
+    scene.dem.dt = std::get<double>(written);
+    const double limit = t_c / kDtLimitDivisor;
+    if (scene.dem.dt <= limit * (1 + kScheduleTolerance)) return;
+    const std::string pairing = wall ? "particle_wall" : "particle_particle";
+    const std::string who = wall ? "the lightest particle against a wall (r = "
+                                 : "two of the lightest particles in contact (r = ";
+    const std::string mass = wall ? " kg, m_eff = m; t_c = " : " kg each, m_eff = m/2; t_c = ";
+    const std::string bound = format_down(limit);
+    fail(place_of_pair(tree, "dem.dt", "dem.contact." + pairing + ".stiffness"), "dem.dt",
+         format_number(scene.dem.dt) + " s exceeds t_c/" + format_number(kDtLimitDivisor) + " = " +
+             bound + " s, the limit for " + who + format_number(r, 3) +
+             " m, m = " + format_number(m, 3) + mass + format_number(t_c, 3) +
+             " s with dem.contact." + pairing + "); use at most " + bound + " s or 'auto' (t_c/" +
+             format_number(kDtAutoDivisor) + ")");
+}
+
+// ---- Lists ---------------------------------------------------------------------------------
+
+std::size_t list_count(const Tree& tree, const std::string& path) {
+    auto it = tree.lists.find(path);
+    return it == tree.lists.end() ? 0 : it->second.count;
+}
+
+std::string item_path(const std::string& list, std::size_t i) {
+    return list + "[" + std::to_string(i) + "]";
+}
+
+Place item_place(const Tree& tree, const std::string& item) {
+    auto it = tree.sections.find(item);
+    return it == tree.sections.end() ? Place{tree.source, 0} : it->second;
+}
+
+// Refuses an empty name and one already taken in the same list (`seen`: name -> key).
+void check_name(const Tree& tree, const std::string& key, const std::string& name,
+                std::map<std::string, std::string>& seen) {
+    if (name.empty()) fail(place_of(tree, key), key, "must not be empty");
+    auto [first, fresh] = seen.emplace(name, key);
+    if (fresh) return;
+    const Place where = place_of(tree, first->second);
+    fail(place_of(tree, key), key,
+         "'" + name + "' is already the name of " + parent_of(first->second) +
+             (where.line > 0 ? " (line " + std::to_string(where.line) + ")" : "") +
+             "; names must be unique");
+}
+
+void check_nonzero(const Tree& tree, const std::string& key, const Vec3& v) {
+    if (v.x() != 0 || v.y() != 0 || v.z() != 0) return;
+    fail(place_of(tree, key), key, format_vec(v) + " is zero; it gives a direction");
+}
+
+std::vector<WallScene> build_walls(const Tree& tree, const Values& values) {
+    auto has = [&](const std::string& path) { return values.count(path) > 0; };
+    auto text = [&](const std::string& path) { return std::get<std::string>(values.at(path)); };
+    auto number = [&](const std::string& path) { return std::get<double>(values.at(path)); };
+    auto vec = [&](const std::string& path) { return std::get<Vec3>(values.at(path)); };
+    std::vector<WallScene> walls;
+    std::map<std::string, std::string> names;
+    for (std::size_t i = 0; i < list_count(tree, "walls"); ++i) {
+        const std::string item = item_path("walls", i);
+        WallScene w;
+        w.name = text(item + ".name");
+        check_name(tree, item + ".name", w.name, names);
+        const std::string shape = text(item + ".shape");
+        w.shape = shape == "plane"      ? WallShape::plane
+                  : shape == "box"      ? WallShape::box
+                  : shape == "cylinder" ? WallShape::cylinder
+                                        : WallShape::sphere;
+        // Which keys each shape takes was checked with the values (KeySpec::when_values).
+        if (has(item + ".point")) w.point = vec(item + ".point");
+        if (has(item + ".normal")) {
+            w.normal = vec(item + ".normal");
+            check_nonzero(tree, item + ".normal", w.normal);
+        }
+        if (has(item + ".centre")) w.centre = vec(item + ".centre");
+        if (has(item + ".half_extents")) w.half_extents = vec(item + ".half_extents");
+        if (has(item + ".axis")) {
+            w.axis = vec(item + ".axis");
+            check_nonzero(tree, item + ".axis", w.axis);
+        }
+        if (has(item + ".radius")) w.radius = number(item + ".radius");
+        if (has(item + ".half_length")) w.half_length = number(item + ".half_length");
+        w.inverted = text(item + ".inverted") == "true";
+        const std::string motion = item + ".motion";
+        for (std::size_t j = 0; j < list_count(tree, motion); ++j) {
+            const std::string knot = item_path(motion, j);
+            VelocityKnot k{number(knot + ".time"), vec(knot + ".velocity")};
+            if (!w.motion.empty() && !(k.time > w.motion.back().time)) {
+                fail(place_of(tree, knot + ".time"), knot + ".time",
+                     format_number(k.time) + " s is not after " + item_path(motion, j - 1) +
+                         ".time = " + format_number(w.motion.back().time) +
+                         " s; knot times must increase strictly");
+            }
+            w.motion.push_back(k);
+        }
+        w.source_place = item_place(tree, item).prefix();
+        walls.push_back(std::move(w));
+    }
+    return walls;
+}
+
+std::vector<ProbeScene> build_probes(const Tree& tree, const Values& values,
+                                     std::int64_t particle_count) {
+    auto has = [&](const std::string& path) { return values.count(path) > 0; };
+    auto text = [&](const std::string& path) { return std::get<std::string>(values.at(path)); };
+    auto vec = [&](const std::string& path) { return std::get<Vec3>(values.at(path)); };
+    std::vector<ProbeScene> probes;
+    std::map<std::string, std::string> names;
+    for (std::size_t i = 0; i < list_count(tree, "output.probes"); ++i) {
+        const std::string item = item_path("output.probes", i);
+        ProbeScene probe;
+        probe.name = text(item + ".name");
+        check_name(tree, item + ".name", probe.name, names);
+        const std::string kind = text(item + ".kind");
+        probe.kind = kind == "count_in_box"           ? ProbeKind::count_in_box
+                     : kind == "mean_velocity_in_box" ? ProbeKind::mean_velocity_in_box
+                                                      : ProbeKind::particle;
+        if (has(item + ".min")) {
+            probe.region = {vec(item + ".min"), vec(item + ".max")};
+            check_box(tree, item, probe.region);
+        }
+        if (has(item + ".id")) {
+            const std::int64_t id = std::get<std::int64_t>(values.at(item + ".id"));
+            if (id >= particle_count) {
+                fail(place_of_pair(tree, item + ".id", "dem.particles.count"), item + ".id",
+                     std::to_string(id) + " is not a particle: dem.particles.count = " +
+                         std::to_string(particle_count) + " (ids 0 to " +
+                         std::to_string(particle_count - 1) + ")");
+            }
+            probe.particle_id = static_cast<std::uint64_t>(id);
+        }
+        probes.push_back(std::move(probe));
+    }
+    return probes;
+}
+
+// ---- The Scene -----------------------------------------------------------------------------
+
+ContactPairing contact_pairing(const Values& values, const std::string& prefix) {
+    auto number = [&](const std::string& key) { return std::get<double>(values.at(prefix + key)); };
+    return {number(".stiffness"), number(".restitution"), number(".friction"),
+            number(".tangential_stiffness")};
+}
+
 Scene build_scene(const Tree& tree) {
-    const std::map<std::string, Value> values = typed_values(tree);
-    auto number = [&](const char* path) { return std::get<double>(values.at(path)); };
-    auto integer = [&](const char* path) { return std::get<std::int64_t>(values.at(path)); };
-    auto text = [&](const char* path) { return std::get<std::string>(values.at(path)); };
-    auto vec = [&](const char* path) { return std::get<Vec3>(values.at(path)); };
+    const Values values = typed_values(tree);
+    auto number = [&](const std::string& path) { return std::get<double>(values.at(path)); };
+    auto integer = [&](const std::string& path) { return std::get<std::int64_t>(values.at(path)); };
+    auto text = [&](const std::string& path) { return std::get<std::string>(values.at(path)); };
+    auto vec = [&](const std::string& path) { return std::get<Vec3>(values.at(path)); };
 
     Scene scene;
     scene.source = tree.source;
     scene.name = text("scene.name");
     scene.duration = number("scene.duration");
 
-    scene.dem.dt = number("dem.dt");
-    scene.dem.gravity = vec("dem.gravity");
-    ParticleSet& particles = scene.dem.particles;
+    DemScene& dem = scene.dem;
+    dem.gravity = vec("dem.gravity");
+    dem.threads = integer("dem.threads");
+    dem.neighbor_skin = number("dem.neighbor_skin");
+    dem.fluid_force =
+        text("dem.fluid_force") == "fixed" ? FluidForce::fixed : FluidForce::per_substep;
+    dem.contact.particle_particle = contact_pairing(values, "dem.contact.particle_particle");
+    dem.contact.particle_wall = contact_pairing(values, "dem.contact.particle_wall");
+    ParticleSet& particles = dem.particles;
     particles.count = integer("dem.particles.count");
     particles.radius = number("dem.particles.radius");
+    particles.radius_max = number("dem.particles.radius_max");
     particles.density = number("dem.particles.density");
     particles.region = {vec("dem.particles.region.min"), vec("dem.particles.region.max")};
     particles.seed = static_cast<std::uint64_t>(integer("dem.particles.seed"));
+    particles.settle_time = number("dem.particles.settle_time");
     check_box(tree, "dem.particles.region", particles.region);
+    if (particles.radius_max != 0 && !(particles.radius_max > particles.radius)) {
+        fail(place_of_pair(tree, "dem.particles.radius_max", "dem.particles.radius"),
+             "dem.particles.radius_max",
+             format_number(particles.radius_max) +
+                 " m must exceed dem.particles.radius = " + format_number(particles.radius) +
+                 " m (radii uniform between the two), or be 0 (every particle of that radius)");
+    }
+    resolve_dt(tree, values, scene);
+    dem.walls = build_walls(tree, values);
 
     if (section_present(tree, "gas")) {
         GasScene gas;
@@ -572,6 +962,19 @@ Scene build_scene(const Tree& tree) {
 
     scene.output.particle_interval = integer("output.particle_interval");
     scene.output.field_interval = integer("output.field_interval");
+    scene.output.probe_interval = integer("output.probe_interval");
+    scene.output.probes = build_probes(tree, values, particles.count);
+    if (!scene.output.probes.empty() && scene.output.probe_interval == 0) {
+        // Point at the interval if it is written (0), else at the list.
+        Place place = tree.leaves.count("output.probe_interval")
+                          ? place_of(tree, "output.probe_interval")
+                          : tree.lists.at("output.probes").place;
+        fail(place, "output.probe_interval",
+             "is 0 (no samples), but output.probes lists " +
+                 std::to_string(scene.output.probes.size()) +
+                 (scene.output.probes.size() == 1 ? " probe" : " probes") +
+                 "; set the ticks between samples (a multiple of coupling.interval)");
+    }
 
     Nodes& nodes = scene.nodes;
     nodes.launch = text("nodes.launch") == "external" ? Launch::external : Launch::spawn;

@@ -1,5 +1,6 @@
 // scene_reference_markdown(): the schema table (scene_schema.cpp) rendered as the user's
 // reference, docs/scene.md. A unit test keeps the file equal to this text.
+#include <algorithm>
 #include <sstream>
 
 #include "common/config/scene_loader.hpp"
@@ -28,6 +29,8 @@ std::string type_cell(const KeySpec& key) {
             return "vec3";
         case ValueType::int3:
             return "int3";
+        case ValueType::number_or_auto:
+            return "number or `auto`";
         case ValueType::choice: {
             std::string text;
             for (std::size_t i = 0; i < key.choices.size(); ++i) {
@@ -38,6 +41,18 @@ std::string type_cell(const KeySpec& key) {
         }
     }
     return "?";
+}
+
+std::string default_cell(const KeySpec& key) {
+    if (key.conditional()) {
+        std::string text = "**required** for " + std::string(key.when_key) + " ";
+        for (std::size_t i = 0; i < key.when_values.size(); ++i) {
+            if (i > 0) text += i + 1 == key.when_values.size() ? " or " : ", ";
+            text += code(key.when_values[i]);
+        }
+        return text + ", refused for the others";
+    }
+    return key.required() ? std::string("**required**") : code(*key.default_yaml);
 }
 
 std::string range_cell(const KeySpec& key) {
@@ -67,12 +82,32 @@ SI units (s, m, kg, Pa); intervals are counted in ticks, one tick being one DEM 
   `integer` may be written `1000` or `1e3`.
 - Keys with a default may be left out. Without a `gas` section the particles move in vacuum:
   no cfd-node is started and no `gas` key is needed. With it, its required keys must be set.
+- `dem.dt` is a number of seconds or the word `auto` (see the schedule below).
 - Refused, before anything starts: a key not in this reference (with a suggestion when it looks
   like a typo), a key given twice, a value of the wrong type or out of its range, a missing
   required key, and a schedule that does not fit (below). The message names the file, the line
   and the key:
 
       configs/die_filling.yaml:12: dem.dt: -1 is out of range (0, 0.01] (s)
+
+## Lists
+
+`walls`, `output.probes` and each wall's `motion` are lists of records: YAML sequences whose
+items are mappings, one item per wall, probe or knot, written in block style (`- name: floor`
+and the item's other keys indented under it) or in flow style (`- {time: 0, velocity: [0, 0,
+1]}`). The tables give an item's keys as `walls[].radius`: the key `radius` of an item of
+`walls`. An absent or empty list has no items. Each item is checked like a section: unknown
+keys (with a suggestion), wrong types, values out of range and missing required keys are
+refused, and messages name the item by its index from 0 and point at its line:
+
+      configs/die.yaml:31: walls[2].radius: required key is missing (shape 'cylinder' needs
+      centre, axis, radius, half_length)
+
+Some item keys belong to one kind of item only: a wall's `shape` decides which of `point`,
+`normal`, `centre`, `half_extents`, `axis`, `radius` and `half_length` it needs (the Default
+column says which), and a key the shape does not use is refused; likewise a probe's `kind`
+for `min`, `max` and `id`. Names (`walls[].name`, `output.probes[].name`) are unique within
+their list.
 
 An example, with gas:
 
@@ -85,17 +120,33 @@ An example, with gas:
 
 `--set path.to.key=value` changes one key after the file is read and before anything is
 checked; it may be given several times, and a later one wins. The value is YAML:
-`--set dem.gravity=[0,0,0]`, `--set coupling.order=parallel`. A section takes a mapping,
-merged into it: `--set 'gas.grid={cells: [8, 8, 8]}'`. Setting a key of an absent section
-creates the section: `--set gas.dt=1e-4` on a vacuum scene adds a gas section, whose other
-required keys must then be set too. An override without `=`, or naming an unknown key, is
-refused. Errors name the override:
+`--set dem.gravity=[0,0,0]`, `--set coupling.order=parallel`, `--set dem.dt=auto`. A
+section takes a mapping, merged into it: `--set 'gas.grid={cells: [8, 8, 8]}'`. A key of a
+list item is named by the item's index from 0: `--set walls[1].radius=0.004`, or a whole item
+takes a mapping merged into it: `--set 'walls[0]={inverted: true}'`; only items the file
+wrote can be reached this way. A list set as a whole replaces the file's list:
+`--set 'walls=[{name: floor, shape: plane, point: [0, 0, 0], normal: [0, 0, 1]}]'`, and
+`--set walls=[]` removes every wall. Setting a key of an absent section creates the section:
+`--set gas.dt=1e-4` on a vacuum scene adds a gas section, whose other required keys must then
+be set too. An override without `=`, or naming an unknown key, is refused. Errors name the
+override:
 
-    --set dem.dt=abc: dem.dt: expected a number, got 'abc'
+    --set dem.dt=abc: dem.dt: expected a number or 'auto', got 'abc'
 
-## The schedule
+## The time step and the schedule
 
-Checked once every value is valid, with the numbers that do not fit:
+`dem.dt` must resolve the shortest contact. Its duration (eq. 4-5, unclipped normal contact of
+the linear spring-dashpot) is t_c = pi / (omega0 sqrt(1 - zeta^2)), omega0 = sqrt(k_n / m_eff),
+zeta = -ln e / sqrt(pi^2 + ln^2 e), with k_n and e of the pairing. It is taken for the
+lightest particle, the one of radius `dem.particles.radius` (mass m = 4/3 pi r^3 rho), against
+another such particle (`dem.contact.particle_particle`, m_eff = m/2) and against a wall
+(`dem.contact.particle_wall`, m_eff = m); t_c is the shorter of the two. A number larger than
+t_c/)" << format_number(kDtLimitDivisor)
+        << R"( is refused, naming the limit; `dem.dt: auto` takes t_c/)"
+        << format_number(kDtAutoDivisor) << R"( rounded down to 1, 2
+or 5 x 10^k s (at most 0.01 s).
+
+The schedule is checked next, with the resolved `dem.dt` and the numbers that do not fit:
 
 1. `scene.duration / dem.dt` is a whole number of ticks, the end tick (to a relative )"
         << format_number(kScheduleTolerance) << R"(, which
@@ -103,12 +154,16 @@ Checked once every value is valid, with the numbers that do not fit:
 2. The end tick is a multiple of `coupling.interval`.
 3. With gas, `coupling.interval x dem.dt` is a whole number (at least 1) of `gas.dt`: the CFD
    steps per coupling interval (to the same tolerance).
-4. `output.particle_interval` and `output.field_interval` are multiples of
-   `coupling.interval` (0: no such output).
+4. `output.particle_interval`, `output.field_interval` and `output.probe_interval` are
+   multiples of `coupling.interval` (0: no such output); `output.probes` needs an
+   `output.probe_interval` above 0.
 
 Also checked: `dem.particles.region.min` is below `dem.particles.region.max`, and
-`gas.grid.min` below `gas.grid.max`, in every component; `nodes.heartbeat_timeout` exceeds
-`nodes.heartbeat_interval`; `nodes.endpoint` is set when `nodes.launch` is `external`.
+`gas.grid.min` below `gas.grid.max`, in every component, and so are a probe's `min` and `max`;
+`dem.particles.radius_max` is 0 or above `dem.particles.radius`; a wall's `normal` and `axis`
+are not zero; a wall's motion knots have strictly increasing times; a probe's `id` is below
+`dem.particles.count`; `nodes.heartbeat_timeout` exceeds `nodes.heartbeat_interval`;
+`nodes.endpoint` is set when `nodes.launch` is `external`.
 
 ## Keys
 )";
@@ -123,13 +178,24 @@ std::string scene_reference_markdown() {
         out << "\n### " << code(section.name) << "\n\n" << section.description << "\n\n";
         out << "| Key | Type | Unit | Default | Range | Description |\n";
         out << "|---|---|---|---|---|---|\n";
-        const std::string prefix = std::string(section.name) + ".";
+        std::vector<std::string_view> lists_shown;
         for (const KeySpec& key : scene_keys()) {
-            if (key.path.substr(0, prefix.size()) != prefix) continue;
+            if (top_section(key.path) != section.name) continue;
+            // A row for each list, before its items' first key.
+            for (std::size_t at = key.path.find('['); at != std::string_view::npos;
+                 at = key.path.find('[', at + 1)) {
+                const ListSpec* list = find_list(key.path.substr(0, at));
+                if (!list || std::find(lists_shown.begin(), lists_shown.end(), list->path) !=
+                                 lists_shown.end()) {
+                    continue;
+                }
+                lists_shown.push_back(list->path);
+                out << "| " << code(list->path) << " | list of mappings | - | `[]` | - | "
+                    << list->description << " |\n";
+            }
             out << "| " << code(key.path) << " | " << type_cell(key) << " | "
-                << (key.unit.empty() ? "-" : std::string(key.unit)) << " | "
-                << (key.required() ? std::string("**required**") : code(*key.default_yaml)) << " | "
-                << range_cell(key) << " | " << key.description << " |\n";
+                << (key.unit.empty() ? "-" : std::string(key.unit)) << " | " << default_cell(key)
+                << " | " << range_cell(key) << " | " << key.description << " |\n";
         }
     }
     return out.str();

@@ -36,14 +36,48 @@ std::vector<KeySpec> make_keys() {
         {"scene.duration",          T::number,  "s",      std::nullopt,    above(0),             {},
          "Simulated time; a whole number of coupling intervals."},
 
-        {"dem.dt",                  T::number,  "s",      std::nullopt,    open_closed(0, 0.01), {},
-         "DEM time step: one tick, the unit of every interval below."},
+        {"dem.dt",                  T::number_or_auto, "s", std::nullopt,  open_closed(0, 0.01), {},
+         "DEM time step: one tick, the unit of every interval below. At most t_c/20, t_c being "
+         "the contact duration of the lightest particle (dem.particles.radius) against another "
+         "or a wall; auto: t_c/50 rounded down to 1, 2 or 5 x 10^k s (at most 0.01 s)."},
         {"dem.gravity",             T::vec3,    "m/s^2",  "[0, 0, -9.81]", any(),                {},
          "Gravitational acceleration."},
+        {"dem.threads",             T::integer, "",       "1",             closed(0, 1024),      {},
+         "Threads of the DEM; 0: one per core of the dem-node's host."},
+        {"dem.neighbor_skin",       T::number,  "m",      "0",             at_least(0),          {},
+         "Skin of the neighbour list (pairs closer than the radii plus this are listed); "
+         "0: 0.1 x the largest particle diameter."},
+        {"dem.fluid_force",         T::choice,  "",       "per_substep",   any(),
+         {"per_substep", "fixed"},
+         "per_substep: the gas force on each particle is recomputed every DEM step from the "
+         "gas fields of the interval; fixed: one force per particle over the coupling interval."},
+        {"dem.contact.particle_particle.stiffness", T::number, "N/m", std::nullopt, above(0), {},
+         "Normal stiffness k_n of a contact between two particles."},
+        {"dem.contact.particle_particle.restitution", T::number, "", std::nullopt,
+         open_closed(0, 1), {},
+         "Coefficient of restitution e of a particle-particle impact (1: elastic)."},
+        {"dem.contact.particle_particle.friction", T::number, "", std::nullopt, at_least(0), {},
+         "Coulomb friction coefficient mu between two particles."},
+        {"dem.contact.particle_particle.tangential_stiffness", T::number, "N/m", "0",
+         at_least(0), {},
+         "Tangential stiffness k_t; 0: 2/7 of the normal stiffness."},
+        {"dem.contact.particle_wall.stiffness", T::number, "N/m", std::nullopt, above(0), {},
+         "Normal stiffness k_n of a contact between a particle and a wall."},
+        {"dem.contact.particle_wall.restitution", T::number, "", std::nullopt,
+         open_closed(0, 1), {},
+         "Coefficient of restitution e of a particle-wall impact (1: elastic)."},
+        {"dem.contact.particle_wall.friction", T::number, "", std::nullopt, at_least(0), {},
+         "Coulomb friction coefficient mu between a particle and a wall."},
+        {"dem.contact.particle_wall.tangential_stiffness", T::number, "N/m", "0",
+         at_least(0), {},
+         "Tangential stiffness k_t; 0: 2/7 of the normal stiffness."},
         {"dem.particles.count",     T::integer, "",       std::nullopt,    closed(1, 1e8),       {},
          "Number of particles."},
         {"dem.particles.radius",    T::number,  "m",      std::nullopt,    open_closed(0, 1),    {},
-         "Particle radius (all particles are equal spheres)."},
+         "Particle radius: of every particle, or the smallest one when radius_max is set."},
+        {"dem.particles.radius_max",T::number,  "m",      "0",             closed(0, 1),         {},
+         "0: every particle has dem.particles.radius; else above it, and the radii are uniform "
+         "in [radius, radius_max] (drawn from the seed)."},
         {"dem.particles.density",   T::number,  "kg/m^3", std::nullopt,    open_closed(0, 1e5),  {},
          "Particle material density."},
         {"dem.particles.region.min",T::vec3,    "m",      std::nullopt,    any(),                {},
@@ -51,7 +85,39 @@ std::vector<KeySpec> make_keys() {
         {"dem.particles.region.max",T::vec3,    "m",      std::nullopt,    any(),                {},
          "Upper corner of that box; above min in every component."},
         {"dem.particles.seed",      T::integer, "",       "1",             at_least(0),          {},
-         "Seed of the initial-position jitter; equal seeds give equal runs."},
+         "Seed of the initial-position jitter and the radii; equal seeds give equal runs."},
+        {"dem.particles.settle_time", T::number, "s",     "0",             at_least(0),          {},
+         "Time the DEM runs alone before tick 0 (walls static at their t = 0 place, no gas) so "
+         "that the particles settle; 0: none."},
+
+        {"walls[].name",            T::string,  "",       std::nullopt,    any(),                {},
+         "Name of the wall, in messages; unique, not empty."},
+        {"walls[].shape",           T::choice,  "",       std::nullopt,    any(),
+         {"plane", "box", "cylinder", "sphere"},
+         "The primitive: plane (a half-space), box (axis-aligned), cylinder (finite), sphere."},
+        {"walls[].point",           T::vec3,    "m",      std::nullopt,    any(),                {},
+         "A point on the plane.", "shape", {"plane"}},
+        {"walls[].normal",          T::vec3,    "",       std::nullopt,    any(),                {},
+         "Normal of the plane, pointing into the free space (the solid is behind it); not zero, "
+         "any length.", "shape", {"plane"}},
+        {"walls[].centre",          T::vec3,    "m",      std::nullopt,    any(),                {},
+         "Centre of the box, cylinder or sphere.", "shape", {"box", "cylinder", "sphere"}},
+        {"walls[].half_extents",    T::vec3,    "m",      std::nullopt,    above(0),             {},
+         "Half the box's size along x, y and z.", "shape", {"box"}},
+        {"walls[].axis",            T::vec3,    "",       std::nullopt,    any(),                {},
+         "Direction of the cylinder's axis; not zero, any length.", "shape", {"cylinder"}},
+        {"walls[].radius",          T::number,  "m",      std::nullopt,    above(0),             {},
+         "Radius of the cylinder or sphere.", "shape", {"cylinder", "sphere"}},
+        {"walls[].half_length",     T::number,  "m",      std::nullopt,    above(0),             {},
+         "Half the cylinder's length along its axis.", "shape", {"cylinder"}},
+        {"walls[].inverted",        T::choice,  "",       "false",         any(),
+         {"true", "false"},
+         "false: the shape is solid and the particles stay outside it; true: the particles live "
+         "inside the shape (a container: box, drum, spherical shell)."},
+        {"walls[].motion[].time",   T::number,  "s",      std::nullopt,    at_least(0),          {},
+         "Time of the knot; the knots' times increase strictly."},
+        {"walls[].motion[].velocity", T::vec3,  "m/s",    std::nullopt,    any(),                {},
+         "Velocity of the wall at that time."},
 
         {"gas.density",             T::number,  "kg/m^3", "1.2",           open_closed(0, 1e4),  {},
          "Gas density."},
@@ -76,6 +142,23 @@ std::vector<KeySpec> make_keys() {
          "Ticks between particle frames; 0: none. A multiple of coupling.interval."},
         {"output.field_interval",   T::integer, "ticks",  "0",             at_least(0),          {},
          "Ticks between gas field frames; 0: none. A multiple of coupling.interval."},
+        {"output.probe_interval",   T::integer, "ticks",  "0",             at_least(0),          {},
+         "Ticks between probe samples; 0: none (then output.probes must be empty). A multiple "
+         "of coupling.interval."},
+        {"output.probes[].name",    T::string,  "",       std::nullopt,    any(),                {},
+         "Name of the probe's time series; unique, not empty."},
+        {"output.probes[].kind",    T::choice,  "",       std::nullopt,    any(),
+         {"count_in_box", "mean_velocity_in_box", "particle"},
+         "count_in_box: the number of particles whose centre is in the box; "
+         "mean_velocity_in_box: their mean velocity; particle: one particle's position and "
+         "velocity."},
+        {"output.probes[].min",     T::vec3,    "m",      std::nullopt,    any(),                {},
+         "Lower corner of the box.", "kind", {"count_in_box", "mean_velocity_in_box"}},
+        {"output.probes[].max",     T::vec3,    "m",      std::nullopt,    any(),                {},
+         "Upper corner of the box; above min in every component.", "kind",
+         {"count_in_box", "mean_velocity_in_box"}},
+        {"output.probes[].id",      T::integer, "",       std::nullopt,    at_least(0),          {},
+         "Id of the particle, below dem.particles.count.", "kind", {"particle"}},
 
         {"nodes.launch",            T::choice,  "",       "spawn",         any(),
          {"spawn", "external"},
@@ -121,6 +204,8 @@ std::string_view type_name(ValueType type) {
             return "vec3";
         case ValueType::int3:
             return "int3";
+        case ValueType::number_or_auto:
+            return "number or auto";
     }
     return "?";
 }
@@ -155,7 +240,12 @@ const std::vector<KeySpec>& scene_keys() {
 const std::vector<SectionSpec>& scene_sections() {
     static const std::vector<SectionSpec> sections = {
         {"scene", false, "The run as a whole."},
-        {"dem", false, "The particles (DEM): time step, gravity and the initial particle set."},
+        {"dem", false,
+         "The particles (DEM): time step, gravity, threads, the contact law and the initial "
+         "particle set."},
+        {"walls", true,
+         "The walls the particles collide with: a list, one item per wall. Optional: without "
+         "it, no walls."},
         {"gas", true,
          "The gas (CFD) on a regular grid. Optional: without it, vacuum (no cfd-node)."},
         {"coupling", false, "How often and in which order the particles and the gas exchange."},
@@ -163,6 +253,51 @@ const std::vector<SectionSpec>& scene_sections() {
         {"nodes", false, "How the coordinator starts and watches the node processes."},
     };
     return sections;
+}
+
+const std::vector<ListSpec>& scene_lists() {
+    static const std::vector<ListSpec> lists = {
+        {"walls",
+         "The walls: each a primitive solid (plane, box, cylinder, sphere), possibly inverted "
+         "into a container, possibly moving. Contacts with them use dem.contact.particle_wall."},
+        {"walls[].motion",
+         "The wall's prescribed translation: velocity knots {time, velocity}, linear between "
+         "knots, held before the first and after the last; the wall is where it is written at "
+         "t = 0. Empty (the default): static."},
+        {"output.probes",
+         "Time series sampled every output.probe_interval ticks from the particle state."},
+    };
+    return lists;
+}
+
+const ListSpec* find_list(std::string_view path) {
+    const auto& lists = scene_lists();
+    auto it = std::find_if(lists.begin(), lists.end(),
+                           [&](const ListSpec& list) { return list.path == path; });
+    return it == lists.end() ? nullptr : &*it;
+}
+
+std::optional<std::string> schema_path(std::string_view path) {
+    std::string out;
+    out.reserve(path.size());
+    for (std::size_t i = 0; i < path.size(); ++i) {
+        const char c = path[i];
+        if (c == ']') return std::nullopt;
+        out += c;
+        if (c != '[') continue;
+        std::size_t close = path.find(']', i + 1);
+        if (close == std::string_view::npos || close == i + 1) return std::nullopt;
+        for (std::size_t j = i + 1; j < close; ++j) {
+            if (path[j] < '0' || path[j] > '9') return std::nullopt;
+        }
+        out += ']';
+        i = close;
+    }
+    return out;
+}
+
+std::string_view top_section(std::string_view path) {
+    return path.substr(0, path.find_first_of(".["));
 }
 
 const KeySpec* find_key(std::string_view path) {
@@ -189,23 +324,29 @@ bool is_section(std::string_view path) {
 
 std::vector<std::string> section_paths() {
     std::vector<std::string> paths;
+    auto add = [&](std::string prefix) {
+        if (std::find(paths.begin(), paths.end(), prefix) == paths.end()) paths.push_back(prefix);
+    };
     for (const KeySpec& key : scene_keys()) {
-        for (std::size_t dot = key.path.find('.'); dot != std::string_view::npos;
-             dot = key.path.find('.', dot + 1)) {
-            std::string prefix(key.path.substr(0, dot));
-            if (std::find(paths.begin(), paths.end(), prefix) == paths.end()) {
-                paths.push_back(prefix);
+        for (std::size_t at = key.path.find_first_of(".["); at != std::string_view::npos;
+             at = key.path.find_first_of(".[", at + 1)) {
+            if (key.path[at] == '[') {
+                add(std::string(key.path.substr(0, at)));      // the list, "walls"
+                add(std::string(key.path.substr(0, at + 2)));  // its items, "walls[]"
+                ++at;                                          // past the ']'
+            } else if (key.path[at - 1] != ']') {
+                add(std::string(key.path.substr(0, at)));
             }
         }
     }
     return paths;
 }
 
-std::string format_number(double value) {
+std::string format_number(double value, int significant) {
     if (std::isnan(value)) return "nan";
     if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
     char buffer[40];
-    std::snprintf(buffer, sizeof buffer, "%.12g", value);
+    std::snprintf(buffer, sizeof buffer, "%.*g", std::clamp(significant, 1, 17), value);
     std::string text = buffer;
     // Shorten the exponent: "1e-05" -> "1e-5", "1e+08" -> "1e8".
     auto e = text.find('e');
@@ -221,32 +362,54 @@ std::string format_number(double value) {
 }
 
 std::string_view example_scene_yaml() {
-    return R"(# A box of glass beads settling in air.
+    return R"(# Glass beads falling in air onto the floor of a closed box.
 scene:
   name: settling_box
-  duration: 0.1             # s: 10000 ticks
+  duration: 0.1             # s: 100000 ticks
 dem:
-  dt: 1.0e-5                # s
+  dt: auto                  # s: t_c/50 = 1.6e-6 s, rounded down to 1e-6 s
   gravity: [0, 0, -9.81]    # m/s^2
+  contact:                  # t_c = 8.0e-5 s for two beads (m_eff = m/2)
+    particle_particle: {stiffness: 1000, restitution: 0.9, friction: 0.3}
+    particle_wall: {stiffness: 1000, restitution: 0.8, friction: 0.4}
   particles:
     count: 1000
     radius: 0.5e-3          # m
     density: 2500           # kg/m^3
     region:
-      min: [0.0, 0.0, 0.01] # m
-      max: [0.02, 0.02, 0.03]
+      min: [0.001, 0.001, 0.01] # m
+      max: [0.019, 0.019, 0.03]
     seed: 7
+walls:                      # a list: one "- " item per wall
+  - name: box               # the particles live inside it
+    shape: box
+    centre: [0.01, 0.01, 0.02]
+    half_extents: [0.01, 0.01, 0.02]
+    inverted: true
+  - name: piston            # a disc pressing down from 0.05 s on
+    shape: cylinder
+    centre: [0.01, 0.01, 0.035]
+    axis: [0, 0, 1]
+    radius: 0.008
+    half_length: 0.001
+    motion:
+      - {time: 0.05, velocity: [0, 0, 0]}
+      - {time: 0.06, velocity: [0, 0, -0.1]}
 gas:
-  dt: 5.0e-5                # s: 2 CFD steps per coupling interval
+  dt: 5.0e-5                # s: 1 CFD step per coupling interval
   grid:
     cells: [10, 10, 20]
     min: [0, 0, 0]
     max: [0.02, 0.02, 0.04]
 coupling:
-  interval: 10              # ticks: exchange every 1e-4 s
+  interval: 50              # ticks: exchange every 5e-5 s
 output:
-  particle_interval: 1000   # ticks: a frame every 0.01 s
-  field_interval: 1000
+  particle_interval: 10000  # ticks: a frame every 0.01 s
+  field_interval: 10000
+  probe_interval: 1000      # ticks: a sample every 0.001 s
+  probes:
+    - {name: floor_layer, kind: count_in_box, min: [0, 0, 0], max: [0.02, 0.02, 0.002]}
+    - {name: bead_0, kind: particle, id: 0}
 )";
 }
 

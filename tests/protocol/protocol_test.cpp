@@ -19,12 +19,19 @@ namespace {
 using nlohmann::json;
 
 // A small scene: 64 particles, dt 1e-5 s. `gas` adds a 4x4x4 gas grid.
+// The contacts are soft so that dt = 1e-5 s passes the scene loader's dem.dt <= t_c/20 check:
+// m = 4/3 pi (1e-4 m)^3 2500 kg/m^3 = 1.0472e-8 kg; k = 1 N/m, e = 0.5 (sqrt(1 - zeta^2) =
+// 0.976514); particle-particle (m_eff = m/2): t_c = pi sqrt(5.236e-9 / 1) / 0.976514 =
+// 2.328e-4 s, t_c/20 = 1.16e-5 s; particle-wall (m_eff = m) is longer, t_c/20 = 1.65e-5 s.
 std::string scene_text(bool gas, const std::string& extra = "") {
     std::string s = R"(scene:
   name: protocol
   duration: 0.0006
 dem:
   dt: 1.0e-5
+  contact:
+    particle_particle: {stiffness: 1, restitution: 0.5, friction: 0.5}
+    particle_wall: {stiffness: 1, restitution: 0.5, friction: 0.5}
   particles:
     count: 64
     radius: 1.0e-4
@@ -191,8 +198,12 @@ TEST_P(MessageOrder, EveryMessageInOrderWithTheRightTicks) {
     const double dt = 1e-5;
     std::ostringstream s;
     s.precision(17);
+    // Contacts as in scene_text(): soft enough for dt = 1e-5 s (t_c/20 = 1.16e-5 s).
     s << "scene: {name: order, duration: " << dt * c.interval * intervals << "}\n"
-      << "dem:\n  dt: " << dt << "\n  particles: {count: 8, radius: 1.0e-4, density: 2500, "
+      << "dem:\n  dt: " << dt
+      << "\n  contact:\n    particle_particle: {stiffness: 1, restitution: 0.5, friction: 0.5}"
+      << "\n    particle_wall: {stiffness: 1, restitution: 0.5, friction: 0.5}"
+      << "\n  particles: {count: 8, radius: 1.0e-4, density: 2500, "
       << "region: {min: [0, 0, 0.002], max: [0.002, 0.002, 0.004]}}\n"
       << "gas:\n  dt: " << dt * c.interval / c.cfd_steps
       << "\n  grid: {cells: [2, 2, 2], min: [0, 0, 0], max: [0.002, 0.002, 0.004]}\n"
