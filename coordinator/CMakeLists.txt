@@ -1,6 +1,11 @@
 # coordinator: owns the clock, the nodes' lifecycle and every output file.
+# The probe math (pure functions on a particle state) needs only core and the scene structs.
+add_library(coordinator_probes STATIC probes.cpp)
+target_link_libraries(coordinator_probes PUBLIC granair_core PRIVATE granair_warnings)
+
 add_library(coordinator_lib STATIC session.cpp child_process.cpp progress_line.cpp summary.cpp)
 target_link_libraries(coordinator_lib PUBLIC granair_config granair_messaging granair_io
+                      coordinator_probes
                       PRIVATE nlohmann_json::nlohmann_json granair_warnings)
 
 add_executable(coordinator main.cpp)

@@ -22,6 +22,7 @@
 #include "common/messaging/endpoint.hpp"
 #include "common/messaging/grid_spec.hpp"
 #include "coordinator/child_process.hpp"
+#include "coordinator/probes.hpp"
 #include "coordinator/progress_line.hpp"
 #include "coordinator/summary.hpp"
 #include "granair/v1/exchange.pb.h"
@@ -716,6 +717,8 @@ class Session {
                         for (const char* a : {"position", "velocity", "angular_velocity"})
                             m.array(a, v1::FLOAT64, 3, count);
                         m.array("radius", v1::FLOAT64, 1, count);
+                        // Optional (older nodes do not send it), but checked when present.
+                        if (m.find("force")) m.array("force", v1::FLOAT64, 3, count);
                         n.particle_state = m;
                         break;
                     }
@@ -766,6 +769,12 @@ class Session {
         const auto k = scene_.output.particle_interval;
         return k > 0 && (t % k == 0 || t == scene_.end_tick);
     }
+    // Probe samples: at tick 0 and every multiple of output.probe_interval (when the scene has
+    // probes).
+    bool probe_due(std::int64_t t) const {
+        const auto k = scene_.output.probe_interval;
+        return k > 0 && !scene_.output.probes.empty() && t % k == 0;
+    }
     bool field_output_due(std::int64_t t) const {
         const auto k = scene_.output.field_interval;
         return needs_gas() && k > 0 && (t % k == 0 || t == scene_.end_tick);
@@ -777,6 +786,10 @@ class Session {
         const auto n = scene_.coupling.interval;
         const auto m = scene_.cfd_steps_per_interval;
         const bool serial = scene_.coupling.order == config::CouplingOrder::serial;
+        // Samples are taken at coupling ticks only (the scene loader checks this too).
+        if (const auto k = scene_.output.probe_interval; k > 0 && k % n != 0)
+            throw RunError(core::detail::concat("output.probe_interval ", k,
+                                                " is not a multiple of coupling.interval ", n));
         progress_.start(opt_.progress, scene_.duration, scene_.end_tick);
 
         // Tick 0: the initial state, then the gas's initial fields from the DEM's.
@@ -793,8 +806,9 @@ class Session {
         for (std::int64_t t = 0; t < scene_.end_tick; t += n) {
             const std::int64_t target = t + n;
             clock_tick_ = t;
-            // The state at output ticks, and at the end for the summary.
-            const bool state = particle_output_due(target) || target == scene_.end_tick;
+            // The state at output and probe ticks, and at the end for the summary.
+            const bool state =
+                particle_output_due(target) || probe_due(target) || target == scene_.end_tick;
             if (!cfd) {
                 advance({{&dem, n, state, false, nullptr}}, target);
             } else if (serial) {
@@ -834,8 +848,62 @@ class Session {
         f.velocity = m.array("velocity", v1::FLOAT64, 3, count).as_f64().data();
         f.angular_velocity = m.array("angular_velocity", v1::FLOAT64, 3, count).as_f64().data();
         f.radius = m.array("radius", v1::FLOAT64, 1, count).as_f64().data();
+        if (m.find("force")) f.force = m.array("force", v1::FLOAT64, 3, count).as_f64().data();
         if (particle_output_due(tick)) results_->write_particles(f);
         last_state_ = m;
+        if (probe_due(tick)) {
+            const ParticleArrays state{m.array("id", v1::UINT64, 1, count).as_u64(),
+                                       m.array("position", v1::FLOAT64, 3, count).as_f64(),
+                                       m.array("velocity", v1::FLOAT64, 3, count).as_f64(),
+                                       m.array("radius", v1::FLOAT64, 1, count).as_f64()};
+            record_probes(tick, f.time, state);
+        }
+    }
+
+    static io::ProbeSeriesKind series_kind(config::ProbeKind kind) {
+        switch (kind) {
+            case config::ProbeKind::mean_velocity_in_box:
+                return io::ProbeSeriesKind::mean_velocity_in_box;
+            case config::ProbeKind::particle:
+                return io::ProbeSeriesKind::particle;
+            default:
+                return io::ProbeSeriesKind::count_in_box;
+        }
+    }
+
+    // Evaluates every probe on the state of `tick`, appends the samples to results.h5 (flushed,
+    // so a run that fails later keeps them) and keeps the latest values for summary.json.
+    void record_probes(std::int64_t tick, double time, const ParticleArrays& state) {
+        std::vector<ProbeValue> values;
+        values.reserve(scene_.output.probes.size());
+        for (const auto& probe : scene_.output.probes) {
+            try {
+                values.push_back(evaluate_probe(probe, state, scene_.dem.particles.density));
+            } catch (const core::Error& e) {
+                throw RunError(core::detail::concat(e.what(), " at tick ", tick));
+            }
+        }
+        for (std::size_t i = 0; i < values.size(); ++i) {
+            const auto& probe = scene_.output.probes[i];
+            const ProbeValue& v = values[i];
+            io::ProbeSeriesSpec spec;
+            spec.name = probe.name;
+            spec.kind = series_kind(probe.kind);
+            spec.region_min = probe.region.min;
+            spec.region_max = probe.region.max;
+            spec.particle_id = probe.particle_id;
+            io::ProbeSample sample;
+            sample.tick = tick;
+            sample.time = time;
+            sample.count = v.count;
+            sample.mass = v.mass;
+            sample.mean_velocity = v.mean_velocity;
+            sample.position = v.position;
+            sample.velocity = v.velocity;
+            results_->append_probe(spec, sample);
+            probe_values_[probe.name] = {probe.name, tick, time, v};
+        }
+        results_->flush();
     }
 
     void record_fields(std::int64_t tick, const std::optional<Message>& dem_fields,
@@ -955,6 +1023,9 @@ class Session {
             d.mean_position = mean;
             d.final_tick = last_state_->parse<v1::ParticleState>().tick();
         }
+        for (const auto& probe : scene_.output.probes)
+            if (auto it = probe_values_.find(probe.name); it != probe_values_.end())
+                d.probes.push_back(it->second);
         d.results_file = results_ ? results_->h5_path() : "";
         try {
             write_summary_json(opt_.out_dir + "/summary.json", d);
@@ -986,6 +1057,7 @@ class Session {
     Clock::time_point next_heartbeat_{};
     std::unique_ptr<io::ResultsWriter> results_;
     std::optional<Message> last_state_;
+    std::map<std::string, ProbeSummary> probe_values_;  // the latest sample of each probe
     ProgressLine progress_;
 };
 

@@ -30,6 +30,27 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
                                       d.mean_position->z()};
     j["particles"] = particles;
     j["results_file"] = d.results_file;
+    const auto vec = [](const core::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); };
+    json probes = json::object();
+    for (const auto& p : d.probes) {
+        json e = {{"kind", probe_kind_name(p.value.kind)}, {"tick", p.tick}, {"time", p.time}};
+        switch (p.value.kind) {
+            case config::ProbeKind::count_in_box:
+                e["count"] = p.value.count;
+                e["mass"] = p.value.mass;
+                break;
+            case config::ProbeKind::mean_velocity_in_box:
+                e["count"] = p.value.count;
+                e["mean_velocity"] = vec(p.value.mean_velocity);
+                break;
+            case config::ProbeKind::particle:
+                e["position"] = vec(p.value.position);
+                e["velocity"] = vec(p.value.velocity);
+                break;
+        }
+        probes[p.name] = e;
+    }
+    j["probes"] = probes;
     const auto& c = d.coordinator;
     j["coordinator"] = {
         {"messages_sent", c.messages_sent}, {"messages_received", c.messages_received},

@@ -4,6 +4,10 @@
 //   scene_file, sim_time_target_s, sim_time_reached_s, ticks_reached, wall_time_s,
 //   coupling {order, interval, cfd_steps_per_interval}, particles {count, final_tick,
 //   mean_position}, results_file,
+//   probes {<probe name>: {kind, tick, time (s), and by kind: count, mass (kg) |
+//   count, mean_velocity [3] (m/s) | position [3] (m), velocity [3] (m/s)}}: each probe's
+//   latest sample (coordinator/probes.hpp); a probe never sampled is left out; {} without
+//   probes,
 //   coordinator {messages_sent, messages_received, bytes_sent, bytes_received, messaging_s,
 //   serialization_s},
 //   nodes [{name, role, pid, host, software, exit, compute_s, steps, messages_sent,
@@ -17,6 +21,7 @@
 
 #include "common/core/types.hpp"
 #include "common/messaging/endpoint.hpp"
+#include "coordinator/probes.hpp"
 #include "granair/v1/session.pb.h"
 
 namespace granair::coordinator {
@@ -30,6 +35,13 @@ struct NodeSummary {
     std::uint64_t coordinator_messages_to = 0, coordinator_messages_from = 0;
 };
 
+struct ProbeSummary {
+    std::string name;
+    std::int64_t tick = 0;
+    double time = 0;  // s
+    ProbeValue value;
+};
+
 struct SummaryData {
     std::string status, error, run_id, scene, scene_file, coupling_order, results_file;
     double sim_time_target_s = 0, sim_time_reached_s = 0, wall_time_s = 0;
@@ -39,6 +51,7 @@ struct SummaryData {
     std::optional<core::Vec3> mean_position;
     messaging::ChannelStats coordinator;
     std::vector<NodeSummary> nodes;
+    std::vector<ProbeSummary> probes;  // in scene order
 };
 
 // Writes atomically (temp file + rename). Throws core::Error naming the path.

@@ -1,6 +1,7 @@
 #include "common/io/results_reader.hpp"
 
 #include <cstdio>
+#include <optional>
 #include <type_traits>
 
 #include "common/core/check.hpp"
@@ -44,6 +45,27 @@ std::vector<T> read_exact(hid_t loc, const std::string& path, h5::Type type,
     std::vector<T> out(n);
     h5::read_dataset(dataset.get(), type, out.data(), file, path);
     return out;
+}
+
+// A scalar string attribute of the object at `object` (relative to loc), or nullopt if absent.
+std::optional<std::string> read_string_attribute(hid_t loc, const std::string& object,
+                                                 const std::string& name, const std::string& file,
+                                                 const std::string& path) {
+    const std::string where = "attribute " + name + " of " + path;
+    const htri_t exists = H5Aexists_by_name(loc, object.c_str(), name.c_str(), H5P_DEFAULT);
+    if (exists < 0) h5::fail(file, "look for", where);
+    if (exists == 0) return std::nullopt;
+    h5::Handle attr =
+        h5::own(H5Aopen_by_name(loc, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                H5Aclose, file, "open", where);
+    h5::Handle type = h5::own(H5Aget_type(attr.get()), H5Tclose, file, "get type of", where);
+    check(H5Tget_class(type.get()) == H5T_STRING && H5Tis_variable_str(type.get()) == 0, file, ": ",
+          where, " is not a fixed-length string");
+    const std::size_t size = H5Tget_size(type.get());
+    std::string value(size, '\0');
+    h5::check_status(H5Aread(attr.get(), type.get(), value.data()), file, "read", where);
+    value.resize(value.find('\0') == std::string::npos ? size : value.find('\0'));
+    return value;
 }
 
 }  // namespace
@@ -94,6 +116,9 @@ ParticleFrame ResultsReader::particle_frame(std::size_t index) const {
     frame.angular_velocity =
         read_exact<double>(file_, group_path + "/angular_velocity", h5::Type::f64, {n, 3}, path_);
     frame.radius = read_exact<double>(file_, group_path + "/radius", h5::Type::f64, {n}, path_);
+    if (h5::link_exists(file_, group_path + "/force"))
+        frame.force =
+            read_exact<double>(file_, group_path + "/force", h5::Type::f64, {n, 3}, path_);
     return frame;
 }
 
@@ -170,6 +195,81 @@ std::pair<std::vector<double>, std::vector<double>> ResultsReader::series(
     out.first = read_exact<double>(file_, path + "/time", h5::Type::f64, dims, path_);
     out.second = read_exact<double>(file_, path + "/value", h5::Type::f64, dims, path_);
     return out;
+}
+
+bool ResultsReader::is_probe_series(const std::string& name) const {
+    h5::quiet_errors();
+    const std::string path = "/series/" + name;
+    if (name.empty() || !h5::link_exists(file_, path)) return false;
+    return read_string_attribute(file_, path, "kind", path_, path).has_value();
+}
+
+ProbeSeries ResultsReader::probe_series(const std::string& name) const {
+    h5::quiet_errors();
+    const std::string path = "/series/" + name;
+    check(!name.empty() && h5::link_exists(file_, path), path_, ": no series '", name, "'");
+    const auto kind = read_string_attribute(file_, path, "kind", path_, path);
+    check(kind.has_value(), path_, ": series ", path, " is not a probe series (no kind attribute)");
+    ProbeSeries out;
+    out.name = name;
+    if (*kind == "count_in_box") {
+        out.kind = ProbeSeriesKind::count_in_box;
+    } else if (*kind == "mean_velocity_in_box") {
+        out.kind = ProbeSeriesKind::mean_velocity_in_box;
+    } else if (*kind == "particle") {
+        out.kind = ProbeSeriesKind::particle;
+    } else {
+        throw core::Error(
+            core::detail::concat(path_, ": series ", path, " has an unknown kind '", *kind, "'"));
+    }
+    {
+        h5::Handle group = h5::open_group(file_, path, path_);
+        if (out.kind == ProbeSeriesKind::particle) {
+            h5::read_attribute(group.get(), "particle_id", h5::Type::u64, 1, &out.particle_id,
+                               path_, path);
+        } else {
+            double lo[3], hi[3];
+            h5::read_attribute(group.get(), "region_min", h5::Type::f64, 3, lo, path_, path);
+            h5::read_attribute(group.get(), "region_max", h5::Type::f64, 3, hi, path_, path);
+            out.region_min = core::Vec3(lo[0], lo[1], lo[2]);
+            out.region_max = core::Vec3(hi[0], hi[1], hi[2]);
+        }
+    }
+    // The number of samples is the length of tick; every other column must agree with it.
+    std::vector<hsize_t> dims;
+    {
+        h5::Handle tick = h5::open_dataset(file_, path + "/tick", path_);
+        dims = h5::dataset_dims(tick.get(), path_, path + "/tick");
+    }
+    check(dims.size() == 1, path_, ": dataset ", path, "/tick has shape ", shape_text(dims),
+          ", expected [T]");
+    const hsize_t t = dims[0];
+    out.tick = read_exact<std::int64_t>(file_, path + "/tick", h5::Type::i64, {t}, path_);
+    out.time = read_exact<double>(file_, path + "/time", h5::Type::f64, {t}, path_);
+    const auto vec = [&](const char* column) {
+        return read_exact<double>(file_, path + "/" + column, h5::Type::f64, {t, 3}, path_);
+    };
+    switch (out.kind) {
+        case ProbeSeriesKind::count_in_box:
+            out.count = read_exact<std::int64_t>(file_, path + "/count", h5::Type::i64, {t}, path_);
+            out.mass = read_exact<double>(file_, path + "/mass", h5::Type::f64, {t}, path_);
+            break;
+        case ProbeSeriesKind::mean_velocity_in_box:
+            out.count = read_exact<std::int64_t>(file_, path + "/count", h5::Type::i64, {t}, path_);
+            out.mean_velocity = vec("mean_velocity");
+            break;
+        case ProbeSeriesKind::particle:
+            out.position = vec("position");
+            out.velocity = vec("velocity");
+            break;
+    }
+    return out;
+}
+
+std::string ResultsReader::units(const std::string& dataset_path) const {
+    h5::quiet_errors();
+    check(h5::link_exists(file_, dataset_path), path_, ": no dataset ", dataset_path);
+    return read_string_attribute(file_, dataset_path, "units", path_, dataset_path).value_or("");
 }
 
 bool ResultsReader::contains(const std::string& path) const {

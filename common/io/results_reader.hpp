@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/core/types.hpp"
+#include "common/io/results_writer.hpp"
 
 namespace granair::io {
 
@@ -17,6 +18,22 @@ struct ParticleFrame {
     double time = 0;
     std::vector<std::uint64_t> id;
     std::vector<double> position, velocity, angular_velocity, radius;  // flat, xyz per particle
+    std::vector<double> force;  // N, flat xyz; empty when the frame has none (older DEM nodes)
+};
+
+// A probe series (/series/<name>, results_writer.hpp); the vectors of its kind hold one entry
+// (or 3, xyz) per sample, the others are empty.
+struct ProbeSeries {
+    std::string name;
+    ProbeSeriesKind kind = ProbeSeriesKind::count_in_box;
+    core::Vec3 region_min = core::Vec3::Zero(), region_max = core::Vec3::Zero();  // box kinds, m
+    std::uint64_t particle_id = 0;                                                // particle
+    std::vector<std::int64_t> tick;
+    std::vector<double> time;                               // s
+    std::vector<std::int64_t> count;                        // count_in_box, mean_velocity_in_box
+    std::vector<double> mass;                               // count_in_box, kg
+    std::vector<double> mean_velocity, position, velocity;  // flat xyz per sample; m/s, m, m/s
+    std::size_t size() const { return tick.size(); }
 };
 
 struct FieldFrame {
@@ -44,6 +61,12 @@ class ResultsReader {
     std::vector<std::string> series_names() const;
     // time and value of a scalar series
     std::pair<std::vector<double>, std::vector<double>> series(const std::string& name) const;
+    // Whether /series/<name> is a probe series (has a `kind` attribute).
+    bool is_probe_series(const std::string& name) const;
+    // A probe series; every column must have the same number of samples.
+    ProbeSeries probe_series(const std::string& name) const;
+    // The `units` attribute of a dataset ("" when it has none), e.g. "/series/p/mass" -> "kg".
+    std::string units(const std::string& dataset_path) const;
     // Whether an object (group or dataset) exists at an absolute path, e.g.
     // "/particles/000000/position".
     bool contains(const std::string& path) const;

@@ -33,17 +33,114 @@ std::string vec_text(const core::Vec3& v) {
     return core::detail::concat("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
 }
 
+// A scalar string attribute (null-terminated ASCII) on the object `object` (relative to loc).
+void write_string_attribute(hid_t loc, const std::string& object, const std::string& name,
+                            const std::string& value, const std::string& file,
+                            const std::string& path) {
+    const std::string where = "attribute " + name + " of " + path;
+    h5::Handle type = h5::own(H5Tcopy(H5T_C_S1), H5Tclose, file, "create a string type for", where);
+    h5::check_status(H5Tset_size(type.get(), value.size() + 1), file, "size", where);
+    h5::check_status(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), file, "pad", where);
+    h5::Handle space =
+        h5::own(H5Screate(H5S_SCALAR), H5Sclose, file, "create dataspace for", where);
+    h5::Handle attr = h5::own(H5Acreate_by_name(loc, object.c_str(), name.c_str(), type.get(),
+                                                space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                              H5Aclose, file, "create", where);
+    h5::check_status(H5Awrite(attr.get(), type.get(), value.c_str()), file, "write", where);
+    h5::check_status(attr.close(), file, "close", where);
+}
+
+void write_units(hid_t loc, const std::string& object, const char* units, const std::string& file,
+                 const std::string& path) {
+    write_string_attribute(loc, object, "units", units, file, path);
+}
+
+// Samples per chunk of an extendible series dataset: 512 rows (4 or 12 KiB).
+constexpr hsize_t kSeriesChunk = 512;
+
+// An extendible, chunked dataset of 0 rows: [0] for components == 1, else [0, components].
+h5::Handle create_rows(hid_t loc, const std::string& name, h5::Type type, hsize_t components,
+                       const char* units, const std::string& file, const std::string& path) {
+    const int rank = components == 1 ? 1 : 2;
+    const hsize_t dims[2] = {0, components};
+    const hsize_t max_dims[2] = {H5S_UNLIMITED, components};
+    const hsize_t chunk[2] = {kSeriesChunk, components};
+    h5::Handle space = h5::own(H5Screate_simple(rank, dims, max_dims), H5Sclose, file,
+                               "create dataspace for dataset", path);
+    h5::Handle dcpl = h5::own(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, file,
+                              "create properties for dataset", path);
+    h5::check_status(H5Pset_chunk(dcpl.get(), rank, chunk), file, "set chunking of dataset", path);
+    h5::Handle dataset = h5::own(H5Dcreate2(loc, name.c_str(), h5::file_type(type), space.get(),
+                                            H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                                 H5Dclose, file, "create dataset", path);
+    write_units(dataset.get(), ".", units, file, path);
+    return dataset;
+}
+
+// Writes one row (components values of `type`) at row `size` of a dataset made by create_rows.
+void append_row(hid_t dataset, hsize_t size, h5::Type type, hsize_t components, const void* data,
+                const std::string& file, const std::string& path) {
+    const int rank = components == 1 ? 1 : 2;
+    const hsize_t new_size[2] = {size + 1, components};
+    h5::check_status(H5Dset_extent(dataset, new_size), file, "extend dataset", path);
+    h5::Handle file_space =
+        h5::own(H5Dget_space(dataset), H5Sclose, file, "get dataspace of", path);
+    const hsize_t start[2] = {size, 0};
+    const hsize_t count[2] = {1, components};
+    h5::check_status(
+        H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), file,
+        "select the end of dataset", path);
+    h5::Handle mem_space = h5::own(H5Screate_simple(rank, count, nullptr), H5Sclose, file,
+                                   "create memory dataspace for", path);
+    h5::check_status(
+        H5Dwrite(dataset, h5::mem_type(type), mem_space.get(), file_space.get(), H5P_DEFAULT, data),
+        file, "append to dataset", path);
+}
+
+bool same_spec(const ProbeSeriesSpec& a, const ProbeSeriesSpec& b) {
+    if (a.kind != b.kind) return false;
+    if (a.kind == ProbeSeriesKind::particle) return a.particle_id == b.particle_id;
+    return a.region_min == b.region_min && a.region_max == b.region_max;
+}
+
 }  // namespace
+
+const char* probe_series_kind_name(ProbeSeriesKind kind) {
+    switch (kind) {
+        case ProbeSeriesKind::count_in_box:
+            return "count_in_box";
+        case ProbeSeriesKind::mean_velocity_in_box:
+            return "mean_velocity_in_box";
+        case ProbeSeriesKind::particle:
+            return "particle";
+    }
+    return "unknown";
+}
 
 struct ResultsWriter::Impl {
     struct Series {
         h5::Handle group, time, value;
         hsize_t size = 0;
     };
+    // One probe series: its datasets by name (those of its kind), in the order written.
+    struct Probe {
+        ProbeSeriesSpec spec;
+        h5::Handle group;
+        struct Column {
+            std::string name;
+            h5::Type type;
+            hsize_t components;
+            h5::Handle dataset;
+        };
+        std::vector<Column> columns;
+        hsize_t size = 0;
+        std::int64_t last_tick = 0;
+    };
 
     std::string h5_path, xdmf_path;
     h5::Handle file, particles, fields, series_root;
     std::map<std::string, Series> series;
+    std::map<std::string, Probe> probes;
     XdmfIndex index;
     bool has_grid = false;
     bool closed = false;
@@ -101,6 +198,7 @@ void ResultsWriter::write_particles(const ParticleFrameView& frame) {
               s.h5_path, ": particle frame ", group_path, " (tick ", frame.tick,
               ") has a null data pointer for ", frame.count, " particles");
     }
+    const bool has_force = frame.force != nullptr;
 
     const auto n = static_cast<hsize_t>(frame.count);
     try {
@@ -110,15 +208,17 @@ void ResultsWriter::write_particles(const ParticleFrameView& frame) {
         h5::write_attribute(group.get(), "time", h5::Type::f64, 0, &frame.time, s.h5_path,
                             group_path);
         const auto write = [&](const char* dataset, h5::Type type, const std::vector<hsize_t>& dims,
-                               const void* data) {
-            h5::write_dataset(group.get(), dataset, type, dims, data, s.h5_path,
-                              group_path + "/" + dataset);
+                               const void* data, const char* units) {
+            const std::string path = group_path + "/" + dataset;
+            h5::write_dataset(group.get(), dataset, type, dims, data, s.h5_path, path);
+            write_units(group.get(), dataset, units, s.h5_path, path);
         };
-        write("id", h5::Type::u64, {n}, frame.id);
-        write("position", h5::Type::f64, {n, 3}, frame.position);
-        write("velocity", h5::Type::f64, {n, 3}, frame.velocity);
-        write("angular_velocity", h5::Type::f64, {n, 3}, frame.angular_velocity);
-        write("radius", h5::Type::f64, {n}, frame.radius);
+        write("id", h5::Type::u64, {n}, frame.id, "1");
+        write("position", h5::Type::f64, {n, 3}, frame.position, "m");
+        write("velocity", h5::Type::f64, {n, 3}, frame.velocity, "m/s");
+        write("angular_velocity", h5::Type::f64, {n, 3}, frame.angular_velocity, "rad/s");
+        write("radius", h5::Type::f64, {n}, frame.radius, "m");
+        if (has_force) write("force", h5::Type::f64, {n, 3}, frame.force, "N");
         h5::check_status(group.close(), s.h5_path, "close group", group_path);
     } catch (...) {
         // Leave no half-written frame behind; the next frame reuses the name.
@@ -126,7 +226,7 @@ void ResultsWriter::write_particles(const ParticleFrameView& frame) {
         H5Eclear2(H5E_DEFAULT);
         throw;
     }
-    s.index.particles.push_back({name, frame.time, frame.count});
+    s.index.particles.push_back({name, frame.time, frame.count, has_force});
     s.commit_frame();
 }
 
@@ -214,10 +314,13 @@ void ResultsWriter::append_series(const std::string& name, double time, double v
     if (it == s.series.end()) {
         check(valid_link_name(name), s.h5_path, ": invalid series name '", name,
               "' (empty, '.' or containing '/')");
+        check(!s.probes.count(name), s.h5_path, ": series '", name,
+              "' is already a probe series; a scalar series needs another name");
         const std::string path = "/series/" + name;
         Impl::Series series;
         series.group = h5::create_group(s.series_root.get(), name, false, s.h5_path, path);
         series.time = h5::create_extendible(series.group.get(), "time", s.h5_path, path + "/time");
+        write_units(series.time.get(), ".", "s", s.h5_path, path + "/time");
         series.value =
             h5::create_extendible(series.group.get(), "value", s.h5_path, path + "/value");
         it = s.series.emplace(name, std::move(series)).first;
@@ -227,6 +330,124 @@ void ResultsWriter::append_series(const std::string& name, double time, double v
     h5::append_value(series.time.get(), series.size, time, s.h5_path, path + "/time");
     h5::append_value(series.value.get(), series.size, value, s.h5_path, path + "/value");
     ++series.size;
+}
+
+void ResultsWriter::append_probe(const ProbeSeriesSpec& spec, const ProbeSample& sample) {
+    h5::quiet_errors();
+    Impl& s = *impl_;
+    s.check_open("append_probe");
+    const std::string& name = spec.name;
+    const std::string path = "/series/" + name;
+    auto it = s.probes.find(name);
+    if (it == s.probes.end()) {
+        check(valid_link_name(name), s.h5_path, ": invalid probe name '", name,
+              "' (empty, '.' or containing '/')");
+        check(!s.series.count(name), s.h5_path, ": probe '", name,
+              "': the name is already used by a scalar series ", path);
+        Impl::Probe probe;
+        probe.spec = spec;
+        probe.group = h5::create_group(s.series_root.get(), name, true, s.h5_path, path);
+        try {
+            write_string_attribute(probe.group.get(), ".", "kind",
+                                   probe_series_kind_name(spec.kind), s.h5_path, path);
+            if (spec.kind == ProbeSeriesKind::particle) {
+                h5::write_attribute(probe.group.get(), "particle_id", h5::Type::u64, 0,
+                                    &spec.particle_id, s.h5_path, path);
+            } else {
+                const double lo[3] = {spec.region_min.x(), spec.region_min.y(),
+                                      spec.region_min.z()};
+                const double hi[3] = {spec.region_max.x(), spec.region_max.y(),
+                                      spec.region_max.z()};
+                h5::write_attribute(probe.group.get(), "region_min", h5::Type::f64, 3, lo,
+                                    s.h5_path, path);
+                h5::write_attribute(probe.group.get(), "region_max", h5::Type::f64, 3, hi,
+                                    s.h5_path, path);
+            }
+            const auto column = [&](const char* column_name, h5::Type type, hsize_t components,
+                                    const char* units) {
+                const std::string column_path = path + "/" + column_name;
+                probe.columns.push_back({column_name, type, components,
+                                         create_rows(probe.group.get(), column_name, type,
+                                                     components, units, s.h5_path, column_path)});
+            };
+            column("tick", h5::Type::i64, 1, "1");
+            column("time", h5::Type::f64, 1, "s");
+            switch (spec.kind) {
+                case ProbeSeriesKind::count_in_box:
+                    column("count", h5::Type::i64, 1, "1");
+                    column("mass", h5::Type::f64, 1, "kg");
+                    break;
+                case ProbeSeriesKind::mean_velocity_in_box:
+                    column("count", h5::Type::i64, 1, "1");
+                    column("mean_velocity", h5::Type::f64, 3, "m/s");
+                    break;
+                case ProbeSeriesKind::particle:
+                    column("position", h5::Type::f64, 3, "m");
+                    column("velocity", h5::Type::f64, 3, "m/s");
+                    break;
+            }
+        } catch (...) {
+            probe.columns.clear();
+            probe.group.reset();
+            H5Ldelete(s.series_root.get(), name.c_str(), H5P_DEFAULT);
+            H5Eclear2(H5E_DEFAULT);
+            throw;
+        }
+        it = s.probes.emplace(name, std::move(probe)).first;
+    }
+    Impl::Probe& probe = it->second;
+    check(same_spec(probe.spec, spec), s.h5_path, ": probe '", name, "' was created as ",
+          probe_series_kind_name(probe.spec.kind),
+          " and is now given another kind, region or particle id");
+    check(probe.size == 0 || sample.tick > probe.last_tick, s.h5_path, ": probe '", name,
+          "': sample of tick ", sample.tick, " is not after the previous one (tick ",
+          probe.last_tick, ")");
+    try {
+        for (auto& c : probe.columns) {
+            const void* data = nullptr;
+            double row[3] = {0, 0, 0};
+            const auto set_row = [&](const core::Vec3& v) {
+                row[0] = v.x();
+                row[1] = v.y();
+                row[2] = v.z();
+                data = row;
+            };
+            if (c.name == "tick") {
+                data = &sample.tick;
+            } else if (c.name == "time") {
+                data = &sample.time;
+            } else if (c.name == "count") {
+                data = &sample.count;
+            } else if (c.name == "mass") {
+                data = &sample.mass;
+            } else if (c.name == "mean_velocity") {
+                set_row(sample.mean_velocity);
+            } else if (c.name == "position") {
+                set_row(sample.position);
+            } else if (c.name == "velocity") {
+                set_row(sample.velocity);
+            }
+            append_row(c.dataset.get(), probe.size, c.type, c.components, data, s.h5_path,
+                       path + "/" + c.name);
+        }
+    } catch (...) {
+        // Keep every column of the series the same length: undo this sample's rows.
+        for (auto& c : probe.columns) {
+            const hsize_t dims[2] = {probe.size, c.components};
+            H5Dset_extent(c.dataset.get(), dims);
+        }
+        H5Eclear2(H5E_DEFAULT);
+        throw;
+    }
+    ++probe.size;
+    probe.last_tick = sample.tick;
+}
+
+void ResultsWriter::flush() {
+    h5::quiet_errors();
+    Impl& s = *impl_;
+    s.check_open("flush");
+    h5::check_status(H5Fflush(s.file.get(), H5F_SCOPE_GLOBAL), s.h5_path, "flush", "");
 }
 
 void ResultsWriter::close() {
@@ -243,6 +464,13 @@ void ResultsWriter::close() {
         h5::check_status(series.group.close(), s.h5_path, "close group", path);
     }
     s.series.clear();
+    for (auto& [name, probe] : s.probes) {
+        const std::string path = "/series/" + name;
+        for (auto& c : probe.columns)
+            h5::check_status(c.dataset.close(), s.h5_path, "close dataset", path + "/" + c.name);
+        h5::check_status(probe.group.close(), s.h5_path, "close group", path);
+    }
+    s.probes.clear();
     h5::check_status(s.particles.close(), s.h5_path, "close group", "/particles");
     h5::check_status(s.fields.close(), s.h5_path, "close group", "/fields");
     h5::check_status(s.series_root.close(), s.h5_path, "close group", "/series");

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "common/core/check.hpp"
 
@@ -76,8 +77,10 @@ void particle_grid(std::ostream& os, const XdmfIndex& index, const XdmfParticleF
     constexpr Attribute attributes[] = {{"velocity", true, "Float"},
                                         {"angular_velocity", true, "Float"},
                                         {"radius", false, "Float"},
-                                        {"id", false, "UInt"}};
+                                        {"id", false, "UInt"},
+                                        {"force", true, "Float"}};
     for (const Attribute& a : attributes) {
+        if (!frame.force && std::string_view(a.name) == "force") continue;  // optional
         os << in << "<Attribute Name=\"" << a.name << "\" AttributeType=\""
            << (a.vector ? "Vector" : "Scalar") << "\" Center=\"Node\">\n";
         hdf_item(os, in + "  ", a.vector ? n + " 3" : n, a.number_type, index.h5_name,

@@ -4,7 +4,8 @@
 // The index describes up to two Temporal collections (an empty one is left out):
 //   "particles": one Polyvertex grid per particle frame; Geometry XYZ from position,
 //                attributes velocity, angular_velocity (Vector, Node), radius, id (Scalar, Node;
-//                id is NumberType="UInt" Precision="8").
+//                id is NumberType="UInt" Precision="8"), and force (Vector, Node) for a frame
+//                that has it.
 //   "fields":    one 3DCoRectMesh grid per field frame; Topology Dimensions are the node counts
 //                "nz+1 ny+1 nx+1", Geometry ORIGIN_DXDYDZ with origin and spacing in z y x
 //                order, attributes Center="Cell" (Scalar [nz,ny,nx] or Vector [nz,ny,nx,3]).
@@ -23,6 +24,7 @@ struct XdmfParticleFrame {
     std::string frame;  // "000000": the group /particles/<frame>
     double time = 0;    // s
     std::size_t count = 0;
+    bool force = false;  // the frame has /particles/<frame>/force
 };
 
 struct XdmfField {

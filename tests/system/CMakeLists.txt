@@ -4,3 +4,10 @@ target_link_libraries(system_tests PRIVATE test_support granair_io nlohmann_json
                       GTest::gtest_main granair_warnings)
 add_dependencies(system_tests coordinator dem-node cfd-node)
 gtest_discover_tests(system_tests PROPERTIES LABELS system TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+
+# Probes end to end: free fall with the real dem-node, a failing run with fault_node.
+add_executable(probe_system_tests probe_system_test.cpp)
+target_link_libraries(probe_system_tests PRIVATE test_support granair_io
+                      nlohmann_json::nlohmann_json GTest::gtest_main granair_warnings)
+add_dependencies(probe_system_tests coordinator dem-node fault_node)
+gtest_discover_tests(probe_system_tests PROPERTIES LABELS system TIMEOUT 300 DISCOVERY_TIMEOUT 30)

@@ -1,0 +1,108 @@
+#include "coordinator/probes.hpp"
+
+#include <numbers>
+
+#include "common/core/check.hpp"
+
+namespace granair::coordinator {
+
+namespace {
+
+// The particle count, after checking that the arrays agree.
+std::size_t checked_count(const ParticleArrays& s) {
+    const std::size_t n = s.id.size();
+    core::check(s.radius.size() == n && s.position.size() == 3 * n && s.velocity.size() == 3 * n,
+                "particle state for probes has ", n, " ids, ", s.radius.size(), " radii, ",
+                s.position.size(), " position values and ", s.velocity.size(),
+                " velocity values; expected N, N, 3N, 3N");
+    return n;
+}
+
+Vec3 vec_at(std::span<const double> xyz, std::size_t i) {
+    return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+}
+
+}  // namespace
+
+bool inside_box(const config::Box& box, const Vec3& p) {
+    return (p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all();
+}
+
+BoxCount count_in_box(const ParticleArrays& state, const config::Box& box, double density) {
+    const std::size_t n = checked_count(state);
+    BoxCount out;
+    double volume = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!inside_box(box, vec_at(state.position, i))) continue;
+        ++out.count;
+        const double r = state.radius[i];
+        volume += r * r * r;
+    }
+    out.mass = density * (4.0 / 3.0 * std::numbers::pi) * volume;
+    return out;
+}
+
+BoxMeanVelocity mean_velocity_in_box(const ParticleArrays& state, const config::Box& box) {
+    const std::size_t n = checked_count(state);
+    BoxMeanVelocity out;
+    Vec3 sum = Vec3::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!inside_box(box, vec_at(state.position, i))) continue;
+        ++out.count;
+        sum += vec_at(state.velocity, i);
+    }
+    if (out.count > 0) out.mean_velocity = sum / static_cast<double>(out.count);
+    return out;
+}
+
+ParticleSample particle_probe(const ParticleArrays& state, std::uint64_t id,
+                              const std::string& probe) {
+    const std::size_t n = checked_count(state);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (state.id[i] != id) continue;
+        return {vec_at(state.position, i), vec_at(state.velocity, i)};
+    }
+    throw core::Error(core::detail::concat("probe '", probe, "': no particle with id ", id,
+                                           " in the particle state (", n, " particles)"));
+}
+
+ProbeValue evaluate_probe(const config::ProbeScene& probe, const ParticleArrays& state,
+                          double density) {
+    ProbeValue v;
+    v.kind = probe.kind;
+    switch (probe.kind) {
+        case config::ProbeKind::count_in_box: {
+            const BoxCount c = count_in_box(state, probe.region, density);
+            v.count = c.count;
+            v.mass = c.mass;
+            break;
+        }
+        case config::ProbeKind::mean_velocity_in_box: {
+            const BoxMeanVelocity m = mean_velocity_in_box(state, probe.region);
+            v.count = m.count;
+            v.mean_velocity = m.mean_velocity;
+            break;
+        }
+        case config::ProbeKind::particle: {
+            const ParticleSample p = particle_probe(state, probe.particle_id, probe.name);
+            v.position = p.position;
+            v.velocity = p.velocity;
+            break;
+        }
+    }
+    return v;
+}
+
+const char* probe_kind_name(config::ProbeKind kind) {
+    switch (kind) {
+        case config::ProbeKind::count_in_box:
+            return "count_in_box";
+        case config::ProbeKind::mean_velocity_in_box:
+            return "mean_velocity_in_box";
+        case config::ProbeKind::particle:
+            return "particle";
+    }
+    return "unknown";
+}
+
+}  // namespace granair::coordinator

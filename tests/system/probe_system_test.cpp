@@ -1,0 +1,266 @@
+// System tests of the probes: the real coordinator with the real dem-node (or fault_node) on a
+// vacuum scene without walls, the probe series read back from results.h5 and summary.json and
+// checked against the closed form of free fall.
+//
+// Time stepping. The dem-node integrates with velocity Verlet (dem_model.hpp): with a constant
+// acceleration a, the half kicks and the drift give exactly
+//   v_n = n a dt,   x_n = x_0 + a (n dt)^2 / 2,
+// the free-fall parabola sampled at t = n dt. (The placeholder DEM before it used symplectic
+// Euler, v += a dt; x += v dt, which gives x_n = x_0 + a dt^2 n (n + 1) / 2 instead, a dt^2 n / 2
+// further down: 4.9e-9 m after 10 ticks of 1e-5 s, far above the 1e-12 m tolerance used here,
+// so the test tells the two apart.) The particles never touch (a lattice with gaps, all falling
+// alike) and there are no walls, so gravity is the only force.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "common/io/results_reader.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace granair::testing {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kDt = 1e-5;            // s, dem.dt
+constexpr double kG = -9.81;            // m/s^2, gravity z
+constexpr double kRadius = 5e-5;        // m
+constexpr double kDensity = 2500;       // kg/m^3
+constexpr int kCount = 16;              // one lattice layer of 4 x 4 sites
+constexpr double kBoxBottom = 0.00975;  // m: the count_in_box probe's lower face
+
+// A vacuum scene without walls: 16 spheres in one lattice layer (site spacing 2 r 1.05 =
+// 1.05e-4 m; region 4.3e-4 m wide -> 4 x 4 sites, 1.2e-4 m high -> 1 layer, centres at
+// z = 0.01006 +- 2.5e-6 m), falling freely for `duration` s. Probes every 10 ticks:
+//   tracer       particle 5
+//   falling_out  count_in_box over z >= kBoxBottom (the particles fall out of it after about
+//                8 ms: sqrt(2 * 3.1e-4 m / 9.81 m/s^2))
+//   all          mean_velocity_in_box over everything
+// Contact stiffness 0.05 N/m keeps dem.dt = 1e-5 s below t_c / 20 of these light spheres
+// (t_c ~ pi sqrt(m / 2k) ~ 3.6e-4 s); no contact happens anyway.
+std::string free_fall_scene(double duration) {
+    return R"(scene: {name: probe_free_fall, duration: )" + std::to_string(duration) + R"(}
+dem:
+  dt: 1.0e-5
+  gravity: [0, 0, -9.81]
+  contact:
+    particle_particle: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
+    particle_wall: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
+  particles:
+    count: 16
+    radius: 5.0e-5
+    density: 2500
+    region: {min: [0, 0, 0.010], max: [0.00043, 0.00043, 0.01012]}
+    seed: 3
+coupling: {interval: 10, order: serial}
+output:
+  particle_interval: 100
+  probe_interval: 10
+  probes:
+    - {name: tracer, kind: particle, id: 5}
+    - {name: falling_out, kind: count_in_box, min: [-1, -1, 0.00975], max: [1, 1, 1]}
+    - {name: all, kind: mean_velocity_in_box, min: [-1, -1, -1], max: [1, 1, 1]}
+)";
+}
+
+struct SceneRun {
+    int code = -1;
+    std::string log;
+    json summary;
+};
+
+SceneRun run_scene(const TempDir& dir, const std::string& scene_text,
+                   const std::vector<std::string>& extra = {}) {
+    const std::string scene = dir / "scene.yaml";
+    write_file(scene, scene_text);
+    std::vector<std::string> argv = {bin("coordinator"), scene,        "--out",
+                                     dir / "out",        "--progress", "never"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    Process p(argv, dir / "coordinator.log");
+    SceneRun r;
+    r.code = p.wait(240s).value_or(-1);
+    r.log = p.log();
+    const std::string s = read_file(dir / "out/summary.json");
+    if (!s.empty()) r.summary = json::parse(s);
+    return r;
+}
+
+double sphere_mass(double r) {
+    return kDensity * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+}
+
+TEST(ProbeSystem, FreeFallParticleProbeFollowsTheClosedFormAndTheBoxEmptiesWhenPredicted) {
+    TempDir dir;
+    const auto r = run_scene(dir, free_fall_scene(0.01));  // 1000 ticks
+    ASSERT_EQ(r.code, 0) << r.log;
+    io::ResultsReader results(dir / "out/results.h5");
+
+    // The initial positions, by id, from the frame of tick 0.
+    ASSERT_GE(results.particle_frame_count(), 2u);
+    const io::ParticleFrame first = results.particle_frame(0);
+    ASSERT_EQ(first.tick, 0);
+    ASSERT_EQ(first.id.size(), static_cast<std::size_t>(kCount));
+    std::vector<double> z0(kCount);
+    core::Vec3 tracer0 = core::Vec3::Zero();
+    for (std::size_t i = 0; i < first.id.size(); ++i) {
+        ASSERT_LT(first.id[i], static_cast<std::uint64_t>(kCount));
+        z0[first.id[i]] = first.position[3 * i + 2];
+        if (first.id[i] == 5)
+            tracer0 = {first.position[3 * i], first.position[3 * i + 1], first.position[3 * i + 2]};
+    }
+
+    // Samples at every multiple of probe_interval, tick 0 and the end included.
+    const io::ProbeSeries tracer = results.probe_series("tracer");
+    EXPECT_EQ(tracer.kind, io::ProbeSeriesKind::particle);
+    EXPECT_EQ(tracer.particle_id, 5u);
+    ASSERT_EQ(tracer.size(), 101u);
+    double worst_verlet = 0, best_euler = 1;
+    for (std::size_t k = 0; k < tracer.size(); ++k) {
+        const double n = static_cast<double>(10 * k);
+        ASSERT_EQ(tracer.tick[k], static_cast<std::int64_t>(10 * k));
+        ASSERT_DOUBLE_EQ(tracer.time[k], n * kDt);
+        const double z = tracer.position[3 * k + 2];
+        const double verlet = tracer0.z() + kG * (n * kDt) * (n * kDt) / 2;
+        const double euler = tracer0.z() + kG * kDt * kDt * n * (n + 1) / 2;
+        worst_verlet = std::max(worst_verlet, std::abs(z - verlet));
+        if (k > 0) best_euler = std::min(best_euler, std::abs(z - euler));
+        // Gravity along z only: x and y do not move at all.
+        ASSERT_EQ(tracer.position[3 * k], tracer0.x()) << "tick " << n;
+        ASSERT_EQ(tracer.position[3 * k + 1], tracer0.y()) << "tick " << n;
+        ASSERT_NEAR(tracer.velocity[3 * k + 2], kG * n * kDt, 1e-12) << "tick " << n;
+        ASSERT_EQ(tracer.velocity[3 * k], 0.0);
+    }
+    // 1e-12 m: round-off of 1000 steps at z ~ 1e-2 m is ~1e-15 m; the other form is off by
+    // at least a dt^2 n / 2 = 4.9e-9 m (n = 10).
+    EXPECT_LT(worst_verlet, 1e-12) << "x_n = x_0 + a (n dt)^2 / 2 (velocity Verlet); distance "
+                                      "to x_0 + a dt^2 n (n+1) / 2 (symplectic Euler): "
+                                   << best_euler;
+    EXPECT_GT(best_euler, 1e-9);
+
+    // count_in_box: particle i is in the box while z0_i + a (n dt)^2 / 2 >= kBoxBottom, i.e. it
+    // leaves at tick floor(sqrt(2 (z0_i - kBoxBottom) / |a|) / dt) + 1.
+    const io::ProbeSeries out = results.probe_series("falling_out");
+    EXPECT_EQ(out.kind, io::ProbeSeriesKind::count_in_box);
+    ASSERT_EQ(out.size(), 101u);
+    std::int64_t last_exit = 0, first_exit = 1 << 30;
+    for (int i = 0; i < kCount; ++i) {
+        ASSERT_GT(z0[i], kBoxBottom);
+        const auto exit_tick =
+            static_cast<std::int64_t>(std::floor(std::sqrt(2 * (z0[i] - kBoxBottom) / -kG) / kDt)) +
+            1;
+        last_exit = std::max(last_exit, exit_tick);
+        first_exit = std::min(first_exit, exit_tick);
+    }
+    ASSERT_LT(last_exit, 1000) << "the box must empty within the run";
+    std::int64_t first_empty = -1, last_full = -1;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+        const std::int64_t t = out.tick[k];
+        const double time = static_cast<double>(t) * kDt;
+        std::int64_t expected = 0;
+        for (int i = 0; i < kCount; ++i)
+            expected += z0[i] + kG * time * time / 2 >= kBoxBottom ? 1 : 0;
+        ASSERT_EQ(out.count[k], expected) << "tick " << t;
+        ASSERT_NEAR(out.mass[k], static_cast<double>(expected) * sphere_mass(kRadius),
+                    1e-12 * kCount * sphere_mass(kRadius))
+            << "tick " << t;
+        if (out.count[k] == kCount) last_full = t;
+        if (out.count[k] == 0 && first_empty < 0) first_empty = t;
+    }
+    EXPECT_EQ(out.count.front(), kCount);
+    EXPECT_EQ(out.count.back(), 0);
+    // The first sample at or after the last particle's exit tick is the first empty one; the
+    // last sample before the first exit is the last full one.
+    EXPECT_EQ(first_empty, (last_exit + 9) / 10 * 10)
+        << "exits between ticks " << first_exit << " and " << last_exit;
+    EXPECT_EQ(last_full, (first_exit - 1) / 10 * 10);
+
+    // mean_velocity_in_box over everything: the number average is the common velocity.
+    const io::ProbeSeries all = results.probe_series("all");
+    ASSERT_EQ(all.size(), 101u);
+    for (std::size_t k = 0; k < all.size(); ++k) {
+        const double n = static_cast<double>(all.tick[k]);
+        ASSERT_EQ(all.count[k], kCount);
+        ASSERT_NEAR(all.mean_velocity[3 * k + 2], kG * n * kDt, 1e-12);
+        ASSERT_NEAR(all.mean_velocity[3 * k], 0.0, 1e-15);
+    }
+    EXPECT_EQ(results.units("/series/falling_out/mass"), "kg");
+
+    // The particle frames carry the total force of the last step: gravity alone, m g. At tick
+    // 0 no step has been taken yet (the dem-node sends zeros there), so from frame 1 on.
+    EXPECT_EQ(first.force.size(), 3 * first.id.size());
+    for (std::size_t f = 1; f < results.particle_frame_count(); ++f) {
+        const io::ParticleFrame frame = results.particle_frame(f);
+        ASSERT_EQ(frame.force.size(), 3 * frame.id.size()) << "frame " << f;
+        for (std::size_t i = 0; i < frame.id.size(); ++i) {
+            const double mg = sphere_mass(frame.radius[i]) * kG;
+            ASSERT_NEAR(frame.force[3 * i + 2], mg, 1e-12 * std::abs(mg)) << "frame " << f;
+            ASSERT_EQ(frame.force[3 * i], 0.0);
+        }
+    }
+    EXPECT_NE(read_file(dir / "out/results.xdmf").find("/particles/000000/force"),
+              std::string::npos);
+
+    // summary.json: each probe's final sample.
+    const json& p = r.summary["probes"];
+    ASSERT_TRUE(p.is_object()) << r.summary.dump(2);
+    EXPECT_EQ(p["tracer"]["kind"], "particle");
+    EXPECT_EQ(p["tracer"]["tick"], 1000);
+    EXPECT_DOUBLE_EQ(p["tracer"]["time"].get<double>(), 0.01);
+    EXPECT_EQ(p["tracer"]["position"][2].get<double>(), tracer.position[3 * 100 + 2]);
+    EXPECT_EQ(p["tracer"]["velocity"][2].get<double>(), tracer.velocity[3 * 100 + 2]);
+    EXPECT_EQ(p["falling_out"]["kind"], "count_in_box");
+    EXPECT_EQ(p["falling_out"]["count"], 0);
+    EXPECT_EQ(p["falling_out"]["mass"].get<double>(), 0.0);
+    EXPECT_EQ(p["all"]["kind"], "mean_velocity_in_box");
+    EXPECT_EQ(p["all"]["count"], kCount);
+    EXPECT_EQ(p["all"]["mean_velocity"].size(), 3u);
+}
+
+TEST(ProbeSystem, SamplesOfARunThatFailsMidwayAreKept) {
+    // fault_node as the DEM: particles at rest at the origin, radius 1e-4 m, no force array
+    // (an older node); it exits (code 7) when asked to advance to tick 50.
+    TempDir dir;
+    const std::string scene = R"(scene: {name: probe_fails, duration: 0.01}
+dem:
+  dt: 1.0e-5
+  contact:
+    particle_particle: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
+    particle_wall: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
+  particles: {count: 4, radius: 5.0e-5, density: 2500,
+              region: {min: [0, 0, 0], max: [0.001, 0.001, 0.001]}}
+coupling: {interval: 10}
+output:
+  particle_interval: 20
+  probe_interval: 10
+  probes:
+    - {name: origin, kind: count_in_box, min: [-1, -1, -1], max: [1, 1, 1]}
+    - {name: first, kind: particle, id: 0}
+)";
+    const auto r =
+        run_scene(dir, scene, {"--dem-node", bin("fault_node") + " --role dem --fault exit@50"});
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_EQ(r.summary["status"], "failed");
+    io::ResultsReader results(dir / "out/results.h5");
+    const io::ProbeSeries origin = results.probe_series("origin");
+    EXPECT_EQ(origin.tick, (std::vector<std::int64_t>{0, 10, 20, 30, 40}));
+    EXPECT_EQ(origin.count, (std::vector<std::int64_t>(5, 4)));
+    for (double m : origin.mass)
+        EXPECT_NEAR(m, 4 * sphere_mass(1e-4), 1e-15 * sphere_mass(1e-4));
+    const io::ProbeSeries first = results.probe_series("first");
+    ASSERT_EQ(first.size(), 5u);
+    EXPECT_EQ(first.position, std::vector<double>(15, 0.0));
+    // Frames of a state without force read back without one.
+    ASSERT_EQ(results.particle_frame_count(), 3u);  // ticks 0, 20, 40
+    EXPECT_TRUE(results.particle_frame(2).force.empty());
+    EXPECT_EQ(read_file(dir / "out/results.xdmf").find("force"), std::string::npos);
+    // summary.json keeps the last samples.
+    EXPECT_EQ(r.summary["probes"]["origin"]["tick"], 40);
+    EXPECT_EQ(r.summary["probes"]["origin"]["count"], 4);
+    EXPECT_EQ(r.summary["probes"]["first"]["kind"], "particle");
+}
+
+}  // namespace
+}  // namespace granair::testing
