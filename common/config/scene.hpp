@@ -67,16 +67,16 @@ enum class WallShape { plane, box, cylinder, sphere };
 struct WallScene {
     std::string name;
     WallShape shape = WallShape::plane;
-    Vec3 point = Vec3::Zero();      // plane: a point on it (m)
-    Vec3 normal = Vec3::UnitZ();    // plane: outward normal, into the free space
-    Vec3 centre = Vec3::Zero();     // box, cylinder, sphere (m)
+    Vec3 point = Vec3::Zero();         // plane: a point on it (m)
+    Vec3 normal = Vec3::UnitZ();       // plane: outward normal, into the free space
+    Vec3 centre = Vec3::Zero();        // box, cylinder, sphere (m)
     Vec3 half_extents = Vec3::Zero();  // box (m)
-    Vec3 axis = Vec3::UnitZ();      // cylinder
-    double radius = 0;              // cylinder, sphere (m)
-    double half_length = 0;         // cylinder (m)
-    bool inverted = false;          // true: particles live inside the shape
+    Vec3 axis = Vec3::UnitZ();         // cylinder
+    double radius = 0;                 // cylinder, sphere (m)
+    double half_length = 0;            // cylinder (m)
+    bool inverted = false;             // true: particles live inside the shape
     std::vector<VelocityKnot> motion;  // empty: static
-    std::string source_place;       // "file:line" of the item, for messages
+    std::string source_place;          // "file:line" of the item, for messages
 };
 
 enum class FluidForce { per_substep, fixed };
@@ -98,7 +98,7 @@ enum class ProbeKind { count_in_box, mean_velocity_in_box, particle };
 struct ProbeScene {
     std::string name;
     ProbeKind kind = ProbeKind::count_in_box;
-    Box region;                 // count_in_box, mean_velocity_in_box
+    Box region;                     // count_in_box, mean_velocity_in_box
     std::uint64_t particle_id = 0;  // particle
 };
 
