@@ -36,8 +36,9 @@ SceneRun run_scene(const TempDir& dir, const std::string& scene,
     return r;
 }
 
-// Particles start at rest and feel a uniform acceleration a. Symplectic Euler
-// (v += a dt; x += v dt) then gives exactly x_n = x_0 + a dt^2 n (n + 1) / 2, v_n = n a dt.
+// Particles start at rest and feel a uniform acceleration a. Velocity Verlet (the DEM's
+// integrator: half kick, drift, half kick) is exact for a constant force: x_n = x_0 + a (n dt)^2 / 2,
+// v_n = n a dt. (Symplectic Euler would give a dt^2 n (n + 1) / 2, off by a dt^2 n / 2.)
 void expect_uniform_acceleration(const io::ResultsReader& results, double dt, double a_z) {
     ASSERT_GE(results.particle_frame_count(), 3u);
     const auto first = results.particle_frame(0);
@@ -46,7 +47,7 @@ void expect_uniform_acceleration(const io::ResultsReader& results, double dt, do
         const auto frame = results.particle_frame(f);
         ASSERT_EQ(frame.id, first.id);
         const double n = static_cast<double>(frame.tick);
-        const double dz = a_z * dt * dt * n * (n + 1) / 2;
+        const double dz = a_z * dt * dt * n * n / 2;
         const double vz = n * a_z * dt;
         for (std::size_t i = 0; i < frame.id.size(); ++i) {
             // 1e-10 m: far above the round-off of a few thousand steps (~1e-14 m), far below
