@@ -3,3 +3,21 @@ add_executable(contact_validation_tests contact_validation_test.cpp)
 target_link_libraries(contact_validation_tests PRIVATE dem_physics GTest::gtest_main
                       granair_warnings)
 gtest_discover_tests(contact_validation_tests PROPERTIES LABELS validation TIMEOUT 120)
+
+# The DEM model through DemModel with SDF walls (issue 3, point 8): impacts, oblique impacts,
+# energy, moving walls, edges and corners. Light: ~5 s in Release, ~15 s under ASan.
+add_executable(dem_validation_tests dem_validation_test.cpp)
+target_link_libraries(dem_validation_tests PRIVATE dem_physics granair_geometry
+                      GTest::gtest_main granair_warnings)
+gtest_discover_tests(dem_validation_tests PROPERTIES LABELS validation TIMEOUT 300)
+
+# Hopper discharge (Beverloo) and angle of repose: 3000 particles over ~2e5 steps each, 60-90 s
+# of CPU each in Release on one core. Under the sanitizers (-O1 plus instrumentation, ~10-20x
+# slower) they would take far longer than CI allows, and they exercise no code path the light
+# suite above does not, so they are built only without GRANAIR_SANITIZE.
+if(NOT GRANAIR_SANITIZE)
+  add_executable(dem_flow_validation_tests dem_flow_validation_test.cpp)
+  target_link_libraries(dem_flow_validation_tests PRIVATE dem_physics granair_geometry
+                        GTest::gtest_main granair_warnings)
+  gtest_discover_tests(dem_flow_validation_tests PROPERTIES LABELS validation TIMEOUT 300)
+endif()
