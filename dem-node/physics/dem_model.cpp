@@ -218,10 +218,10 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // The pairs: row s lists the slots j > s within r_s + r_j + skin.
     const std::vector<std::int32_t> old_row_start = std::move(row_start_);
     const std::vector<std::int32_t> old_neighbor = std::move(neighbor_);
-    const std::vector<Vec3> old_history = std::move(pair_history_);
+    const std::vector<TangentialHistory> old_history = std::move(pair_history_);
     const std::vector<std::int32_t> old_wall_row_start = std::move(wall_row_start_);
     const std::vector<std::int32_t> old_wall_candidate = std::move(wall_candidate_);
-    const std::vector<Vec3> old_wall_history = std::move(wall_history_);
+    const std::vector<TangentialHistory> old_wall_history = std::move(wall_history_);
     const bool have_old = !old_row_start.empty();
 
     std::vector<std::vector<std::int32_t>> rows_of_thread(static_cast<std::size_t>(threads_));
@@ -283,7 +283,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
 
     // Tangential histories survive the rebuild: a pair (a, b) with a < b in old slots sat in old
     // row a.
-    pair_history_.assign(neighbor_.size(), Vec3::Zero());
+    pair_history_.assign(neighbor_.size(), TangentialHistory{});
     if (have_old) {
 #pragma omp parallel for num_threads(threads_) schedule(static)
         for (std::int32_t i = 0; i < n; ++i) {
@@ -317,7 +317,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
             for (std::int32_t w = 0; w < walls; ++w) {
                 if (!near[static_cast<std::size_t>(i) * walls + w]) continue;
                 wall_candidate_.push_back(w);
-                Vec3 h = Vec3::Zero();
+                TangentialHistory h;
                 if (have_old) {
                     const std::int32_t o = order[i];
                     for (std::int32_t q = old_wall_row_start[o]; q < old_wall_row_start[o + 1]; ++q)
@@ -396,31 +396,37 @@ void DemModel::compute_forces(double wall_time) {
                 const Vec3 d = xi - position_.col(j);
                 const double rsum = ri + radius_[j];
                 const double dist2 = d.squaredNorm();
-                Vec3& xi_t = pair_history_[k];
+                TangentialHistory& history = pair_history_[k];
                 if (dist2 >= rsum * rsum) {
-                    xi_t.setZero();
+                    if (!history.displacement.isZero(0.0)) history.displacement.setZero();
                     continue;
                 }
                 ++contacts;
+                // compute_contact() for two spheres, with the arms -r_i n and +r_j n folded in:
+                // v_c = (v_i - v_j) - (r_i w_i + r_j w_j) x n, torques -r n x F_t on both.
+                const double rj = radius_[j];
                 const double dist = std::sqrt(dist2);
-                ContactGeometry geo;
-                geo.normal = d / dist;
-                geo.overlap = rsum - dist;
-                geo.arm_i = -ri * geo.normal;
-                geo.arm_j = radius_[j] * geo.normal;
-                const RelativeMotion motion{velocity_.col(i), angular_velocity_.col(i),
-                                            velocity_.col(j), angular_velocity_.col(j)};
-                const double m_eff = 1.0 / (inv_mass_[i] + inv_mass_[j]);
-                TangentialHistory h{xi_t};
-                const ContactForce c = compute_contact(pp, geo, motion, m_eff, dt, h);
-                xi_t = h.displacement;
-                fi += c.force_i;
-                ti += c.torque_i;
+                const Vec3 normal = d / dist;
+                const double overlap = rsum - dist;
+                const Vec3 v_c =
+                    (velocity_.col(i) - velocity_.col(j)) -
+                    (ri * angular_velocity_.col(i) + rj * angular_velocity_.col(j)).cross(normal);
+                const double v_n = v_c.dot(normal);
+                const Vec3 v_t = v_c - v_n * normal;
+                const double sqrt_m = std::sqrt(1.0 / (inv_mass_[i] + inv_mass_[j]));
+                const double f_n = normal_force(pp, pp.damping_n * sqrt_m, overlap, v_n);
+                const Vec3 f_t =
+                    tangential_force(pp, pp.damping_t * sqrt_m, f_n, normal, v_t, dt, history)
+                        .force;
+                const Vec3 f = f_n * normal + f_t;
+                const Vec3 n_x_ft = normal.cross(f_t);
+                fi += f;
+                ti -= ri * n_x_ft;
                 if (j < hi) {
-                    force_.col(j) -= c.force_i;
-                    torque_.col(j) += c.torque_j;
+                    force_.col(j) -= f;
+                    torque_.col(j) -= rj * n_x_ft;
                 } else {
-                    later.push_back({j, -c.force_i, c.torque_j});
+                    later.push_back({j, -f, -rj * n_x_ft});
                 }
             }
             force_.col(i) += fi;
@@ -436,7 +442,8 @@ void DemModel::compute_forces(double wall_time) {
                 // Cheap test first: only a touching particle needs the normal and velocity.
                 const double phi = wall_sdf_[w].distance(xi, wall_time);
                 if (phi >= ri) {
-                    wall_history_[k].setZero();
+                    if (!wall_history_[k].displacement.isZero(0.0))
+                        wall_history_[k].displacement.setZero();
                     continue;
                 }
                 ++wall_contacts;
@@ -445,9 +452,8 @@ void DemModel::compute_forces(double wall_time) {
                     sphere_wall_geometry(ri, sample.distance, sample.gradient);
                 const RelativeMotion motion = RelativeMotion::against_wall(
                     velocity_.col(i), angular_velocity_.col(i), sample.velocity);
-                TangentialHistory h{wall_history_[k]};
-                const ContactForce c = compute_contact(pw, geo, motion, mass_[i], dt, h);
-                wall_history_[k] = h.displacement;
+                const ContactForce c =
+                    compute_contact(pw, geo, motion, mass_[i], dt, wall_history_[k]);
                 force_.col(i) += c.force_i;
                 torque_.col(i) += c.torque_i;
             }
@@ -652,14 +658,14 @@ double DemModel::elastic_energy() const {
                 radius_[i] + radius_[j] - (position_.col(i) - position_.col(j)).norm();
             if (overlap > 0)
                 e += 0.5 * pp.k_n * overlap * overlap +
-                     0.5 * pp.k_t * pair_history_[k].squaredNorm();
+                     0.5 * pp.k_t * pair_history_[k].displacement.squaredNorm();
         }
         for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
             const double overlap =
                 radius_[i] - wall_sdf_[wall_candidate_[k]].distance(position_.col(i), time_);
             if (overlap > 0)
                 e += 0.5 * pw.k_n * overlap * overlap +
-                     0.5 * pw.k_t * wall_history_[k].squaredNorm();
+                     0.5 * pw.k_t * wall_history_[k].displacement.squaredNorm();
         }
     }
     return e;

@@ -177,14 +177,14 @@ class DemModel {
     // Neighbour list (CSR by slot: row s lists slots j > s), its tangential histories, and the
     // positions and wall displacements at the last build.
     std::vector<std::int32_t> row_start_, neighbor_, cell_start_;
-    std::vector<Vec3> pair_history_;
+    std::vector<TangentialHistory> pair_history_;
     Eigen::Matrix3Xd position_at_build_;
     std::vector<Vec3> wall_shift_at_build_;
     double skin_ = 0;
     // Wall candidates: (slot, wall) pairs within r + skin at the last build, with history.
     std::vector<std::int32_t> wall_row_start_;
     std::vector<std::int32_t> wall_candidate_;
-    std::vector<Vec3> wall_history_;
+    std::vector<TangentialHistory> wall_history_;
     // Fluid forces.
     std::optional<FluidDrag> drag_;
     Eigen::Matrix3Xd fixed_force_;  // by id; empty: none
