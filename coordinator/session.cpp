@@ -803,14 +803,26 @@ class Session {
             record_fields(0, dem_fields, cfd_fields);
         }
 
-        for (std::int64_t t = 0; t < scene_.end_tick; t += n) {
-            const std::int64_t target = t + n;
+        // In vacuum nothing couples: the DEM advances in one request up to the next output or
+        // probe tick (at most 1/200 of the run, so the progress line still moves), instead of
+        // one round trip per coupling interval.
+        const std::int64_t vacuum_chunk = std::max<std::int64_t>(n, scene_.end_tick / 200);
+        auto next_target = [&](std::int64_t t) {
+            if (cfd) return t + n;
+            std::int64_t target = std::min(scene_.end_tick, t + vacuum_chunk);
+            for (const auto k : {scene_.output.particle_interval,
+                                 scene_.output.probes.empty() ? 0 : scene_.output.probe_interval})
+                if (k > 0) target = std::min(target, (t / k + 1) * k);
+            return target;
+        };
+        for (std::int64_t t = 0, target = 0; t < scene_.end_tick; t = target) {
+            target = next_target(t);
             clock_tick_ = t;
             // The state at output and probe ticks, and at the end for the summary.
             const bool state =
                 particle_output_due(target) || probe_due(target) || target == scene_.end_tick;
             if (!cfd) {
-                advance({{&dem, n, state, false, nullptr}}, target);
+                advance({{&dem, target - t, state, false, nullptr}}, target);
             } else if (serial) {
                 // DEM with the gas's newest fields, then the gas with the DEM's newest.
                 advance({{&dem, n, state, true, &*cfd_fields}}, target);

@@ -3,9 +3,11 @@
 // references (the closed form of the time stepping, conservation of particle volume).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "common/io/results_reader.hpp"
 #include "tests/support/test_support.hpp"
@@ -37,8 +39,8 @@ SceneRun run_scene(const TempDir& dir, const std::string& scene,
 }
 
 // Particles start at rest and feel a uniform acceleration a. Velocity Verlet (the DEM's
-// integrator: half kick, drift, half kick) is exact for a constant force: x_n = x_0 + a (n dt)^2 / 2,
-// v_n = n a dt. (Symplectic Euler would give a dt^2 n (n + 1) / 2, off by a dt^2 n / 2.)
+// integrator: half kick, drift, half kick) is exact for a constant force: x_n = x_0 + a (n dt)^2 /
+// 2, v_n = n a dt. (Symplectic Euler would give a dt^2 n (n + 1) / 2, off by a dt^2 n / 2.)
 void expect_uniform_acceleration(const io::ResultsReader& results, double dt, double a_z) {
     ASSERT_GE(results.particle_frame_count(), 3u);
     const auto first = results.particle_frame(0);
@@ -191,6 +193,54 @@ TEST(CommandLine, UnknownOptionIsABadArgumentAndHelpSucceeds) {
     Process help({bin("coordinator"), "--help"}, dir / "help.log");
     EXPECT_EQ(help.wait(30s), 0);
     EXPECT_NE(help.log().find("Exit codes"), std::string::npos);
+}
+
+// configs/pour_box.yaml, the walls example: 600 beads poured into an open box (an inverted box
+// wall), in vacuum, through the whole stack. Checked against what must hold physically:
+//  - no particle leaves the box or sinks into its walls (the SDF contact holds them);
+//  - the pour comes to rest;
+//  - the whole_box probe keeps every particle (mass conservation), and the bed's mean solid
+//    fraction falls in the range of random sphere packings.
+TEST(PourBoxScene, PourComesToRestInsideTheBoxAsARandomPacking) {
+    TempDir dir;
+    const auto r = run_scene(dir, "configs/pour_box.yaml", {});
+    ASSERT_EQ(r.code, 0) << r.log;
+    io::ResultsReader results(dir / "out/results.h5");
+    const auto last = results.particle_frame(results.particle_frame_count() - 1);
+    ASSERT_EQ(last.id.size(), 600u);
+    constexpr double kSide = 0.01;  // m, the box's inner width (configs/pour_box.yaml)
+    double volume = 0, sum_z = 0, max_speed = 0, max_wall_overlap = 0;
+    for (std::size_t i = 0; i < last.id.size(); ++i) {
+        const double rad = last.radius[i];
+        const double* x = &last.position[3 * i];
+        for (int a = 0; a < 2; ++a)
+            max_wall_overlap =
+                std::max({max_wall_overlap, (rad - x[a]) / rad, (x[a] + rad - kSide) / rad});
+        max_wall_overlap = std::max(max_wall_overlap, (rad - x[2]) / rad);
+        const double* v = &last.velocity[3 * i];
+        max_speed = std::max(max_speed, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+        volume += 4.0 / 3.0 * std::numbers::pi * rad * rad * rad;
+        sum_z += x[2];
+    }
+    // Resting overlaps: the bed's weight over ~6 layers is ~6 m g = 8e-5 N per contact, an
+    // overlap F/k = 4e-7 m = 0.08 % of r at k = 200 N/m; force chains carry a few times the mean.
+    // 1 % of r is far above that and far below a particle pushed into a wall.
+    EXPECT_LT(max_wall_overlap, 0.01);
+    // At rest: below 1 % of the impact speed sqrt(2 g h) = 0.7 m/s of the pour.
+    EXPECT_LT(max_speed, 0.007);
+    // A bed of height H has mean centre height H/2, so its solid fraction is V / (A 2 <z>).
+    // Random sphere packings lie between random loose (~0.55) and random close (0.64) packing;
+    // walls 10 diameters apart loosen the layer next to them (about 0.5 d of each face at
+    // ~0.4), which lowers a bed's mean by up to ~0.05: [0.50, 0.64].
+    const double phi = volume / (kSide * kSide * 2.0 * sum_z / 600.0);
+    EXPECT_GT(phi, 0.50);
+    EXPECT_LT(phi, 0.64);
+    // Every sample of the whole-box probe holds all 600 particles.
+    const auto whole = results.probe_series("whole_box");
+    ASSERT_GT(whole.size(), 100u);
+    for (std::size_t k = 0; k < whole.size(); ++k)
+        ASSERT_EQ(whole.count[k], 600) << "sample " << k;
+    EXPECT_EQ(r.summary["probes"]["whole_box"]["count"], 600);
 }
 
 }  // namespace
