@@ -2,3 +2,8 @@
 add_executable(exchange_bench exchange_bench.cpp)
 target_link_libraries(exchange_bench PRIVATE granair_messaging test_support CLI11::CLI11
                       nlohmann_json::nlohmann_json granair_warnings)
+
+# DEM pour vs LIGGGHTS (issue 3, point 9): bench/run_dem_bench.py runs both.
+add_executable(dem_pour_bench dem_pour_bench.cpp)
+target_link_libraries(dem_pour_bench PRIVATE dem_physics granair_geometry CLI11::CLI11
+                      nlohmann_json::nlohmann_json granair_warnings)
