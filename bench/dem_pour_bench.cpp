@@ -16,7 +16,8 @@
 //
 // Timed: only DemModel::step(), `--steps` of them after `--warmup` untimed ones; the model's
 // construction (neighbour grid, first forces) is not timed. With --reps R the whole run (setup
-// included, untimed) is repeated and the median is reported.
+// included, untimed) is repeated and the fastest is reported (on a shared machine other processes
+// only ever slow a run down), with the median beside it.
 //
 // Memory: the process's resident set before anything is allocated and its peak (VmHWM) at the end.
 //
@@ -249,7 +250,7 @@ int main(int argc, char** argv) {
     app.add_option("--steps", o.steps, "timed steps (default 2000)");
     app.add_option("--warmup", o.warmup, "untimed steps before them (default 0)");
     app.add_option("--threads", o.threads, "DEM threads (default 1; 0: every core)");
-    app.add_option("--reps", o.reps, "repeat the run, report the median (default 1)");
+    app.add_option("--reps", o.reps, "repeat the run, report the fastest (default 1)");
     app.add_option("--seed", o.seed, "fill() seed; velocities use seed + 1 (default 1)");
     app.add_option("--dt", o.dt, "time step, s (default 2e-6)");
     app.add_option("--kn", o.k_n, "normal stiffness, N/m (default 2000)");
@@ -276,7 +277,8 @@ int main(int argc, char** argv) {
         std::vector<RepResult> sorted = reps;
         std::sort(sorted.begin(), sorted.end(),
                   [](const RepResult& a, const RepResult& b) { return a.seconds < b.seconds; });
-        const RepResult& med = sorted[sorted.size() / 2];
+        const RepResult& med = sorted.front();  // the fastest
+        const double median_seconds = sorted[sorted.size() / 2].seconds;
         const long long peak = proc_status_bytes("VmHWM");
         const double particle_steps =
             static_cast<double>(o.particles) * static_cast<double>(o.steps);
@@ -291,6 +293,7 @@ int main(int argc, char** argv) {
             {"warmup", o.warmup},
             {"reps", reps.size()},
             {"seconds", med.seconds},
+            {"seconds_median", median_seconds},
             {"seconds_all", nlohmann::json::array()},
             {"particle_steps_per_s", rate},
             {"particle_steps_per_s_per_thread", rate / std::max(1, o.threads)},

@@ -180,7 +180,7 @@ class Bench:
             runs[-1]["cpu_percent"] = LAST_CPU["percent"]
         os.remove(data)
         runs.sort(key=lambda r: r["seconds"])
-        r = dict(runs[len(runs) // 2])
+        r = dict(runs[0])  # the fastest, as dem_pour_bench reports
         r["reps"] = reps
         r["seconds_all"] = [x["seconds"] for x in runs]
         r["setup"] = v
@@ -238,10 +238,12 @@ def main():
     ap.add_argument("--particles", type=int, default=20000)
     ap.add_argument("--steps", type=int, default=20000, help="steps of the comparison (from the start)")
     ap.add_argument("--threads", default="1,2", help="dem-node thread counts of the comparison")
+    ap.add_argument("--reps", type=int, default=3,
+                    help="interleaved repetitions of the comparison; the fastest is reported")
     ap.add_argument("--curve", default="1000,10000,100000,1000000")
     ap.add_argument("--curve-steps", type=int, default=500)
     ap.add_argument("--curve-target", type=float, default=2e7,
-                    help="particle-steps per curve point: small N are repeated (median)")
+                    help="particle-steps per curve point: small N are repeated (fastest)")
     ap.add_argument("--no-liggghts-curve", action="store_true")
     ap.add_argument("--layers", type=int, default=10)
     ap.add_argument("--gap", type=float, default=0.05)
@@ -257,7 +259,7 @@ def main():
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "h3", "dem_bench"))
     args = ap.parse_args()
     if args.quick:
-        args.steps, args.curve, args.curve_steps = 500, "1000,10000", 200
+        args.steps, args.curve, args.curve_steps, args.reps = 500, "1000,10000", 200, 2
     b = Bench(args)
     t_start = time.monotonic()
     env = {"date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
@@ -276,10 +278,23 @@ def main():
 
     n, steps = args.particles, args.steps
     print("1. the comparison: N=%d, %d steps" % (n, steps), flush=True)
-    lig = b.liggghts(n, steps)
-    dems = {}
-    for t in [int(x) for x in args.threads.split(",")]:
-        dems[t] = b.dem(n, steps, t)
+    # Interleaved repetitions (LIGGGHTS, dem-node 1 thread, 2 threads, again ...); the fastest
+    # of each code is reported: on a shared machine other processes only ever slow a run down.
+    threads = [int(x) for x in args.threads.split(",")]
+    lig_runs, dem_runs = [], {t: [] for t in threads}
+    for rep in range(args.reps):
+        print(" repetition %d of %d" % (rep + 1, args.reps), flush=True)
+        lig_runs.append(b.liggghts(n, steps))
+        for t in threads:
+            dem_runs[t].append(b.dem(n, steps, t))
+    def best(runs):
+        r = dict(min(runs, key=lambda x: x["seconds"]))
+        r["seconds_reps"] = [x["seconds"] for x in runs]
+        r["loadavg_reps"] = [x["loadavg_before"] for x in runs]
+        r["cpu_percent_reps"] = [x.get("cpu_percent") for x in runs]
+        return r
+    lig = best(lig_runs)
+    dems = {t: best(dem_runs[t]) for t in threads}
     comparison = {"liggghts": lig, "dem_node": dems,
                   "ratio_1thread_vs_liggghts": dems[1]["particle_steps_per_s_per_core"] / lig["particle_steps_per_s_per_core"] if 1 in dems else None,
                   "speedup_2threads": dems[2]["particle_steps_per_s"] / dems[1]["particle_steps_per_s"] if 1 in dems and 2 in dems else None}
@@ -366,6 +381,12 @@ def markdown(r):
     for t, d in sorted(c["dem_node"].items(), key=lambda kv: int(kv[0])):
         row("dem-node, %s thread%s" % (t, "" if int(t) == 1 else "s"), d)
     L.append("")
+    L.append("Fastest of %d interleaved repetitions; all (s): LIGGGHTS %s; %s.\n" % (
+        o.get("reps", 1), ", ".join("%.2f" % x for x in lig.get("seconds_reps", [lig["seconds"]])),
+        "; ".join("dem-node %s thread%s %s" % (t, "" if int(t) == 1 else "s",
+                  ", ".join("%.2f" % x for x in d.get("seconds_reps", [d["seconds"]])))
+                  for t, d in sorted(c["dem_node"].items(), key=lambda kv: int(kv[0])))))
+    L.append("")
     L.append("CPU %: the share of cores the whole process got (/usr/bin/time); below 100 per "
              "thread, other processes took the cores and the figure is noisy.\n")
     if c["ratio_1thread_vs_liggghts"] is not None:
@@ -375,7 +396,7 @@ def markdown(r):
     L.append("")
     if r["curve"]:
         L.append("Cost curve: %d steps from the start at every N (the same pour, footprint scaled "
-                 "with N), median of the repetitions; dem-node on 1 thread.\n" % o["curve_steps"])
+                 "with N), fastest of the repetitions; dem-node on 1 thread.\n" % o["curve_steps"])
         L.append("| particles | reps | dem-node ns/particle-step | dem-node contacts/particle | "
                  "LIGGGHTS ns/particle-step | LIGGGHTS contacts/particle | dem-node peak RSS | LIGGGHTS peak RSS | "
                  "load before | CPU % (dem-node, LIGGGHTS) |")
