@@ -58,6 +58,7 @@ struct ContactParams {
     double zeta;
     double damping_n;  // 2 zeta sqrt(k_n)
     double damping_t;  // 2 zeta sqrt(kTangentialMassRatio k_t)
+    double inv_k_t;    // 1 / k_t
 };
 
 // The two pairings a scene sets separately.
@@ -136,9 +137,17 @@ inline TangentialForce tangential_force(const ContactParams& p, double eta_t, do
     const double old_length2 = xi.squaredNorm();
     TangentialForce out;
     if (old_length2 > 0) {
-        xi -= xi.dot(normal) * normal;
-        const double projected2 = xi.squaredNorm();
-        if (projected2 > 0) xi *= std::sqrt(old_length2 / projected2);
+        // Out-of-plane part xi_n; the rescale sqrt(|xi|^2 / (|xi|^2 - xi_n^2)) differs from 1 by
+        // xi_n^2 / (2 |xi|^2): below 1e-12 it is skipped (a relative change of |xi| under 5e-13
+        // per step; a contact lasts far fewer than 1e9 steps), which spares a division and a
+        // square root in the usual case of a normal that turns little per step.
+        const double xi_n = xi.dot(normal);
+        xi -= xi_n * normal;
+        const double xi_n2 = xi_n * xi_n;
+        if (xi_n2 > 2e-12 * old_length2) {
+            const double projected2 = old_length2 - xi_n2;
+            if (projected2 > 0) xi *= std::sqrt(old_length2 / projected2);
+        }
     }
     // (2)-(3) Accumulate the tangential displacement; spring-dashpot trial force.
     xi += v_t * dt;
@@ -149,7 +158,7 @@ inline TangentialForce tangential_force(const ContactParams& p, double eta_t, do
     if (trial2 > limit * limit) {
         out.sliding = true;
         out.force *= limit / std::sqrt(trial2);
-        xi = -(out.force + eta_t * v_t) / p.k_t;
+        xi = -(out.force + eta_t * v_t) * p.inv_k_t;
     }
     return out;
 }
@@ -158,9 +167,11 @@ inline TangentialForce tangential_force(const ContactParams& p, double eta_t, do
 // eq. (5) with k_n and m_eff, eta_t by eq. (5) with k_t and kTangentialMassRatio m_eff (the same
 // damping ratio zeta as the normal motion for solid spheres). Not in contact (delta <= 0): zero
 // force and the history is reset.
-inline ContactForce compute_contact(const ContactParams& p, const ContactGeometry& g,
-                                    const RelativeMotion& motion, double m_eff, double dt,
-                                    TangentialHistory& history) {
+[[gnu::always_inline]] inline ContactForce compute_contact(const ContactParams& p,
+                                                           const ContactGeometry& g,
+                                                           const RelativeMotion& motion,
+                                                           double m_eff, double dt,
+                                                           TangentialHistory& history) {
     ContactForce out;
     if (g.overlap <= 0) {
         history.displacement.setZero();

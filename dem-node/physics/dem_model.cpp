@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -24,6 +25,20 @@ bool is_at_rest(const geometry::Motion& motion) {
                        [](const geometry::VelocityKnot& k) { return k.velocity.isZero(0.0); });
 }
 
+// Interleaves the low 21 bits of x, y and z: x0 y0 z0 x1 y1 z1 ... (the Morton code).
+std::uint64_t spread_bits(std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+}
+std::uint64_t morton3(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+    return spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
+}
+
 // A contact force on j that a thread could not write itself (j belongs to another thread).
 struct Deferred {
     std::int32_t slot;
@@ -41,9 +56,23 @@ double shortest_contact_duration(const ContactSettings& contacts, double min_mas
                     core::contact_duration(pw.k_n, min_mass, pw.e));
 }
 
+// Scratch kept between rebuilds: nothing is allocated once the sizes settle (a fresh page costs
+// ~10 us to fault in on a VM, which at 1e6 particles would dominate a rebuild).
 struct DemModel::Impl {
     std::vector<std::vector<Deferred>> deferred;  // per thread, reused
     std::vector<std::int32_t> thread_first;       // slot ranges of the pair loop, threads + 1
+    std::vector<std::int64_t> cell_of;
+    std::vector<std::uint64_t> key;
+    std::vector<std::int32_t> order, order_tmp;
+    std::vector<std::uint64_t> ids;
+    Eigen::Matrix3Xd scratch3;
+    Eigen::VectorXd scratch1;
+    // The previous list and histories while the new ones are built.
+    std::vector<std::int32_t> old_row_start, old_neighbor, old_wall_row_start, old_wall_candidate;
+    std::vector<TangentialHistory> old_history, old_wall_history;
+    std::vector<std::vector<std::int32_t>> rows_of_thread, count_of_thread;
+    std::vector<std::vector<std::int32_t>> walls_of_thread;
+    std::vector<std::vector<TangentialHistory>> wall_history_of_thread;
 };
 
 DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::vector<Wall> walls)
@@ -85,6 +114,9 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
                       " s, the limit for the lightest particle (m = ", min_mass,
                       " kg; contact duration t_c = ", t_c, " s)");
 
+    // Equal spheres share one sqrt(m_eff) (the pair loop's only per-contact square root besides
+    // the distance).
+    if (radius_.maxCoeff() == radius_.minCoeff()) mono_sqrt_m_eff_ = std::sqrt(0.5 * mass_[0]);
     skin_ = params.skin > 0 ? params.skin : 0.2 * radius_.maxCoeff();
     threads_ = params.threads > 0 ? params.threads : omp_get_max_threads();
     impl_ = std::make_unique<Impl>();
@@ -151,6 +183,8 @@ void DemModel::rebuild_neighbors(double wall_time) {
     const double cells_wanted =
         (extent.x() / cell + 1) * (extent.y() / cell + 1) * (extent.z() / cell + 1);
     if (cells_wanted > budget) cell *= std::cbrt(cells_wanted / budget);
+    // Morton codes hold 21 bits per axis.
+    cell = std::max(cell, extent.maxCoeff() / static_cast<double>((1 << 21) - 2));
     std::int64_t dims[3];
     for (int a = 0; a < 3; ++a)
         dims[a] = static_cast<std::int64_t>(extent[a] / cell) + 1;
@@ -161,40 +195,68 @@ void DemModel::rebuild_neighbors(double wall_time) {
         return std::clamp<std::int64_t>(c, 0, dims[a] - 1);
     };
 
-    // Counting sort of the slots by cell: the new slot order.
-    std::vector<std::int64_t> cell_of(static_cast<std::size_t>(n));
-    cell_start_.assign(static_cast<std::size_t>(cell_count + 1), 0);
+    // The new slot order: particles sorted by the Morton (Z-order) code of their cell, so that
+    // the particles of a cell are contiguous and nearby cells are near in memory at every scale.
+    // (Row-major cell order would put the cells above a particle a whole layer away: at 1e6
+    // particles, megabytes, out of cache.) LSD radix sort, 11 bits per pass: O(N).
+    Impl& w = *impl_;
+    int bits = 1;
+    while ((std::int64_t{1} << bits) < std::max({dims[0], dims[1], dims[2]}))
+        ++bits;
+    w.cell_of.resize(static_cast<std::size_t>(n));
+    w.key.resize(static_cast<std::size_t>(n));
+    w.order.resize(static_cast<std::size_t>(n));
+    w.order_tmp.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for num_threads(threads_) schedule(static)
     for (std::int32_t s = 0; s < n; ++s) {
-        const std::int64_t c =
-            cell_coord(position_(0, s), 0) +
-            dims[0] * (cell_coord(position_(1, s), 1) + dims[1] * cell_coord(position_(2, s), 2));
-        cell_of[s] = c;
-        ++cell_start_[c + 1];
+        const std::int64_t cx = cell_coord(position_(0, s), 0), cy = cell_coord(position_(1, s), 1),
+                           cz = cell_coord(position_(2, s), 2);
+        w.cell_of[s] = cx + dims[0] * (cy + dims[1] * cz);
+        w.key[s] = morton3(static_cast<std::uint64_t>(cx), static_cast<std::uint64_t>(cy),
+                           static_cast<std::uint64_t>(cz));
+        w.order[s] = s;
     }
-    for (std::int64_t c = 0; c < cell_count; ++c)
-        cell_start_[c + 1] += cell_start_[c];
-    std::vector<std::int32_t> order(static_cast<std::size_t>(n));  // new slot -> old slot
-    {
-        std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    constexpr int kDigit = 11;
+    for (int shift = 0; shift < 3 * bits; shift += kDigit) {
+        std::array<std::int32_t, (1 << kDigit) + 1> count{};
         for (std::int32_t s = 0; s < n; ++s)
-            order[fill[cell_of[s]]++] = s;
+            ++count[((w.key[w.order[s]] >> shift) & ((1 << kDigit) - 1)) + 1];
+        for (std::size_t d = 1; d < count.size(); ++d)
+            count[d] += count[d - 1];
+        for (std::int32_t s = 0; s < n; ++s) {
+            const std::int32_t o = w.order[s];
+            w.order_tmp[count[(w.key[o] >> shift) & ((1 << kDigit) - 1)]++] = o;
+        }
+        w.order.swap(w.order_tmp);
     }
-    std::vector<std::int32_t> new_of_old(static_cast<std::size_t>(n));
-    for (std::int32_t s = 0; s < n; ++s)
-        new_of_old[order[s]] = s;
+    std::vector<std::int32_t>& order = w.order;  // new slot -> old slot
+    // Each cell's slots [cell_begin, cell_end).
+    cell_begin_.assign(static_cast<std::size_t>(cell_count), 0);
+    cell_end_.assign(static_cast<std::size_t>(cell_count), 0);
+    for (std::int32_t s = 0; s < n;) {
+        const std::int64_t c = w.cell_of[order[s]];
+        std::int32_t e = s + 1;
+        while (e < n && w.cell_of[order[e]] == c)
+            ++e;
+        cell_begin_[c] = s;
+        cell_end_[c] = e;
+        s = e;
+    }
 
-    // Permute every per-slot array.
+    // Permute every per-slot array (into the scratch, which then holds the old storage).
     auto permute3 = [&](Eigen::Matrix3Xd& m) {
-        Eigen::Matrix3Xd out(3, n);
+        w.scratch3.resize(3, n);
+#pragma omp parallel for num_threads(threads_) schedule(static)
         for (std::int32_t s = 0; s < n; ++s)
-            out.col(s) = m.col(order[s]);
-        m.swap(out);
+            w.scratch3.col(s) = m.col(order[s]);
+        m.swap(w.scratch3);
     };
     auto permute1 = [&](Eigen::VectorXd& v) {
-        Eigen::VectorXd out(n);
+        w.scratch1.resize(n);
+#pragma omp parallel for num_threads(threads_) schedule(static)
         for (std::int32_t s = 0; s < n; ++s)
-            out[s] = v[order[s]];
-        v.swap(out);
+            w.scratch1[s] = v[order[s]];
+        v.swap(w.scratch1);
     };
     permute3(position_);
     permute3(velocity_);
@@ -206,26 +268,33 @@ void DemModel::rebuild_neighbors(double wall_time) {
     permute1(inv_mass_);
     permute1(inv_inertia_);
     permute1(volume_);
-    {
-        std::vector<std::uint64_t> ids(static_cast<std::size_t>(n));
-        for (std::int32_t s = 0; s < n; ++s) {
-            ids[s] = id_[order[s]];
-            slot_of_id_[ids[s]] = s;
-        }
-        id_.swap(ids);
+    w.ids.resize(static_cast<std::size_t>(n));
+    for (std::int32_t s = 0; s < n; ++s) {
+        w.ids[s] = id_[order[s]];
+        slot_of_id_[w.ids[s]] = s;
     }
+    id_.swap(w.ids);
 
-    // The pairs: row s lists the slots j > s within r_s + r_j + skin.
-    const std::vector<std::int32_t> old_row_start = std::move(row_start_);
-    const std::vector<std::int32_t> old_neighbor = std::move(neighbor_);
-    const std::vector<TangentialHistory> old_history = std::move(pair_history_);
-    const std::vector<std::int32_t> old_wall_row_start = std::move(wall_row_start_);
-    const std::vector<std::int32_t> old_wall_candidate = std::move(wall_candidate_);
-    const std::vector<TangentialHistory> old_wall_history = std::move(wall_history_);
+    // The pairs: row s lists the slots j > s within r_s + r_j + skin. The old list and
+    // histories move to the scratch (swap: both keep their storage).
+    row_start_.swap(w.old_row_start);
+    neighbor_.swap(w.old_neighbor);
+    pair_history_.swap(w.old_history);
+    wall_row_start_.swap(w.old_wall_row_start);
+    wall_candidate_.swap(w.old_wall_candidate);
+    wall_history_.swap(w.old_wall_history);
+    const std::vector<std::int32_t>& old_row_start = w.old_row_start;
+    const std::vector<std::int32_t>& old_neighbor = w.old_neighbor;
+    const std::vector<TangentialHistory>& old_history = w.old_history;
+    const std::vector<std::int32_t>& old_wall_row_start = w.old_wall_row_start;
+    const std::vector<std::int32_t>& old_wall_candidate = w.old_wall_candidate;
+    const std::vector<TangentialHistory>& old_wall_history = w.old_wall_history;
     const bool have_old = !old_row_start.empty();
 
-    std::vector<std::vector<std::int32_t>> rows_of_thread(static_cast<std::size_t>(threads_));
-    std::vector<std::vector<std::int32_t>> count_of_thread(static_cast<std::size_t>(threads_));
+    std::vector<std::vector<std::int32_t>>& rows_of_thread = w.rows_of_thread;
+    std::vector<std::vector<std::int32_t>>& count_of_thread = w.count_of_thread;
+    rows_of_thread.resize(static_cast<std::size_t>(threads_));
+    count_of_thread.resize(static_cast<std::size_t>(threads_));
     std::vector<std::int32_t> first(static_cast<std::size_t>(threads_ + 1));
     for (int t = 0; t <= threads_; ++t)
         first[t] = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / threads_);
@@ -254,16 +323,18 @@ void DemModel::rebuild_neighbors(double wall_time) {
                 for (std::int64_t dy = -1; dy <= 1; ++dy) {
                     const std::int64_t y = c[1] + dy;
                     if (y < 0 || y >= dims[1]) continue;
-                    const std::int64_t x0 = std::max<std::int64_t>(c[0] - 1, 0);
-                    const std::int64_t x1 = std::min<std::int64_t>(c[0] + 1, dims[0] - 1);
-                    // Cells x0..x1 of this row are contiguous in slot order.
-                    const std::int64_t base = dims[0] * (y + dims[1] * z);
-                    std::int32_t j = std::max(cell_start_[base + x0], i + 1);
-                    const std::int32_t end = cell_start_[base + x1 + 1];
-                    for (; j < end; ++j) {
-                        ++checks;
-                        const double cut = reach + radius_[j];
-                        if ((position_.col(j) - xi).squaredNorm() < cut * cut) list.push_back(j);
+                    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                        const std::int64_t x = c[0] + dx;
+                        if (x < 0 || x >= dims[0]) continue;
+                        const std::int64_t cell_index = x + dims[0] * (y + dims[1] * z);
+                        const std::int32_t end = cell_end_[cell_index];
+                        for (std::int32_t j = std::max(cell_begin_[cell_index], i + 1); j < end;
+                             ++j) {
+                            ++checks;
+                            const double cut = reach + radius_[j];
+                            if ((position_.col(j) - xi).squaredNorm() < cut * cut)
+                                list.push_back(j);
+                        }
                     }
                 }
             }
@@ -284,6 +355,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // Tangential histories survive the rebuild: a pair (a, b) with a < b in old slots sat in old
     // row a.
     pair_history_.assign(neighbor_.size(), TangentialHistory{});
+    pair_touching_.assign(neighbor_.size(), 0);
     if (have_old) {
 #pragma omp parallel for num_threads(threads_) schedule(static)
         for (std::int32_t i = 0; i < n; ++i) {
@@ -293,6 +365,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
                 for (std::int32_t q = old_row_start[a]; q < old_row_start[a + 1]; ++q) {
                     if (old_neighbor[q] == b) {
                         pair_history_[k] = old_history[q];
+                        pair_touching_[k] = !old_history[q].displacement.isZero(0.0);
                         break;
                     }
                 }
@@ -307,32 +380,49 @@ void DemModel::rebuild_neighbors(double wall_time) {
     wall_candidate_.clear();
     wall_history_.clear();
     if (walls > 0) {
-        std::vector<std::uint8_t> near(static_cast<std::size_t>(n) * walls, 0);
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t i = 0; i < n; ++i)
-            for (std::int32_t w = 0; w < walls; ++w)
-                near[static_cast<std::size_t>(i) * walls + w] =
-                    wall_sdf_[w].distance(position_.col(i), wall_time) < radius_[i] + skin_;
-        for (std::int32_t i = 0; i < n; ++i) {
-            for (std::int32_t w = 0; w < walls; ++w) {
-                if (!near[static_cast<std::size_t>(i) * walls + w]) continue;
-                wall_candidate_.push_back(w);
-                TangentialHistory h;
-                if (have_old) {
-                    const std::int32_t o = order[i];
-                    for (std::int32_t q = old_wall_row_start[o]; q < old_wall_row_start[o + 1]; ++q)
-                        if (old_wall_candidate[q] == w) h = old_wall_history[q];
+        w.walls_of_thread.resize(static_cast<std::size_t>(threads_));
+        w.wall_history_of_thread.resize(static_cast<std::size_t>(threads_));
+#pragma omp parallel num_threads(threads_)
+        {
+            const int t = omp_get_thread_num();
+            auto& list = w.walls_of_thread[t];
+            auto& histories = w.wall_history_of_thread[t];
+            list.clear();
+            histories.clear();
+            for (std::int32_t i = first[t]; i < first[t + 1]; ++i) {
+                for (std::int32_t k = 0; k < walls; ++k) {
+                    if (!(wall_sdf_[k].distance(position_.col(i), wall_time) < radius_[i] + skin_))
+                        continue;
+                    list.push_back(k);
+                    TangentialHistory h;
+                    if (have_old) {
+                        const std::int32_t o = order[i];
+                        for (std::int32_t q = old_wall_row_start[o]; q < old_wall_row_start[o + 1];
+                             ++q)
+                            if (old_wall_candidate[q] == k) h = old_wall_history[q];
+                    }
+                    histories.push_back(h);
                 }
-                wall_history_.push_back(h);
+                wall_row_start_[i + 1] = static_cast<std::int32_t>(list.size());  // within t
             }
-            wall_row_start_[i + 1] = static_cast<std::int32_t>(wall_candidate_.size());
+        }
+        // Thread-local row ends -> global CSR offsets.
+        std::int32_t offset = 0;
+        for (int t = 0; t < threads_; ++t) {
+            for (std::int32_t i = first[t]; i < first[t + 1]; ++i)
+                wall_row_start_[i + 1] += offset;
+            offset += static_cast<std::int32_t>(w.walls_of_thread[t].size());
+            wall_candidate_.insert(wall_candidate_.end(), w.walls_of_thread[t].begin(),
+                                   w.walls_of_thread[t].end());
+            wall_history_.insert(wall_history_.end(), w.wall_history_of_thread[t].begin(),
+                                 w.wall_history_of_thread[t].end());
         }
     }
 
     position_at_build_ = position_;
     wall_shift_at_build_.clear();
-    for (const Wall& w : walls_)
-        wall_shift_at_build_.push_back(w.motion.displacement(wall_time));
+    for (const Wall& wall : walls_)
+        wall_shift_at_build_.push_back(wall.motion.displacement(wall_time));
 
     // Balance the pair loop: equal numbers of pairs per thread.
     impl_->thread_first.assign(static_cast<std::size_t>(threads_ + 1), n);
@@ -396,24 +486,31 @@ void DemModel::compute_forces(double wall_time) {
                 const Vec3 d = xi - position_.col(j);
                 const double rsum = ri + radius_[j];
                 const double dist2 = d.squaredNorm();
-                TangentialHistory& history = pair_history_[k];
                 if (dist2 >= rsum * rsum) {
-                    if (!history.displacement.isZero(0.0)) history.displacement.setZero();
+                    // Apart: the history restarts (read only if the pair touched last step).
+                    if (pair_touching_[k]) {
+                        pair_history_[k].displacement.setZero();
+                        pair_touching_[k] = 0;
+                    }
                     continue;
                 }
                 ++contacts;
+                pair_touching_[k] = 1;
+                TangentialHistory& history = pair_history_[k];
                 // compute_contact() for two spheres, with the arms -r_i n and +r_j n folded in:
                 // v_c = (v_i - v_j) - (r_i w_i + r_j w_j) x n, torques -r n x F_t on both.
                 const double rj = radius_[j];
                 const double dist = std::sqrt(dist2);
-                const Vec3 normal = d / dist;
+                const Vec3 normal = d * (1.0 / dist);
                 const double overlap = rsum - dist;
                 const Vec3 v_c =
                     (velocity_.col(i) - velocity_.col(j)) -
                     (ri * angular_velocity_.col(i) + rj * angular_velocity_.col(j)).cross(normal);
                 const double v_n = v_c.dot(normal);
                 const Vec3 v_t = v_c - v_n * normal;
-                const double sqrt_m = std::sqrt(1.0 / (inv_mass_[i] + inv_mass_[j]));
+                const double sqrt_m = mono_sqrt_m_eff_ > 0
+                                          ? mono_sqrt_m_eff_
+                                          : std::sqrt(1.0 / (inv_mass_[i] + inv_mass_[j]));
                 const double f_n = normal_force(pp, pp.damping_n * sqrt_m, overlap, v_n);
                 const Vec3 f_t =
                     tangential_force(pp, pp.damping_t * sqrt_m, f_n, normal, v_t, dt, history)
@@ -486,38 +583,72 @@ Vec3 DemModel::fluid_force(std::int32_t slot) const {
     return f;
 }
 
-void DemModel::kick(double h) {
+namespace {
+// Runs kick_one(i) for every slot, then, if drift > 0, x += drift v; returns the largest squared
+// shift since the last neighbour build and the number of non-finite shifts.
+struct KickResult {
+    double shift2 = 0;
+    std::int64_t non_finite = 0;
+};
+template <class KickOne>
+KickResult kick_all(std::int32_t n, int threads, double drift, Eigen::Matrix3Xd& x,
+                    const Eigen::Matrix3Xd& v, const Eigen::Matrix3Xd& x_at_build,
+                    const KickOne& kick_one) {
+    double shift2 = 0;
+    std::int64_t non_finite = 0;
+    if (drift > 0) {
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : shift2) \
+    reduction(+ : non_finite)
+        for (std::int32_t i = 0; i < n; ++i) {
+            kick_one(i);
+            x.col(i) += drift * v.col(i);
+            const double d2 = (x.col(i) - x_at_build.col(i)).squaredNorm();
+            shift2 = std::max(shift2, d2);
+            non_finite += !std::isfinite(d2);
+        }
+    } else {
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (std::int32_t i = 0; i < n; ++i)
+            kick_one(i);
+    }
+    return {shift2, non_finite};
+}
+}  // namespace
+
+DemModel::Drift DemModel::kick(double h, double drift) {
     const auto n = static_cast<std::int32_t>(size());
     const bool fluid = !grad_p_.empty() || fixed_force_.cols() > 0 || drag_;
+    KickResult r;
     if (drag_) {
         // m dv/dt = F + beta (u - v) with F, beta and u held over the half step: the exact
         // solution, v(h) = E v + (1 - E) u + phi h F / m with a = h beta / m, E = exp(-a) and
         // phi = (1 - E) / a. Stable for any m / beta (a particle whose relaxation time is below
         // the step goes straight to its terminal velocity u + F / beta), exact for slow drag.
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t i = 0; i < n; ++i) {
-            const auto id = static_cast<Eigen::Index>(id_[i]);
-            const double a = drag_->beta[id] * inv_mass_[i] * h;
-            const double decay = std::exp(-a);
-            const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
-            velocity_.col(i) = decay * velocity_.col(i) +
-                               (1.0 - decay) * drag_->gas_velocity.col(id) +
-                               (phi * h * inv_mass_[i]) * (force_.col(i) + fluid_force(i));
-            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-        }
+        r = kick_all(
+            n, threads_, drift, position_, velocity_, position_at_build_, [&](std::int32_t i) {
+                const auto id = static_cast<Eigen::Index>(id_[i]);
+                const double a = drag_->beta[id] * inv_mass_[i] * h;
+                const double decay = std::exp(-a);
+                const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
+                velocity_.col(i) = decay * velocity_.col(i) +
+                                   (1.0 - decay) * drag_->gas_velocity.col(id) +
+                                   (phi * h * inv_mass_[i]) * (force_.col(i) + fluid_force(i));
+                angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+            });
     } else if (fluid) {
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t i = 0; i < n; ++i) {
-            velocity_.col(i) += h * inv_mass_[i] * (force_.col(i) + fluid_force(i));
-            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-        }
+        r = kick_all(n, threads_, drift, position_, velocity_, position_at_build_,
+                     [&](std::int32_t i) {
+                         velocity_.col(i) += h * inv_mass_[i] * (force_.col(i) + fluid_force(i));
+                         angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+                     });
     } else {
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t i = 0; i < n; ++i) {
-            velocity_.col(i) += h * inv_mass_[i] * force_.col(i);
-            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-        }
+        r = kick_all(n, threads_, drift, position_, velocity_, position_at_build_,
+                     [&](std::int32_t i) {
+                         velocity_.col(i) += h * inv_mass_[i] * force_.col(i);
+                         angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+                     });
     }
+    return {r.shift2, r.non_finite};
 }
 
 void DemModel::advance(bool move_clock) {
@@ -528,23 +659,13 @@ void DemModel::advance(bool move_clock) {
         compute_forces(wall_now);
         first_forces_ = false;
     }
-    kick(0.5 * dt);
-    const auto n = static_cast<std::int32_t>(size());
-    double shift2 = 0;
-    std::int64_t non_finite = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : shift2) \
-    reduction(+ : non_finite)
-    for (std::int32_t i = 0; i < n; ++i) {
-        position_.col(i) += dt * velocity_.col(i);
-        const double d2 = (position_.col(i) - position_at_build_.col(i)).squaredNorm();
-        shift2 = std::max(shift2, d2);
-        non_finite += !std::isfinite(d2);
-    }
+    // Half kick and drift in one pass over the particles.
+    const Drift d = kick(0.5 * dt, dt);
     if (move_clock) time_ += dt;
     // A non-finite position forces a rebuild, which names the particle.
-    if (non_finite > 0 || needs_rebuild(shift2, wall_next)) rebuild_neighbors(wall_next);
+    if (d.non_finite > 0 || needs_rebuild(d.shift2, wall_next)) rebuild_neighbors(wall_next);
     compute_forces(wall_next);
-    kick(0.5 * dt);
+    kick(0.5 * dt, 0.0);
     ++counters_.steps;
 }
 

@@ -18,9 +18,9 @@
 // of oscillating).
 //
 // Storage is structure-of-arrays, 3 x N column-major matrices: particle s's position is
-// position().col(s). Slots are reordered along the neighbour grid at each neighbour-list rebuild
-// (cache locality); id()[s] is the stable id of slot s (ids are 0..N-1, assigned at creation).
-// Use by_id() for arrays in id order.
+// position().col(s). Slots are reordered at each neighbour-list rebuild, in the Morton order of
+// their cells (cache locality at every scale); id()[s] is the stable id of slot s (ids are 0..N-1,
+// assigned at creation). Use by_id() for arrays in id order.
 //
 // Threads: the pair loop, wall contacts and integration run on `threads` OpenMP threads. Results
 // with different thread counts agree to round-off (the force sums are added in another order).
@@ -161,7 +161,12 @@ class DemModel {
     bool needs_rebuild(double max_particle_shift2, double wall_time) const;
     void compute_forces(double wall_time);      // contacts and gravity into force_, torque_
     Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
-    void kick(double half_dt);
+    struct Drift {
+        double shift2;            // largest squared shift since the last neighbour build
+        std::int64_t non_finite;  // particles with a non-finite shift
+    };
+    // v += h F/m, w += h T/I (fluid forces and drag included); then x += drift v if drift > 0.
+    Drift kick(double h, double drift);
 
     std::unique_ptr<Impl> impl_;
 
@@ -176,11 +181,13 @@ class DemModel {
     DemCounters counters_;
     // Neighbour list (CSR by slot: row s lists slots j > s), its tangential histories, and the
     // positions and wall displacements at the last build.
-    std::vector<std::int32_t> row_start_, neighbor_, cell_start_;
+    std::vector<std::int32_t> row_start_, neighbor_, cell_begin_, cell_end_;
     std::vector<TangentialHistory> pair_history_;
+    std::vector<std::uint8_t> pair_touching_;  // the pair was in contact at the last step
     Eigen::Matrix3Xd position_at_build_;
     std::vector<Vec3> wall_shift_at_build_;
     double skin_ = 0;
+    double mono_sqrt_m_eff_ = 0;  // > 0 when all particles are equal: sqrt(m / 2)
     // Wall candidates: (slot, wall) pairs within r + skin at the last build, with history.
     std::vector<std::int32_t> wall_row_start_;
     std::vector<std::int32_t> wall_candidate_;
