@@ -257,7 +257,14 @@ def main():
     ap.add_argument("--quick", action="store_true", help="small run to check the script")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "h3", "dem_bench"))
+    ap.add_argument("--render", metavar="JSON", help="only rewrite the .md of a results .json")
     args = ap.parse_args()
+    if args.render:
+        with open(args.render) as f:
+            r = json.load(f)
+        with open(os.path.splitext(args.render)[0] + ".md", "w") as f:
+            f.write(markdown(r))
+        return
     if args.quick:
         args.steps, args.curve, args.curve_steps, args.reps = 500, "1000,10000", 200, 2
     b = Bench(args)
@@ -386,9 +393,9 @@ def markdown(r):
         "; ".join("dem-node %s thread%s %s" % (t, "" if int(t) == 1 else "s",
                   ", ".join("%.2f" % x for x in d.get("seconds_reps", [d["seconds"]])))
                   for t, d in sorted(c["dem_node"].items(), key=lambda kv: int(kv[0])))))
-    L.append("")
     L.append("CPU %: the share of cores the whole process got (/usr/bin/time); below 100 per "
-             "thread, other processes took the cores and the figure is noisy.\n")
+             "thread, other processes took the cores and the figure is noisy (LIGGGHTS at small N: "
+             "its start-up, outside the timed loop, waits).\n")
     if c["ratio_1thread_vs_liggghts"] is not None:
         L.append("- dem-node 1 thread / LIGGGHTS 1 core: **%.2f×** (target ≥ 2×)" % c["ratio_1thread_vs_liggghts"])
     if c["speedup_2threads"] is not None:
