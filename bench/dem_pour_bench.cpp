@@ -14,7 +14,7 @@
 // m_eff = m against a wall, so the wall pairing here gets the restitution e_w whose damping ratio
 // is zeta(e)/sqrt(2): the same damping coefficients, hence the same forces, as in LIGGGHTS.
 //
-// Timed: only DemModel::step(), `--steps` of them after `--warmup` untimed ones; the model's
+// Timed: only DemModel::steps(), `--steps` of them after `--warmup` untimed ones; the model's
 // construction (neighbour grid, first forces) is not timed. With --reps R the whole run (setup
 // included, untimed) is repeated and the fastest is reported (on a shared machine other processes
 // only ever slow a run down), with the median beside it.
@@ -208,21 +208,22 @@ RepResult run_once(const Options& o, const Setup& s) {
         for (std::int64_t id = 0; id < o.particles; ++id)
             model.set_velocity(id, v.col(id));
     }
-    for (std::int64_t k = 0; k < o.warmup; ++k)
-        model.step();
+    model.steps(o.warmup);
     RepResult r;
     const std::int64_t builds0 = model.counters().neighbor_builds;
     double sum_c = 0, sum_w = 0;
     std::int64_t samples = 0;
     const auto t0 = Clock::now();
-    for (std::int64_t k = 1; k <= o.steps; ++k) {
-        model.step();
+    std::int64_t k = 0;
+    // steps(): what the dem-node runs per coupling interval (one pass fewer than step()).
+    model.steps(o.steps, [&] {
+        ++k;
         if (o.sample_every > 0 && k % o.sample_every == 0) {  // reading two counters: free
             sum_c += static_cast<double>(model.counters().contacts);
             sum_w += static_cast<double>(model.counters().wall_contacts);
             ++samples;
         }
-    }
+    });
     r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const auto& c = model.counters();
     r.neighbor_builds = c.neighbor_builds - builds0;

@@ -159,12 +159,11 @@ void DemSolver::advance(const v1::Advance& request, node::Progress& progress) {
     const std::int64_t n = request.target_tick() - tick_;
     core::check(request.substeps() == n, "a DEM advance takes one substep per tick: ", n,
                 " ticks in ", request.substeps(), " substeps");
-    for (std::int64_t s = 0; s < n; ++s) {
-        model_->step();
+    model_->steps(n, [&] {
         ++tick_;
         ++steps_;
         progress.step();
-    }
+    });
 }
 
 void DemSolver::outputs(const v1::Advance& request, node::Outbox& out) {

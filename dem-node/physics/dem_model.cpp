@@ -73,6 +73,7 @@ struct DemModel::Impl {
     std::vector<std::vector<std::int32_t>> rows_of_thread, count_of_thread;
     std::vector<std::vector<std::int32_t>> walls_of_thread;
     std::vector<std::vector<TangentialHistory>> wall_history_of_thread;
+    std::vector<std::int64_t> work;  // prefix sums of the pair loop's work per row
 };
 
 DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::vector<Wall> walls)
@@ -424,16 +425,29 @@ void DemModel::rebuild_neighbors(double wall_time) {
     for (const Wall& wall : walls_)
         wall_shift_at_build_.push_back(wall.motion.displacement(wall_time));
 
-    // Balance the pair loop: equal numbers of pairs per thread.
+    // Balance the pair loop by work: a pair in contact costs several times a distance check
+    // (its contact law), and contacts change little between builds.
+    constexpr std::int64_t kContactWeight = 8;
     impl_->thread_first.assign(static_cast<std::size_t>(threads_ + 1), n);
     impl_->thread_first[0] = 0;
     const std::int64_t total = row_start_[n];
-    std::int32_t s = 0;
-    for (int t = 1; t < threads_; ++t) {
-        const std::int64_t target = total * t / threads_;
-        while (s < n && row_start_[s] < target)
-            ++s;
-        impl_->thread_first[t] = s;
+    if (threads_ > 1) {
+        std::vector<std::int64_t>& work = impl_->work;
+        work.assign(static_cast<std::size_t>(n + 1), 0);
+        for (std::int32_t i = 0; i < n; ++i) {
+            std::int64_t row = 1 + (row_start_[i + 1] - row_start_[i]) +
+                               kContactWeight * (wall_row_start_[i + 1] - wall_row_start_[i]);
+            for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
+                row += kContactWeight * pair_touching_[k];
+            work[i + 1] = work[i] + row;
+        }
+        std::int32_t s = 0;
+        for (int t = 1; t < threads_; ++t) {
+            const std::int64_t target = work[n] * t / threads_;
+            while (s < n && work[s] < target)
+                ++s;
+            impl_->thread_first[t] = s;
+        }
     }
     ++counters_.neighbor_builds;
     counters_.pairs = total;
@@ -453,7 +467,7 @@ bool DemModel::needs_rebuild(double max_particle_shift2, double wall_time) const
 
 // ---- Forces --------------------------------------------------------------------------------
 
-void DemModel::compute_forces(double wall_time) {
+void DemModel::compute_forces(double wall_time, bool init) {
     const auto n = static_cast<std::int32_t>(size());
     const double dt = params_.dt;
     const ContactParams& pp = params_.contacts.particle_particle;
@@ -464,11 +478,14 @@ void DemModel::compute_forces(double wall_time) {
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts)
     {
         const int t = omp_get_thread_num();
-        // Gravity; the fluid forces are added in kick() (they change between steps).
+        // Gravity (here, or already by the kick pass that used the last forces); the fluid
+        // forces are added in kick() (they change between steps).
+        if (init) {
 #pragma omp for schedule(static)
-        for (std::int32_t i = 0; i < n; ++i) {
-            force_.col(i) = mass_[i] * g;
-            torque_.col(i).setZero();
+            for (std::int32_t i = 0; i < n; ++i) {
+                force_.col(i) = mass_[i] * g;
+                torque_.col(i).setZero();
+            }
         }
         // (implicit barrier: every force is initialised before the pair loop writes into it)
 
@@ -584,15 +601,26 @@ Vec3 DemModel::fluid_force(std::int32_t slot) const {
 }
 
 namespace {
-// Runs kick_one(i) for every slot, then, if drift > 0, x += drift v; returns the largest squared
-// shift since the last neighbour build and the number of non-finite shifts.
+// The per-particle arrays a kick pass touches.
+struct KickArrays {
+    Eigen::Matrix3Xd& x;
+    const Eigen::Matrix3Xd& v;
+    const Eigen::Matrix3Xd& x_at_build;
+    Eigen::Matrix3Xd& force;
+    Eigen::Matrix3Xd& torque;
+    const Eigen::VectorXd& mass;
+    Vec3 gravity;
+};
 struct KickResult {
     double shift2 = 0;
     std::int64_t non_finite = 0;
 };
+// Runs kick_one(i) for every slot; with drift > 0 then x += drift v and the forces, now used,
+// restart from gravity for the next evaluation (one pass over the particles instead of three).
+// Returns the largest squared shift since the last neighbour build and the number of
+// non-finite shifts.
 template <class KickOne>
-KickResult kick_all(std::int32_t n, int threads, double drift, Eigen::Matrix3Xd& x,
-                    const Eigen::Matrix3Xd& v, const Eigen::Matrix3Xd& x_at_build,
+KickResult kick_all(std::int32_t n, int threads, double drift, KickArrays a,
                     const KickOne& kick_one) {
     double shift2 = 0;
     std::int64_t non_finite = 0;
@@ -601,8 +629,10 @@ KickResult kick_all(std::int32_t n, int threads, double drift, Eigen::Matrix3Xd&
     reduction(+ : non_finite)
         for (std::int32_t i = 0; i < n; ++i) {
             kick_one(i);
-            x.col(i) += drift * v.col(i);
-            const double d2 = (x.col(i) - x_at_build.col(i)).squaredNorm();
+            a.force.col(i) = a.mass[i] * a.gravity;
+            a.torque.col(i).setZero();
+            a.x.col(i) += drift * a.v.col(i);
+            const double d2 = (a.x.col(i) - a.x_at_build.col(i)).squaredNorm();
             shift2 = std::max(shift2, d2);
             non_finite += !std::isfinite(d2);
         }
@@ -618,72 +648,87 @@ KickResult kick_all(std::int32_t n, int threads, double drift, Eigen::Matrix3Xd&
 DemModel::Drift DemModel::kick(double h, double drift) {
     const auto n = static_cast<std::int32_t>(size());
     const bool fluid = !grad_p_.empty() || fixed_force_.cols() > 0 || drag_;
+    const KickArrays arrays{position_, velocity_, position_at_build_, force_,
+                            torque_,   mass_,     params_.gravity};
     KickResult r;
     if (drag_) {
-        // m dv/dt = F + beta (u - v) with F, beta and u held over the half step: the exact
-        // solution, v(h) = E v + (1 - E) u + phi h F / m with a = h beta / m, E = exp(-a) and
+        // m dv/dt = F + beta (u - v) with F, beta and u held over the kick: the exact solution,
+        // v(h) = E v + (1 - E) u + phi h F / m with a = h beta / m, E = exp(-a) and
         // phi = (1 - E) / a. Stable for any m / beta (a particle whose relaxation time is below
         // the step goes straight to its terminal velocity u + F / beta), exact for slow drag.
-        r = kick_all(
-            n, threads_, drift, position_, velocity_, position_at_build_, [&](std::int32_t i) {
-                const auto id = static_cast<Eigen::Index>(id_[i]);
-                const double a = drag_->beta[id] * inv_mass_[i] * h;
-                const double decay = std::exp(-a);
-                const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
-                velocity_.col(i) = decay * velocity_.col(i) +
-                                   (1.0 - decay) * drag_->gas_velocity.col(id) +
-                                   (phi * h * inv_mass_[i]) * (force_.col(i) + fluid_force(i));
+        r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
+            const auto id = static_cast<Eigen::Index>(id_[i]);
+            const double a = drag_->beta[id] * inv_mass_[i] * h;
+            const double decay = std::exp(-a);
+            const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
+            velocity_.col(i) = decay * velocity_.col(i) +
+                               (1.0 - decay) * drag_->gas_velocity.col(id) +
+                               (phi * h * inv_mass_[i]) * (force_.col(i) + fluid_force(i));
+            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+        });
+    } else if (fluid) {
+        r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
+            velocity_.col(i) += h * inv_mass_[i] * (force_.col(i) + fluid_force(i));
+            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
+        });
+    } else {
+        if (mono_sqrt_m_eff_ > 0) {  // equal spheres: one mass, one moment of inertia
+            const double hm = h * inv_mass_[0], hi = h * inv_inertia_[0];
+            r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
+                velocity_.col(i) += hm * force_.col(i);
+                angular_velocity_.col(i) += hi * torque_.col(i);
+            });
+        } else {
+            r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
+                velocity_.col(i) += h * inv_mass_[i] * force_.col(i);
                 angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
             });
-    } else if (fluid) {
-        r = kick_all(n, threads_, drift, position_, velocity_, position_at_build_,
-                     [&](std::int32_t i) {
-                         velocity_.col(i) += h * inv_mass_[i] * (force_.col(i) + fluid_force(i));
-                         angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-                     });
-    } else {
-        r = kick_all(n, threads_, drift, position_, velocity_, position_at_build_,
-                     [&](std::int32_t i) {
-                         velocity_.col(i) += h * inv_mass_[i] * force_.col(i);
-                         angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-                     });
+        }
     }
     return {r.shift2, r.non_finite};
 }
 
-void DemModel::advance(bool move_clock) {
+void DemModel::run(std::int64_t count, bool move_clock, const std::function<void()>& after_each) {
+    if (count <= 0) return;
     const double dt = params_.dt;
-    const double wall_now = move_clock ? time_ : 0.0;
-    const double wall_next = move_clock ? time_ + dt : 0.0;
     if (first_forces_) {
-        compute_forces(wall_now);
+        compute_forces(move_clock ? time_ : 0.0, true);
         first_forces_ = false;
     }
-    // Half kick and drift in one pass over the particles.
-    const Drift d = kick(0.5 * dt, dt);
-    if (move_clock) time_ += dt;
-    // A non-finite position forces a rebuild, which names the particle.
-    if (d.non_finite > 0 || needs_rebuild(d.shift2, wall_next)) rebuild_neighbors(wall_next);
-    compute_forces(wall_next);
-    kick(0.5 * dt, 0.0);
-    ++counters_.steps;
+    for (std::int64_t s = 0; s < count; ++s) {
+        const double wall_next = move_clock ? time_ + dt : 0.0;
+        // The first step's half kick; after it, the previous step's closing half kick and this
+        // step's opening one are one kick of dt (velocity Verlet written as leapfrog: the same
+        // numbers, one pass over the particles fewer), fused with the drift.
+        const Drift d = kick(s == 0 ? 0.5 * dt : dt, dt);
+        if (move_clock) time_ += dt;
+        // A non-finite position forces a rebuild, which names the particle.
+        if (d.non_finite > 0 || needs_rebuild(d.shift2, wall_next)) rebuild_neighbors(wall_next);
+        compute_forces(wall_next, false);
+        ++counters_.steps;
+        if (after_each) after_each();
+    }
+    kick(0.5 * dt, 0.0);  // the closing half kick: velocities at the whole step again
 }
 
 void DemModel::step() {
-    advance(true);
+    run(1, true, {});
+}
+
+void DemModel::steps(std::int64_t count, const std::function<void()>& after_each) {
+    run(count, true, after_each);
 }
 
 double DemModel::settle(double duration, double speed_tolerance) {
     core::check_input(duration >= 0, "settle time must be >= 0, got ", duration, " s");
-    const auto steps = static_cast<std::int64_t>(std::floor(duration / params_.dt));
+    const auto total = static_cast<std::int64_t>(std::floor(duration / params_.dt));
     const double tol2 = speed_tolerance * speed_tolerance;
     std::int64_t s = 0;
-    for (; s < steps; ++s) {
-        advance(false);
-        if (tol2 > 0 && (s + 1) % 100 == 0 && velocity_.colwise().squaredNorm().maxCoeff() < tol2) {
-            ++s;
-            break;
-        }
+    while (s < total) {
+        const std::int64_t chunk = std::min<std::int64_t>(100, total - s);
+        run(chunk, false, {});
+        s += chunk;
+        if (tol2 > 0 && velocity_.colwise().squaredNorm().maxCoeff() < tol2) break;
     }
     // The walls stayed at their t = 0 place, where time() = 0 finds them: the forces hold.
     return static_cast<double>(s) * params_.dt;

@@ -25,6 +25,7 @@
 // Threads: the pair loop, wall contacts and integration run on `threads` OpenMP threads. Results
 // with different thread counts agree to round-off (the force sums are added in another order).
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -105,6 +106,10 @@ class DemModel {
 
     // One step of dt at time t = time(); walls are where their motion puts them at t + dt.
     void step();
+    // `count` steps, the same numbers as `count` step() calls with one pass over the particles
+    // fewer per step; after_each (may be empty) runs after every step, while the velocities
+    // are half a step off (fine for progress reports, not for reading the state).
+    void steps(std::int64_t count, const std::function<void()>& after_each = {});
     // Runs steps without advancing time() (walls stay at their t = 0 place) for `duration` s
     // or until the largest particle speed falls below `speed_tolerance` m/s; returns the
     // simulated time spent.
@@ -156,10 +161,11 @@ class DemModel {
 
   private:
     struct Impl;  // per-thread scratch (dem_model.cpp)
-    void advance(bool move_clock);
+    void run(std::int64_t count, bool move_clock, const std::function<void()>& after_each);
     void rebuild_neighbors(double wall_time);
     bool needs_rebuild(double max_particle_shift2, double wall_time) const;
-    void compute_forces(double wall_time);      // contacts and gravity into force_, torque_
+    // Contacts (and gravity if init; else force_ holds it already) into force_, torque_.
+    void compute_forces(double wall_time, bool init);
     Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     struct Drift {
         double shift2;            // largest squared shift since the last neighbour build
