@@ -78,7 +78,8 @@ double sphere_slab_volume(double zc, double r, double a, double b) {
 // 16 x 16 mm (walls: four planes) with a 1 mm floor plate at z in [-1, 0] mm holding a circular
 // orifice of D = 6 d at its centre (an exact ring solid, see dem_validation_support.hpp), closed by
 // a plug (a cylinder flush with the floor top) that drops away at 1 m/s from t_open. 3000 particles
-// from fill() settle for t_open = 0.15 s (a ~20 mm fall, then the bed comes to rest), then the
+// from fill() settle for t_open = 0.2 s (a ~20 mm fall, then the bed comes to rest; at 0.15 s a
+// rattler could still hold 1.2e-4 N m g d of kinetic energy, above the check below), then the
 // discharge runs until 40% of the mass has left; a catch floor 30 mm below keeps the particles
 // that left near (the neighbour grid spans the particles' bounding box).
 // Bin size: 16 mm = 2.7 D, above the ~2.5 D where the walls start to matter; D - 1.5 d = 4.5 d.
@@ -89,7 +90,7 @@ double sphere_slab_volume(double zc, double r, double a, double b) {
 // for spheres gives about that at D = 6 d.
 TEST(DemFlow, OrificeDischargeFollowsBeverloo) {
     const auto t0 = std::chrono::steady_clock::now();
-    const double half = 0.008, D = 6 * kDiameter, t_open = 0.15, plate = 1e-3;
+    const double half = 0.008, D = 6 * kDiameter, t_open = 0.2, plate = 1e-3;
     const geometry::Motion plug_motion = geometry::Motion::piecewise_linear(
         {{t_open, Vec3::Zero()}, {t_open + 1e-3, Vec3(0, 0, -1.0)}});
     std::vector<Wall> walls = {wall("x0", geometry::plane(Vec3(-half, 0, 0), Vec3::UnitX())),
