@@ -22,6 +22,7 @@
 #include "common/io/results_reader.hpp"
 #include "common/io/results_writer.hpp"
 #include "coordinator/probes.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace granair::coordinator {
 namespace {
@@ -182,24 +183,15 @@ TEST(Probes, EvaluateSetsTheFieldsOfItsKindOnly) {
 
 class ProbeSeriesIo : public ::testing::Test {
   protected:
-    void SetUp() override {
-        std::string pattern = (fs::temp_directory_path() / "granair_probe_test_XXXXXX").string();
-        ASSERT_NE(::mkdtemp(pattern.data()), nullptr) << "mkdtemp failed for " << pattern;
-        dir_ = pattern;
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string dir() const { return dir_.string(); }
-    std::string h5() const { return (dir_ / "results.h5").string(); }
+    std::string dir() const { return dir_.path(); }
+    std::string h5() const { return dir_ / "results.h5"; }
     std::string xdmf_text() const {
         std::ifstream in(dir_ / "results.xdmf");
         std::stringstream ss;
         ss << in.rdbuf();
         return ss.str();
     }
-    fs::path dir_;
+    testing::TempDir dir_;  // tests/support: made on construction, removed with its files
 };
 
 io::ProbeSeriesSpec box_spec(const std::string& name, io::ProbeSeriesKind kind) {
