@@ -11,3 +11,10 @@ target_link_libraries(dem_adapter PUBLIC dem_physics granair_node PRIVATE granai
 add_executable(dem-node main.cpp)
 target_link_libraries(dem-node PRIVATE dem_adapter granair_warnings)
 
+
+# Two flags that change no result: the DEM reads no errno (std::sqrt becomes one instruction,
+# without a branch to the library call for negative arguments) and enables no floating-point
+# traps (so the compiler may evaluate both sides of a select, which lets it vectorise the
+# branch-free contact law). IEEE rounding, NaN and inf propagation and std::isfinite are as
+# before, unlike -ffast-math.
+target_compile_options(dem_physics PRIVATE -fno-math-errno -fno-trapping-math)

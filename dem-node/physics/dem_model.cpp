@@ -39,12 +39,128 @@ std::uint64_t morton3(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
     return spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
 }
 
-// A contact force on j that a thread could not write itself (j belongs to another thread).
+// Ranges of slots per thread in the force and kick passes (see the constructor). More ranges,
+// claimed dynamically, would let a fast thread take more of them, but on the 20k pour 4 per
+// thread ran 1.3x slower than 1: the forces deferred across the extra range boundaries (in
+// Morton order many neighbours sit in another range) and the kick of ranges whose forces
+// another core summed cost more than the balance saved.
+constexpr int kRangesPerThread = 1;
+
+// A contact force on j that a range could not write itself (j belongs to a later range).
 struct Deferred {
     std::int32_t slot;
     Vec3 force;
     Vec3 torque;
 };
+
+// The touching pairs of a stretch of rows, gathered (structure of arrays) so that the contact
+// law runs over them as one loop without data-dependent branches: the compiler vectorises it,
+// and one pair's square roots and divisions overlap the next pair's instead of waiting on a
+// mispredicted "in contact?" branch each.
+struct ContactBatch {
+    static constexpr int kCapacity = 256;
+    alignas(64) std::int32_t k[kCapacity], i[kCapacity], j[kCapacity];
+    alignas(64) std::uint8_t was_touching[kCapacity];
+    // Inputs: x_i - x_j, r_i + r_j, v_i - v_j, r_i w_i + r_j w_j, the stored history,
+    // sqrt(m_eff).
+    alignas(64) double d[3][kCapacity], rsum[kCapacity], dv[3][kCapacity], ws[3][kCapacity],
+        xi[3][kCapacity], sqrt_m[kCapacity];
+    // Outputs: the force on i, n x F_t, the new history.
+    alignas(64) double f[3][kCapacity], n_x_ft[3][kCapacity];
+};
+
+// The law of compute_contact() for sphere pairs (normal_force() and tangential_force() with the
+// arms -r_i n and +r_j n folded in: v_c = (v_i - v_j) - (r_i w_i + r_j w_j) x n, torques
+// -r n x F_t on both), written with selects instead of branches. The same operations in the
+// same order as those functions, so the same numbers (a multiplication by an exact 1 where they
+// skip one). `DemModel.PairLoopAppliesTheContactLawOfComputeContact` holds it to them.
+// Built twice, for AVX2 (4 doubles per vector) and for the x86-64 baseline (SSE2, 2), and the
+// loader picks the one the CPU runs. AVX2 without FMA: no contraction, the same numbers on both.
+[[gnu::target_clones("avx2", "default")]] void contact_law_batch(ContactBatch& b, int m,
+                                                                 const ContactParams& pp,
+                                                                 double dt) {
+    const double k_n = pp.k_n, k_t = pp.k_t, mu = pp.mu, inv_k_t = pp.inv_k_t;
+    const double damping_n = pp.damping_n, damping_t = pp.damping_t;
+    const bool clip = pp.clip == NormalForceClip::kNonNegative;
+    double* __restrict x0 = b.xi[0];
+    double* __restrict x1 = b.xi[1];
+    double* __restrict x2 = b.xi[2];
+    double* __restrict f0 = b.f[0];
+    double* __restrict f1 = b.f[1];
+    double* __restrict f2 = b.f[2];
+    double* __restrict t0 = b.n_x_ft[0];
+    double* __restrict t1 = b.n_x_ft[1];
+    double* __restrict t2 = b.n_x_ft[2];
+    const double* __restrict d0 = b.d[0];
+    const double* __restrict d1 = b.d[1];
+    const double* __restrict d2 = b.d[2];
+    const double* __restrict u0 = b.dv[0];
+    const double* __restrict u1 = b.dv[1];
+    const double* __restrict u2 = b.dv[2];
+    const double* __restrict w0 = b.ws[0];
+    const double* __restrict w1 = b.ws[1];
+    const double* __restrict w2 = b.ws[2];
+    const double* __restrict rsum = b.rsum;
+    const double* __restrict sqrt_m = b.sqrt_m;
+    for (int c = 0; c < m; ++c) {
+        const double dist2 = d0[c] * d0[c] + d1[c] * d1[c] + d2[c] * d2[c];
+        const double dist = std::sqrt(dist2);
+        const double inv_dist = 1.0 / dist;
+        const double n0 = d0[c] * inv_dist, n1 = d1[c] * inv_dist, n2 = d2[c] * inv_dist;
+        const double overlap = rsum[c] - dist;
+        // v_c = dv - ws x n
+        const double c0 = u0[c] - (w1[c] * n2 - w2[c] * n1);
+        const double c1 = u1[c] - (w2[c] * n0 - w0[c] * n2);
+        const double c2 = u2[c] - (w0[c] * n1 - w1[c] * n0);
+        const double v_n = c0 * n0 + c1 * n1 + c2 * n2;
+        const double vt0 = c0 - v_n * n0, vt1 = c1 - v_n * n1, vt2 = c2 - v_n * n2;
+        const double eta_n = damping_n * sqrt_m[c], eta_t = damping_t * sqrt_m[c];
+        const double f_raw = k_n * overlap - eta_n * v_n;
+        const double f_n = (clip & !(f_raw > 0)) ? 0.0 : f_raw;
+        // Tangential spring: rotate into the new tangent plane, accumulate, trial force.
+        double e0 = x0[c], e1 = x1[c], e2 = x2[c];
+        const double old2 = e0 * e0 + e1 * e1 + e2 * e2;
+        const double xi_n = e0 * n0 + e1 * n1 + e2 * n2;
+        e0 -= xi_n * n0;
+        e1 -= xi_n * n1;
+        e2 -= xi_n * n2;
+        const double xi_n2 = xi_n * xi_n;
+        const double projected2 = old2 - xi_n2;
+        // (Both sides of each select are computed: a quotient that is not selected may be
+        // inf or NaN, harmlessly.)
+        const bool rescale = (old2 > 0) & (xi_n2 > 2e-12 * old2) & (projected2 > 0);
+        const double rescaled = std::sqrt(old2 / projected2);
+        const double scale = rescale ? rescaled : 1.0;
+        e0 *= scale;
+        e1 *= scale;
+        e2 *= scale;
+        e0 += vt0 * dt;
+        e1 += vt1 * dt;
+        e2 += vt2 * dt;
+        double ft0 = -k_t * e0 - eta_t * vt0, ft1 = -k_t * e1 - eta_t * vt1,
+               ft2 = -k_t * e2 - eta_t * vt2;
+        // Coulomb limit, eq. (6).
+        const double limit = mu * std::abs(f_n);
+        const double trial2 = ft0 * ft0 + ft1 * ft1 + ft2 * ft2;
+        const bool sliding = trial2 > limit * limit;
+        const double to_limit = limit / std::sqrt(trial2);
+        const double cut = sliding ? to_limit : 1.0;
+        ft0 *= cut;
+        ft1 *= cut;
+        ft2 *= cut;
+        const double s0 = -(ft0 + eta_t * vt0) * inv_k_t, s1 = -(ft1 + eta_t * vt1) * inv_k_t,
+                     s2 = -(ft2 + eta_t * vt2) * inv_k_t;
+        x0[c] = sliding ? s0 : e0;
+        x1[c] = sliding ? s1 : e1;
+        x2[c] = sliding ? s2 : e2;
+        f0[c] = f_n * n0 + ft0;
+        f1[c] = f_n * n1 + ft1;
+        f2[c] = f_n * n2 + ft2;
+        t0[c] = n1 * ft2 - n2 * ft1;
+        t1[c] = n2 * ft0 - n0 * ft2;
+        t2[c] = n0 * ft1 - n1 * ft0;
+    }
+}
 
 }  // namespace
 
@@ -59,8 +175,11 @@ double shortest_contact_duration(const ContactSettings& contacts, double min_mas
 // Scratch kept between rebuilds: nothing is allocated once the sizes settle (a fresh page costs
 // ~10 us to fault in on a VM, which at 1e6 particles would dominate a rebuild).
 struct DemModel::Impl {
-    std::vector<std::vector<Deferred>> deferred;  // per thread, reused
-    std::vector<std::int32_t> thread_first;       // slot ranges of the pair loop, threads + 1
+    // Forces deferred from range r to range q > r (their slots), at [r * ranges + q]; reused.
+    std::vector<std::vector<Deferred>> deferred;
+    std::vector<std::unique_ptr<ContactBatch>> batch;  // per thread
+    std::vector<std::int32_t> range_first;  // slot ranges of the force and kick passes, +1
+    std::vector<int> range_owner;           // the thread that ran each range's force pass
     std::vector<std::int64_t> cell_of;
     std::vector<std::uint64_t> key;
     std::vector<std::int32_t> order, order_tmp;
@@ -70,6 +189,7 @@ struct DemModel::Impl {
     // The previous list and histories while the new ones are built.
     std::vector<std::int32_t> old_row_start, old_neighbor, old_wall_row_start, old_wall_candidate;
     std::vector<TangentialHistory> old_history, old_wall_history;
+    std::vector<std::uint8_t> old_touching;
     std::vector<std::vector<std::int32_t>> rows_of_thread, count_of_thread;
     std::vector<std::vector<std::int32_t>> walls_of_thread;
     std::vector<std::vector<TangentialHistory>> wall_history_of_thread;
@@ -121,7 +241,15 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     skin_ = params.skin > 0 ? params.skin : 0.2 * radius_.maxCoeff();
     threads_ = params.threads > 0 ? params.threads : omp_get_max_threads();
     impl_ = std::make_unique<Impl>();
-    impl_->deferred.resize(static_cast<std::size_t>(threads_));
+    // kRangesPerThread ranges per thread. A range writes only its own slots, and the forces it
+    // defers to later ranges are added in a fixed order, so which thread runs a range changes
+    // no number: a run is reproducible at a given thread count.
+    const int ranges = threads_ > 1 ? kRangesPerThread * threads_ : 1;
+    impl_->range_first.assign(static_cast<std::size_t>(ranges + 1), 0);
+    impl_->range_owner.assign(static_cast<std::size_t>(ranges), 0);
+    impl_->deferred.resize(static_cast<std::size_t>(ranges * ranges));
+    for (int t = 0; t < threads_; ++t)
+        impl_->batch.push_back(std::make_unique<ContactBatch>());
 
     for (const Wall& w : walls_)
         wall_sdf_.push_back(is_at_rest(w.motion) ? w.shape : geometry::moving(w.shape, w.motion));
@@ -281,12 +409,14 @@ void DemModel::rebuild_neighbors(double wall_time) {
     row_start_.swap(w.old_row_start);
     neighbor_.swap(w.old_neighbor);
     pair_history_.swap(w.old_history);
+    pair_touching_.swap(w.old_touching);
     wall_row_start_.swap(w.old_wall_row_start);
     wall_candidate_.swap(w.old_wall_candidate);
     wall_history_.swap(w.old_wall_history);
     const std::vector<std::int32_t>& old_row_start = w.old_row_start;
     const std::vector<std::int32_t>& old_neighbor = w.old_neighbor;
     const std::vector<TangentialHistory>& old_history = w.old_history;
+    const std::vector<std::uint8_t>& old_touching = w.old_touching;
     const std::vector<std::int32_t>& old_wall_row_start = w.old_wall_row_start;
     const std::vector<std::int32_t>& old_wall_candidate = w.old_wall_candidate;
     const std::vector<TangentialHistory>& old_wall_history = w.old_wall_history;
@@ -365,8 +495,12 @@ void DemModel::rebuild_neighbors(double wall_time) {
                 if (a > b) std::swap(a, b);
                 for (std::int32_t q = old_row_start[a]; q < old_row_start[a + 1]; ++q) {
                     if (old_neighbor[q] == b) {
-                        pair_history_[k] = old_history[q];
-                        pair_touching_[k] = !old_history[q].displacement.isZero(0.0);
+                        // Only a touching pair's history is live (a separated pair leaves a
+                        // stale one behind: see compute_forces).
+                        if (old_touching[q]) {
+                            pair_history_[k] = old_history[q];
+                            pair_touching_[k] = 1;
+                        }
                         break;
                     }
                 }
@@ -421,32 +555,38 @@ void DemModel::rebuild_neighbors(double wall_time) {
     }
 
     position_at_build_ = position_;
+    travel_ = 0;
     wall_shift_at_build_.clear();
     for (const Wall& wall : walls_)
         wall_shift_at_build_.push_back(wall.motion.displacement(wall_time));
 
-    // Balance the pair loop by work: a pair in contact costs several times a distance check
-    // (its contact law), and contacts change little between builds.
-    constexpr std::int64_t kContactWeight = 8;
-    impl_->thread_first.assign(static_cast<std::size_t>(threads_ + 1), n);
-    impl_->thread_first[0] = 0;
+    // Balance the force and kick passes by work, in units of a distance check: a particle's
+    // kick and row cost kParticleWeight, a pair in contact kContactWeight more (its contact
+    // law), a wall candidate kContactWeight (an SDF evaluation). Contacts change little
+    // between builds.
+    constexpr std::int64_t kParticleWeight = 4;
+    constexpr std::int64_t kContactWeight = 6;
+    std::vector<std::int32_t>& bounds = impl_->range_first;
+    const auto ranges = static_cast<int>(bounds.size()) - 1;
+    std::fill(bounds.begin(), bounds.end(), n);
+    bounds[0] = 0;
     const std::int64_t total = row_start_[n];
-    if (threads_ > 1) {
+    if (ranges > 1) {
         std::vector<std::int64_t>& work = impl_->work;
         work.assign(static_cast<std::size_t>(n + 1), 0);
         for (std::int32_t i = 0; i < n; ++i) {
-            std::int64_t row = 1 + (row_start_[i + 1] - row_start_[i]) +
+            std::int64_t row = kParticleWeight + (row_start_[i + 1] - row_start_[i]) +
                                kContactWeight * (wall_row_start_[i + 1] - wall_row_start_[i]);
             for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
                 row += kContactWeight * pair_touching_[k];
             work[i + 1] = work[i] + row;
         }
         std::int32_t s = 0;
-        for (int t = 1; t < threads_; ++t) {
-            const std::int64_t target = work[n] * t / threads_;
+        for (int r = 1; r < ranges; ++r) {
+            const std::int64_t target = work[n] * r / ranges;
             while (s < n && work[s] < target)
                 ++s;
-            impl_->thread_first[t] = s;
+            bounds[r] = s;
         }
     }
     ++counters_.neighbor_builds;
@@ -454,15 +594,29 @@ void DemModel::rebuild_neighbors(double wall_time) {
     counters_.distance_checks = checks;
 }
 
-bool DemModel::needs_rebuild(double max_particle_shift2, double wall_time) const {
+bool DemModel::needs_rebuild(double wall_time) {
     double wall_shift = 0;
     for (std::size_t w = 0; w < walls_.size(); ++w)
         wall_shift =
             std::max(wall_shift,
                      (walls_[w].motion.displacement(wall_time) - wall_shift_at_build_[w]).norm());
     // A pair closes by at most twice the largest particle shift, a particle and a wall by the
-    // particle's shift plus the wall's: both stay below the skin while this holds.
-    return 2.0 * std::sqrt(max_particle_shift2) + wall_shift >= skin_;
+    // particle's shift plus the wall's: both stay below the skin while this holds. travel_ (the
+    // sum of dt times the top speed of each step) bounds the shift without reading the positions
+    // at the build; only when the bound reaches the skin are the true shifts measured (a
+    // particle that rattles in place runs up travel_ but not its shift).
+    if (2.0 * travel_ + wall_shift < skin_) return false;
+    const auto n = static_cast<std::int32_t>(size());
+    const double* __restrict x = position_.data();
+    const double* __restrict x0 = position_at_build_.data();
+    double shift2 = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : shift2)
+    for (std::int32_t i = 0; i < 3 * n; i += 3) {
+        const double d0 = x[i] - x0[i], d1 = x[i + 1] - x0[i + 1], d2 = x[i + 2] - x0[i + 2];
+        shift2 = std::max(shift2, d0 * d0 + d1 * d1 + d2 * d2);
+    }
+    travel_ = std::sqrt(shift2);
+    return 2.0 * travel_ + wall_shift >= skin_;
 }
 
 // ---- Forces --------------------------------------------------------------------------------
@@ -477,7 +631,6 @@ void DemModel::compute_forces(double wall_time, bool init) {
 
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts)
     {
-        const int t = omp_get_thread_num();
         // Gravity (here, or already by the kick pass that used the last forces); the fluid
         // forces are added in kick() (they change between steps).
         if (init) {
@@ -489,99 +642,142 @@ void DemModel::compute_forces(double wall_time, bool init) {
         }
         // (implicit barrier: every force is initialised before the pair loop writes into it)
 
-        // Particle-particle contacts, eq. (3)-(6). Thread t owns slots [lo, hi); a force on
-        // j >= hi belongs to a later thread and is deferred.
-        const std::int32_t lo = impl_->thread_first[t], hi = impl_->thread_first[t + 1];
-        std::vector<Deferred>& later = impl_->deferred[t];
-        later.clear();
-        for (std::int32_t i = lo; i < hi; ++i) {
-            const Vec3 xi = position_.col(i);
-            const double ri = radius_[i];
-            Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-            for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
-                const std::int32_t j = neighbor_[k];
-                const Vec3 d = xi - position_.col(j);
-                const double rsum = ri + radius_[j];
-                const double dist2 = d.squaredNorm();
-                if (dist2 >= rsum * rsum) {
-                    // Apart: the history restarts (read only if the pair touched last step).
-                    if (pair_touching_[k]) {
-                        pair_history_[k].displacement.setZero();
-                        pair_touching_[k] = 0;
+        // Particle-particle contacts, eq. (3)-(6). Range r is slots [lo, hi); a force on
+        // j >= hi belongs to a later range q and is deferred to it.
+        ContactBatch& b = *impl_->batch[omp_get_thread_num()];
+        const std::vector<std::int32_t>& first = impl_->range_first;
+        const auto ranges = static_cast<int>(first.size()) - 1;
+#pragma omp for schedule(static, 1) nowait  // range r on thread r % threads
+        for (int r = 0; r < ranges; ++r) {
+            impl_->range_owner[r] = omp_get_thread_num();
+            const std::int32_t lo = first[r], hi = first[r + 1];
+            std::vector<Deferred>* later = &impl_->deferred[static_cast<std::size_t>(r * ranges)];
+            for (int q = r + 1; q < ranges; ++q)
+                later[q].clear();
+            // Raw pointers held in locals: the stores into pair_touching_ (bytes, which may alias
+            // anything) would otherwise make the compiler reload every array's address from `this`
+            // at each pair.
+            const double* __restrict pos = position_.data();
+            const double* __restrict vel = velocity_.data();
+            const double* __restrict omega = angular_velocity_.data();
+            const double* __restrict rad = radius_.data();
+            const double* __restrict inv_m = inv_mass_.data();
+            double* __restrict frc = force_.data();
+            double* __restrict trq = torque_.data();
+            const std::int32_t* __restrict rows = row_start_.data();
+            const std::int32_t* __restrict nbr = neighbor_.data();
+            std::uint8_t* __restrict touching = pair_touching_.data();
+            TangentialHistory* __restrict hist = pair_history_.data();
+            const double mono_sqrt_m = mono_sqrt_m_eff_;
+            // Gathers the batch's inputs, runs the law, scatters forces, torques and histories.
+            const auto flush = [&](int m) {
+                for (int c = 0; c < m; ++c) {
+                    const std::int32_t i = b.i[c], j = b.j[c];
+                    const double ri = rad[i], rj = rad[j];
+                    const TangentialHistory& h = hist[b.k[c]];
+                    // A pair that was apart at the last step starts a fresh history (a stale one
+                    // stays behind in hist[] when a pair separates).
+                    const double keep = b.was_touching[c] ? 1.0 : 0.0;
+                    for (int a = 0; a < 3; ++a) {
+                        b.d[a][c] = pos[3 * i + a] - pos[3 * j + a];
+                        b.dv[a][c] = vel[3 * i + a] - vel[3 * j + a];
+                        b.ws[a][c] = ri * omega[3 * i + a] + rj * omega[3 * j + a];
+                        b.xi[a][c] = keep * h.displacement[a];
                     }
-                    continue;
+                    b.rsum[c] = ri + rj;
+                    b.sqrt_m[c] =
+                        mono_sqrt_m > 0 ? mono_sqrt_m : std::sqrt(1.0 / (inv_m[i] + inv_m[j]));
                 }
-                ++contacts;
-                pair_touching_[k] = 1;
-                TangentialHistory& history = pair_history_[k];
-                // compute_contact() for two spheres, with the arms -r_i n and +r_j n folded in:
-                // v_c = (v_i - v_j) - (r_i w_i + r_j w_j) x n, torques -r n x F_t on both.
-                const double rj = radius_[j];
-                const double dist = std::sqrt(dist2);
-                const Vec3 normal = d * (1.0 / dist);
-                const double overlap = rsum - dist;
-                const Vec3 v_c =
-                    (velocity_.col(i) - velocity_.col(j)) -
-                    (ri * angular_velocity_.col(i) + rj * angular_velocity_.col(j)).cross(normal);
-                const double v_n = v_c.dot(normal);
-                const Vec3 v_t = v_c - v_n * normal;
-                const double sqrt_m = mono_sqrt_m_eff_ > 0
-                                          ? mono_sqrt_m_eff_
-                                          : std::sqrt(1.0 / (inv_mass_[i] + inv_mass_[j]));
-                const double f_n = normal_force(pp, pp.damping_n * sqrt_m, overlap, v_n);
-                const Vec3 f_t =
-                    tangential_force(pp, pp.damping_t * sqrt_m, f_n, normal, v_t, dt, history)
-                        .force;
-                const Vec3 f = f_n * normal + f_t;
-                const Vec3 n_x_ft = normal.cross(f_t);
-                fi += f;
-                ti -= ri * n_x_ft;
-                if (j < hi) {
-                    force_.col(j) -= f;
-                    torque_.col(j) -= rj * n_x_ft;
-                } else {
-                    later.push_back({j, -f, -rj * n_x_ft});
+                contact_law_batch(b, m, pp, dt);
+                for (int c = 0; c < m; ++c) {
+                    const std::int32_t i = b.i[c], j = b.j[c];
+                    const double ri = rad[i], rj = rad[j];
+                    TangentialHistory& h = hist[b.k[c]];
+                    const Vec3 f(b.f[0][c], b.f[1][c], b.f[2][c]);
+                    const Vec3 nt(b.n_x_ft[0][c], b.n_x_ft[1][c], b.n_x_ft[2][c]);
+                    h.displacement = Vec3(b.xi[0][c], b.xi[1][c], b.xi[2][c]);
+                    for (int a = 0; a < 3; ++a) {
+                        frc[3 * i + a] += f[a];
+                        trq[3 * i + a] -= ri * nt[a];
+                    }
+                    if (j < hi) {
+                        for (int a = 0; a < 3; ++a) {
+                            frc[3 * j + a] -= f[a];
+                            trq[3 * j + a] -= rj * nt[a];
+                        }
+                    } else {
+                        const auto q = std::upper_bound(first.begin() + r + 1, first.end(), j) -
+                                       first.begin() - 1;
+                        later[q].push_back({j, -f, -rj * nt});
+                    }
+                }
+            };
+            // Particle-particle pairs, eq. (3)-(6): the distance test, branch-free, appends the
+            // touching pairs to the batch.
+            int m = 0;
+            for (std::int32_t i = lo; i < hi; ++i) {
+                const double xi0 = pos[3 * i], xi1 = pos[3 * i + 1], xi2 = pos[3 * i + 2];
+                const double ri = rad[i];
+                const std::int32_t k_end = rows[i + 1];
+                for (std::int32_t k = rows[i]; k < k_end; ++k) {
+                    const std::int32_t j = nbr[k];
+                    const double d0 = xi0 - pos[3 * j], d1 = xi1 - pos[3 * j + 1],
+                                 d2 = xi2 - pos[3 * j + 2];
+                    const double rsum = ri + rad[j];
+                    const bool touch = d0 * d0 + d1 * d1 + d2 * d2 < rsum * rsum;
+                    b.k[m] = k;
+                    b.i[m] = i;
+                    b.j[m] = j;
+                    b.was_touching[m] = touching[k];
+                    touching[k] = touch;
+                    m += touch;
+                    if (m == ContactBatch::kCapacity) {
+                        flush(m);
+                        contacts += m;
+                        m = 0;
+                    }
                 }
             }
-            force_.col(i) += fi;
-            torque_.col(i) += ti;
-        }
+            flush(m);
+            contacts += m;
 
-        // Particle-wall contacts: each of the thread's particles against its candidate walls.
-        for (std::int32_t i = lo; i < hi; ++i) {
-            for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
-                const std::int32_t w = wall_candidate_[k];
-                const Vec3 xi = position_.col(i);
-                const double ri = radius_[i];
-                // Cheap test first: only a touching particle needs the normal and velocity.
-                const double phi = wall_sdf_[w].distance(xi, wall_time);
-                if (phi >= ri) {
-                    if (!wall_history_[k].displacement.isZero(0.0))
-                        wall_history_[k].displacement.setZero();
-                    continue;
+            // Particle-wall contacts: each of the thread's particles against its candidate walls.
+            for (std::int32_t i = lo; i < hi; ++i) {
+                for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
+                    const std::int32_t w = wall_candidate_[k];
+                    const Vec3 xi = position_.col(i);
+                    const double ri = radius_[i];
+                    // Cheap test first: only a touching particle needs the normal and velocity.
+                    const double phi = wall_sdf_[w].distance(xi, wall_time);
+                    if (phi >= ri) {
+                        if (!wall_history_[k].displacement.isZero(0.0))
+                            wall_history_[k].displacement.setZero();
+                        continue;
+                    }
+                    ++wall_contacts;
+                    const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
+                    const ContactGeometry geo =
+                        sphere_wall_geometry(ri, sample.distance, sample.gradient);
+                    const RelativeMotion motion = RelativeMotion::against_wall(
+                        velocity_.col(i), angular_velocity_.col(i), sample.velocity);
+                    const ContactForce c =
+                        compute_contact(pw, geo, motion, mass_[i], dt, wall_history_[k]);
+                    force_.col(i) += c.force_i;
+                    torque_.col(i) += c.torque_i;
                 }
-                ++wall_contacts;
-                const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
-                const ContactGeometry geo =
-                    sphere_wall_geometry(ri, sample.distance, sample.gradient);
-                const RelativeMotion motion = RelativeMotion::against_wall(
-                    velocity_.col(i), angular_velocity_.col(i), sample.velocity);
-                const ContactForce c =
-                    compute_contact(pw, geo, motion, mass_[i], dt, wall_history_[k]);
-                force_.col(i) += c.force_i;
-                torque_.col(i) += c.torque_i;
             }
-        }
+        }  // ranges
 #pragma omp barrier
-        // Every thread is done with its own slots: add the forces deferred to their owners.
-#pragma omp single
-        {
-            for (const auto& list : impl_->deferred)
-                for (const Deferred& d : list) {
+        // Every range is done with its own slots: add the forces deferred to each range from
+        // the earlier ones, in range order.
+#pragma omp for schedule(dynamic, 1)
+        for (int q = 1; q < ranges; ++q)
+            for (int r = 0; r < q; ++r)
+                for (const Deferred& d :
+                     impl_->deferred[static_cast<std::size_t>(r * ranges + q)]) {
                     force_.col(d.slot) += d.force;
                     torque_.col(d.slot) += d.torque;
                 }
-        }
     }
     counters_.contacts = contacts;
     counters_.wall_contacts = wall_contacts;
@@ -601,91 +797,122 @@ Vec3 DemModel::fluid_force(std::int32_t slot) const {
 }
 
 namespace {
-// The per-particle arrays a kick pass touches.
+// The per-particle arrays a kick pass touches (raw pointers: see compute_forces).
 struct KickArrays {
-    Eigen::Matrix3Xd& x;
-    const Eigen::Matrix3Xd& v;
-    const Eigen::Matrix3Xd& x_at_build;
-    Eigen::Matrix3Xd& force;
-    Eigen::Matrix3Xd& torque;
-    const Eigen::VectorXd& mass;
+    double* x;
+    const double* v;
+    double* force;
+    double* torque;
+    const double* mass;
     Vec3 gravity;
 };
 struct KickResult {
-    double shift2 = 0;
+    double max_speed2 = 0;
     std::int64_t non_finite = 0;
 };
 // Runs kick_one(i) for every slot; with drift > 0 then x += drift v and the forces, now used,
 // restart from gravity for the next evaluation (one pass over the particles instead of three).
-// Returns the largest squared shift since the last neighbour build and the number of
-// non-finite shifts.
+// Returns the largest squared speed after the kick and the number of non-finite speeds.
 template <class KickOne>
-KickResult kick_all(std::int32_t n, int threads, double drift, KickArrays a,
-                    const KickOne& kick_one) {
-    double shift2 = 0;
+KickResult kick_all(const std::vector<std::int32_t>& first, const std::vector<int>& owner,
+                    int threads, double drift, KickArrays a, const KickOne& kick_one) {
+    // Each thread kicks the ranges whose forces it summed in the force pass (they are in its
+    // cache). The kick of a particle is independent of the others: no number depends on this.
+    const auto ranges = static_cast<int>(first.size()) - 1;
+    double max_speed2 = 0;
     std::int64_t non_finite = 0;
     if (drift > 0) {
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : shift2) \
-    reduction(+ : non_finite)
-        for (std::int32_t i = 0; i < n; ++i) {
-            kick_one(i);
-            a.force.col(i) = a.mass[i] * a.gravity;
-            a.torque.col(i).setZero();
-            a.x.col(i) += drift * a.v.col(i);
-            const double d2 = (a.x.col(i) - a.x_at_build.col(i)).squaredNorm();
-            shift2 = std::max(shift2, d2);
-            non_finite += !std::isfinite(d2);
+        double* __restrict x = a.x;
+        const double* __restrict v = a.v;
+        double* __restrict f = a.force;
+        double* __restrict tq = a.torque;
+        const double* __restrict mass = a.mass;
+        const double g0 = a.gravity[0], g1 = a.gravity[1], g2 = a.gravity[2];
+#pragma omp parallel num_threads(threads) reduction(max : max_speed2) reduction(+ : non_finite)
+        for (int r = 0; r < ranges; ++r) {
+            if (owner[r] % omp_get_num_threads() != omp_get_thread_num()) continue;
+            for (std::int32_t i = first[r]; i < first[r + 1]; ++i) {
+                kick_one(i);
+                f[3 * i] = mass[i] * g0;
+                f[3 * i + 1] = mass[i] * g1;
+                f[3 * i + 2] = mass[i] * g2;
+                tq[3 * i] = tq[3 * i + 1] = tq[3 * i + 2] = 0.0;
+                const double v0 = v[3 * i], v1 = v[3 * i + 1], v2 = v[3 * i + 2];
+                x[3 * i] += drift * v0;
+                x[3 * i + 1] += drift * v1;
+                x[3 * i + 2] += drift * v2;
+                const double speed2 = v0 * v0 + v1 * v1 + v2 * v2;
+                max_speed2 = std::max(max_speed2, speed2);
+                non_finite += !std::isfinite(speed2);
+            }
         }
     } else {
-#pragma omp parallel for num_threads(threads) schedule(static)
-        for (std::int32_t i = 0; i < n; ++i)
-            kick_one(i);
+#pragma omp parallel num_threads(threads)
+        for (int r = 0; r < ranges; ++r) {
+            if (owner[r] % omp_get_num_threads() != omp_get_thread_num()) continue;
+            for (std::int32_t i = first[r]; i < first[r + 1]; ++i)
+                kick_one(i);
+        }
     }
-    return {shift2, non_finite};
+    return {max_speed2, non_finite};
 }
 }  // namespace
 
 DemModel::Drift DemModel::kick(double h, double drift) {
-    const auto n = static_cast<std::int32_t>(size());
     const bool fluid = !grad_p_.empty() || fixed_force_.cols() > 0 || drag_;
-    const KickArrays arrays{position_, velocity_, position_at_build_, force_,
-                            torque_,   mass_,     params_.gravity};
+    const KickArrays arrays{position_.data(), velocity_.data(), force_.data(),
+                            torque_.data(),   mass_.data(),     params_.gravity};
+    double* __restrict v = velocity_.data();
+    double* __restrict w = angular_velocity_.data();
+    const double* __restrict f = force_.data();
+    const double* __restrict t = torque_.data();
+    const double* __restrict inv_m = inv_mass_.data();
+    const double* __restrict inv_i = inv_inertia_.data();
     KickResult r;
     if (drag_) {
         // m dv/dt = F + beta (u - v) with F, beta and u held over the kick: the exact solution,
         // v(h) = E v + (1 - E) u + phi h F / m with a = h beta / m, E = exp(-a) and
         // phi = (1 - E) / a. Stable for any m / beta (a particle whose relaxation time is below
         // the step goes straight to its terminal velocity u + F / beta), exact for slow drag.
-        r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
-            const auto id = static_cast<Eigen::Index>(id_[i]);
-            const double a = drag_->beta[id] * inv_mass_[i] * h;
-            const double decay = std::exp(-a);
-            const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
-            velocity_.col(i) = decay * velocity_.col(i) +
-                               (1.0 - decay) * drag_->gas_velocity.col(id) +
-                               (phi * h * inv_mass_[i]) * (force_.col(i) + fluid_force(i));
-            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-        });
+        r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
+                     [&](std::int32_t i) {
+                         const auto id = static_cast<Eigen::Index>(id_[i]);
+                         const double a = drag_->beta[id] * inv_m[i] * h;
+                         const double decay = std::exp(-a);
+                         const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
+                         velocity_.col(i) = decay * velocity_.col(i) +
+                                            (1.0 - decay) * drag_->gas_velocity.col(id) +
+                                            (phi * h * inv_m[i]) * (force_.col(i) + fluid_force(i));
+                         angular_velocity_.col(i) += h * inv_i[i] * torque_.col(i);
+                     });
     } else if (fluid) {
-        r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
-            velocity_.col(i) += h * inv_mass_[i] * (force_.col(i) + fluid_force(i));
-            angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-        });
+        r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
+                     [&](std::int32_t i) {
+                         velocity_.col(i) += h * inv_m[i] * (force_.col(i) + fluid_force(i));
+                         angular_velocity_.col(i) += h * inv_i[i] * torque_.col(i);
+                     });
     } else {
         if (mono_sqrt_m_eff_ > 0) {  // equal spheres: one mass, one moment of inertia
-            const double hm = h * inv_mass_[0], hi = h * inv_inertia_[0];
-            r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
-                velocity_.col(i) += hm * force_.col(i);
-                angular_velocity_.col(i) += hi * torque_.col(i);
-            });
+            const double hm = h * inv_m[0], hi = h * inv_i[0];
+            r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
+                         [=](std::int32_t i) {
+                             for (int a = 0; a < 3; ++a) {
+                                 v[3 * i + a] += hm * f[3 * i + a];
+                                 w[3 * i + a] += hi * t[3 * i + a];
+                             }
+                         });
         } else {
-            r = kick_all(n, threads_, drift, arrays, [&](std::int32_t i) {
-                velocity_.col(i) += h * inv_mass_[i] * force_.col(i);
-                angular_velocity_.col(i) += h * inv_inertia_[i] * torque_.col(i);
-            });
+            r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
+                         [=](std::int32_t i) {
+                             const double hm = h * inv_m[i], hi = h * inv_i[i];
+                             for (int a = 0; a < 3; ++a) {
+                                 v[3 * i + a] += hm * f[3 * i + a];
+                                 w[3 * i + a] += hi * t[3 * i + a];
+                             }
+                         });
         }
     }
-    return {r.shift2, r.non_finite};
+    return {r.max_speed2, r.non_finite};
 }
 
 void DemModel::run(std::int64_t count, bool move_clock, const std::function<void()>& after_each) {
@@ -702,8 +929,11 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
         // numbers, one pass over the particles fewer), fused with the drift.
         const Drift d = kick(s == 0 ? 0.5 * dt : dt, dt);
         if (move_clock) time_ += dt;
-        // A non-finite position forces a rebuild, which names the particle.
-        if (d.non_finite > 0 || needs_rebuild(d.shift2, wall_next)) rebuild_neighbors(wall_next);
+        // No particle moved further from its place at the last build than travel_.
+        travel_ += dt * std::sqrt(d.max_speed2);
+        // A non-finite velocity forces a rebuild, which names the particle (its position is
+        // non-finite too by now, or will be after the next drift).
+        if (d.non_finite > 0 || needs_rebuild(wall_next)) rebuild_neighbors(wall_next);
         compute_forces(wall_next, false);
         ++counters_.steps;
         if (after_each) after_each();
@@ -822,9 +1052,10 @@ double DemModel::elastic_energy() const {
             const std::int32_t j = neighbor_[k];
             const double overlap =
                 radius_[i] + radius_[j] - (position_.col(i) - position_.col(j)).norm();
-            if (overlap > 0)
+            if (overlap > 0)  // (a separated pair may keep a stale history: see compute_forces)
                 e += 0.5 * pp.k_n * overlap * overlap +
-                     0.5 * pp.k_t * pair_history_[k].displacement.squaredNorm();
+                     (pair_touching_[k] ? 0.5 * pp.k_t * pair_history_[k].displacement.squaredNorm()
+                                        : 0.0);
         }
         for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
             const double overlap =

@@ -163,13 +163,14 @@ class DemModel {
     struct Impl;  // per-thread scratch (dem_model.cpp)
     void run(std::int64_t count, bool move_clock, const std::function<void()>& after_each);
     void rebuild_neighbors(double wall_time);
-    bool needs_rebuild(double max_particle_shift2, double wall_time) const;
+    // Whether a pair or a particle and a wall may have closed the skin since the last build.
+    bool needs_rebuild(double wall_time);
     // Contacts (and gravity if init; else force_ holds it already) into force_, torque_.
     void compute_forces(double wall_time, bool init);
     Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     struct Drift {
-        double shift2;            // largest squared shift since the last neighbour build
-        std::int64_t non_finite;  // particles with a non-finite shift
+        double max_speed2;        // largest squared speed of the drift
+        std::int64_t non_finite;  // particles with a non-finite speed
     };
     // v += h F/m, w += h T/I (fluid forces and drag included); then x += drift v if drift > 0.
     Drift kick(double h, double drift);
@@ -191,6 +192,7 @@ class DemModel {
     std::vector<TangentialHistory> pair_history_;
     std::vector<std::uint8_t> pair_touching_;  // the pair was in contact at the last step
     Eigen::Matrix3Xd position_at_build_;
+    double travel_ = 0;  // m, bounds every particle's shift since the last build
     std::vector<Vec3> wall_shift_at_build_;
     double skin_ = 0;
     double mono_sqrt_m_eff_ = 0;  // > 0 when all particles are equal: sqrt(m / 2)

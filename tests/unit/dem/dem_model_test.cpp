@@ -169,6 +169,61 @@ TEST(DemModel, TangentialHistorySurvivesRebuilds) {
     EXPECT_LT((small.velocity - large.velocity).norm(), 1e-12);
 }
 
+// A pair that separates starts its next contact with a fresh tangential spring (eq. 6: the
+// history belongs to one contact). Two spheres collide off-centre with spin and fly apart; then
+// both velocities are reversed, so they collide again. A second model, started from the first
+// one's state while the pair flies free (so it holds no history), must follow the same
+// trajectory through the second collision. A history left over from the first contact would
+// change the second one's friction by up to mu F_n.
+// Run with a small skin (the list is rebuilt between the collisions) and with a huge one (the
+// pair stays in the list throughout).
+class PairRecontact : public ::testing::TestWithParam<double> {};
+INSTANTIATE_TEST_SUITE_P(DemModel, PairRecontact, ::testing::Values(2e-5, 5e-3));
+TEST_P(PairRecontact, PairThatSeparatesStartsItsNextContactWithoutHistory) {
+    DemParameters p = params(1e-6, GetParam());
+    p.gravity = Vec3::Zero();
+    DemModel a(p, particles({Vec3(-0.0006, 0, 0), Vec3(0.0006, 0, 0.0003)}), {});
+    a.set_velocity(0, Vec3(0.3, 0, 0));
+    a.set_velocity(1, Vec3(-0.3, 0, 0));
+    a.set_angular_velocity(0, Vec3(0, 300, 0));
+    // Through the first collision, then 300 steps apart.
+    bool touched = false;
+    int apart = 0;
+    for (int s = 0; s < 20000 && apart < 300; ++s) {
+        a.step();
+        touched = touched || a.counters().contacts > 0;
+        apart += touched && a.counters().contacts == 0;
+    }
+    ASSERT_TRUE(touched);
+    ASSERT_EQ(apart, 300);
+    const ParticlesById q = a.by_id();
+    FilledParticles state;
+    state.position = q.position;
+    state.radius = q.radius;
+    DemModel b(p, state, {});
+    for (int id = 0; id < 2; ++id) {  // free flight: no contact force to keep
+        a.set_velocity(id, -q.velocity.col(id));
+        b.set_velocity(id, -q.velocity.col(id));
+        b.set_angular_velocity(id, q.angular_velocity.col(id));
+    }
+    int second = 0;
+    for (int s = 0; s < 3000; ++s) {
+        a.step();
+        b.step();
+        second += a.counters().contacts > 0;
+    }
+    ASSERT_GT(second, 10) << "the pair did not collide again";
+    if (GetParam() > 1e-3) {
+        ASSERT_EQ(a.counters().neighbor_builds, 1);
+    }
+    ASSERT_EQ(a.counters().contacts, 0) << "the second collision is not over";
+    const ParticlesById qa = a.by_id(), qb = b.by_id();
+    // The first collision left a spring |xi| ~ mu F_n / k_t (microns), whose force would
+    // change the rebound velocities by far more than round-off (1e-12 m/s).
+    EXPECT_LT((qa.velocity - qb.velocity).norm(), 1e-9);
+    EXPECT_LT((qa.angular_velocity - qb.angular_velocity).norm(), 1e-6);
+}
+
 // Two threads give the one-thread result up to the order of force sums.
 TEST(DemModel, TwoThreadsAgreeWithOne) {
     auto run = [](int threads) {
