@@ -180,6 +180,9 @@ struct DemModel::Impl {
     std::vector<std::unique_ptr<ContactBatch>> batch;  // per thread
     std::vector<std::int32_t> range_first;  // slot ranges of the force and kick passes, +1
     std::vector<int> range_owner;           // the thread that ran each range's force pass
+    // Measured balance: seconds each range's force and kick passes took since the last build,
+    // the work it held, and its share of the work.
+    std::vector<double> busy, range_work, share;
     std::vector<std::int64_t> cell_of;
     std::vector<std::uint64_t> key;
     std::vector<std::int32_t> order, order_tmp;
@@ -247,6 +250,9 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     const int ranges = threads_ > 1 ? kRangesPerThread * threads_ : 1;
     impl_->range_first.assign(static_cast<std::size_t>(ranges + 1), 0);
     impl_->range_owner.assign(static_cast<std::size_t>(ranges), 0);
+    impl_->busy.assign(static_cast<std::size_t>(ranges), 0.0);
+    impl_->range_work.assign(static_cast<std::size_t>(ranges), 0.0);
+    impl_->share.assign(static_cast<std::size_t>(ranges), 1.0 / ranges);
     impl_->deferred.resize(static_cast<std::size_t>(ranges * ranges));
     for (int t = 0; t < threads_; ++t)
         impl_->batch.push_back(std::make_unique<ContactBatch>());
@@ -581,12 +587,40 @@ void DemModel::rebuild_neighbors(double wall_time) {
                 row += kContactWeight * pair_touching_[k];
             work[i + 1] = work[i] + row;
         }
+        // Each range's share of the work: equal, or (balance_by_speed) in proportion to the
+        // speed its thread showed since the last build (work done per second), half-way from
+        // the old share to damp the noise of one interval.
+        std::vector<double>& share = impl_->share;
+        const std::vector<double>& busy = impl_->busy;
+        const bool measured = params_.balance_by_speed &&
+                              std::all_of(busy.begin(), busy.end(), [](double b) { return b > 0; });
+        if (measured) {
+            std::vector<double> speed(static_cast<std::size_t>(ranges));
+            double sum = 0;
+            for (int r = 0; r < ranges; ++r)
+                sum += speed[r] = impl_->range_work[r] / busy[r];
+            for (int r = 0; r < ranges; ++r)
+                share[r] = std::clamp(0.5 * share[r] + 0.5 * speed[r] / sum, 0.1 / ranges,
+                                      1.0 - 0.1 / ranges);
+            double total_share = 0;
+            for (double x : share)
+                total_share += x;
+            for (double& x : share)
+                x /= total_share;
+        }
         std::int32_t s = 0;
+        double cumulative = 0;
         for (int r = 1; r < ranges; ++r) {
-            const std::int64_t target = work[n] * r / ranges;
+            cumulative += share[r - 1];
+            const auto target =
+                static_cast<std::int64_t>(cumulative * static_cast<double>(work[n]));
             while (s < n && work[s] < target)
                 ++s;
             bounds[r] = s;
+        }
+        for (int r = 0; r < ranges; ++r) {
+            impl_->range_work[r] = static_cast<double>(work[bounds[r + 1]] - work[bounds[r]]);
+            impl_->busy[r] = 0;
         }
     }
     ++counters_.neighbor_builds;
@@ -650,6 +684,7 @@ void DemModel::compute_forces(double wall_time, bool init) {
 #pragma omp for schedule(static, 1) nowait  // range r on thread r % threads
         for (int r = 0; r < ranges; ++r) {
             impl_->range_owner[r] = omp_get_thread_num();
+            const double started = omp_get_wtime();
             const std::int32_t lo = first[r], hi = first[r + 1];
             std::vector<Deferred>* later = &impl_->deferred[static_cast<std::size_t>(r * ranges)];
             for (int q = r + 1; q < ranges; ++q)
@@ -766,12 +801,15 @@ void DemModel::compute_forces(double wall_time, bool init) {
                     torque_.col(i) += c.torque_i;
                 }
             }
+            impl_->busy[r] += omp_get_wtime() - started;
         }  // ranges
 #pragma omp barrier
         // Every range is done with its own slots: add the forces deferred to each range from
         // the earlier ones, in range order.
-#pragma omp for schedule(dynamic, 1)
-        for (int q = 1; q < ranges; ++q)
+        // Range q's on the thread that ran its force pass (static, 1 as there), which kicks it
+        // next: its force lines stay in that core's cache.
+#pragma omp for schedule(static, 1)
+        for (int q = 0; q < ranges; ++q)
             for (int r = 0; r < q; ++r)
                 for (const Deferred& d :
                      impl_->deferred[static_cast<std::size_t>(r * ranges + q)]) {
@@ -815,7 +853,8 @@ struct KickResult {
 // Returns the largest squared speed after the kick and the number of non-finite speeds.
 template <class KickOne>
 KickResult kick_all(const std::vector<std::int32_t>& first, const std::vector<int>& owner,
-                    int threads, double drift, KickArrays a, const KickOne& kick_one) {
+                    std::vector<double>& busy, int threads, double drift, KickArrays a,
+                    const KickOne& kick_one) {
     // Each thread kicks the ranges whose forces it summed in the force pass (they are in its
     // cache). The kick of a particle is independent of the others: no number depends on this.
     const auto ranges = static_cast<int>(first.size()) - 1;
@@ -831,6 +870,7 @@ KickResult kick_all(const std::vector<std::int32_t>& first, const std::vector<in
 #pragma omp parallel num_threads(threads) reduction(max : max_speed2) reduction(+ : non_finite)
         for (int r = 0; r < ranges; ++r) {
             if (owner[r] % omp_get_num_threads() != omp_get_thread_num()) continue;
+            const double started = omp_get_wtime();
             for (std::int32_t i = first[r]; i < first[r + 1]; ++i) {
                 kick_one(i);
                 f[3 * i] = mass[i] * g0;
@@ -845,6 +885,7 @@ KickResult kick_all(const std::vector<std::int32_t>& first, const std::vector<in
                 max_speed2 = std::max(max_speed2, speed2);
                 non_finite += !std::isfinite(speed2);
             }
+            busy[r] += omp_get_wtime() - started;
         }
     } else {
 #pragma omp parallel num_threads(threads)
@@ -874,7 +915,7 @@ DemModel::Drift DemModel::kick(double h, double drift) {
         // v(h) = E v + (1 - E) u + phi h F / m with a = h beta / m, E = exp(-a) and
         // phi = (1 - E) / a. Stable for any m / beta (a particle whose relaxation time is below
         // the step goes straight to its terminal velocity u + F / beta), exact for slow drag.
-        r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
+        r = kick_all(impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift, arrays,
                      [&](std::int32_t i) {
                          const auto id = static_cast<Eigen::Index>(id_[i]);
                          const double a = drag_->beta[id] * inv_m[i] * h;
@@ -886,7 +927,7 @@ DemModel::Drift DemModel::kick(double h, double drift) {
                          angular_velocity_.col(i) += h * inv_i[i] * torque_.col(i);
                      });
     } else if (fluid) {
-        r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
+        r = kick_all(impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift, arrays,
                      [&](std::int32_t i) {
                          velocity_.col(i) += h * inv_m[i] * (force_.col(i) + fluid_force(i));
                          angular_velocity_.col(i) += h * inv_i[i] * torque_.col(i);
@@ -894,16 +935,16 @@ DemModel::Drift DemModel::kick(double h, double drift) {
     } else {
         if (mono_sqrt_m_eff_ > 0) {  // equal spheres: one mass, one moment of inertia
             const double hm = h * inv_m[0], hi = h * inv_i[0];
-            r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
-                         [=](std::int32_t i) {
+            r = kick_all(impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift,
+                         arrays, [=](std::int32_t i) {
                              for (int a = 0; a < 3; ++a) {
                                  v[3 * i + a] += hm * f[3 * i + a];
                                  w[3 * i + a] += hi * t[3 * i + a];
                              }
                          });
         } else {
-            r = kick_all(impl_->range_first, impl_->range_owner, threads_, drift, arrays,
-                         [=](std::int32_t i) {
+            r = kick_all(impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift,
+                         arrays, [=](std::int32_t i) {
                              const double hm = h * inv_m[i], hi = h * inv_i[i];
                              for (int a = 0; a < 3; ++a) {
                                  v[3 * i + a] += hm * f[3 * i + a];

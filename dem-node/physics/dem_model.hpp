@@ -61,6 +61,11 @@ struct DemParameters {
     ContactSettings contacts{ContactParams(1, 1, 0), ContactParams(1, 1, 0)};
     double skin = 0;  // m, Verlet skin; 0: 0.1 x the largest diameter
     int threads = 1;  // 0: every core (omp_get_max_threads)
+    // With threads > 1, shift the slot ranges at each neighbour build towards the threads that
+    // ran faster over the last interval (cores of a shared machine differ: on this VM one of
+    // the two ran 1.2-1.4x slower). Then two runs differ at round-off (which slot's forces are
+    // deferred depends on the timing); false: ranges by work alone, reproducible bit for bit.
+    bool balance_by_speed = true;
     FluidForceMode fluid_force = FluidForceMode::per_substep;
 };
 

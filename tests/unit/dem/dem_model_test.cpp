@@ -224,18 +224,24 @@ TEST_P(PairRecontact, PairThatSeparatesStartsItsNextContactWithoutHistory) {
     EXPECT_LT((qa.angular_velocity - qb.angular_velocity).norm(), 1e-6);
 }
 
-// Two threads give the one-thread result up to the order of force sums.
+// Two threads give the one-thread result up to the order of force sums; with the ranges set
+// by work alone (no measured balance), two runs on two threads agree bit for bit.
 TEST(DemModel, TwoThreadsAgreeWithOne) {
-    auto run = [](int threads) {
-        DemModel m(params(2e-6, 0, threads), pour(2000), box_walls());
+    auto run = [](int threads, bool balance_by_speed) {
+        DemParameters p = params(2e-6, 0, threads);
+        p.balance_by_speed = balance_by_speed;
+        DemModel m(p, pour(2000), box_walls());
         for (int s = 0; s < 300; ++s)
             m.step();
         return m.by_id().position;
     };
-    const Eigen::Matrix3Xd one = run(1), two = run(2);
+    const Eigen::Matrix3Xd one = run(1, true), two = run(2, true);
     // Round-off (1e-16 relative) amplified by a few hundred steps of contacts stays far below
     // a nanometre.
     EXPECT_LT((one - two).cwiseAbs().maxCoeff(), 1e-9);
+    const Eigen::Matrix3Xd fixed_a = run(2, false), fixed_b = run(2, false);
+    EXPECT_EQ((fixed_a - fixed_b).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_LT((one - fixed_a).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(DemModel, StepAboveTheContactLimitIsRefusedWithTheLimit) {
