@@ -43,7 +43,9 @@ std::vector<KeySpec> make_keys() {
         {"dem.gravity",             T::vec3,    "m/s^2",  "[0, 0, -9.81]", any(),                {},
          "Gravitational acceleration."},
         {"dem.threads",             T::integer, "",       "1",             closed(0, 1024),      {},
-         "Threads of the DEM; 0: one per core of the dem-node's host."},
+         "Threads of the DEM; 0: one per core of the dem-node's host. With 1 a run is "
+         "reproducible bit for bit; with more, the particles are shared out by the measured "
+         "speed of each thread, so runs differ at round-off."},
         {"dem.neighbor_skin",       T::number,  "m",      "0",             at_least(0),          {},
          "Skin of the neighbour list (pairs closer than the radii plus this are listed); "
          "0: 0.1 x the largest particle diameter."},
