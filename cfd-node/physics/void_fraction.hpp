@@ -1,0 +1,77 @@
+#pragma once
+// Particle -> grid coupling: the void fraction of each gas cell, and the transpose pair the
+// coupling needs (deposit particle values onto cells, interpolate a cell field back to the
+// particles), all with one set of particle-cell weights.
+//
+// Weights. Particle p gives cell c the fraction w_pc of its volume; for a particle whose centre
+// is inside the grid, sum_c w_pc = 1 (to round-off), so volume and deposited quantities are
+// conserved. A particle whose centre is outside the grid (GridShape::locate < 0) has no weights:
+// it contributes nothing to any cell, and interpolation returns the caller's `outside` value.
+//  - centre: w_pc = 1 for the cell holding the centre. eps jumps by V_s / V_cell when a centre
+//    crosses a face (the reason for the smooth model).
+//  - kernel: a separable tent kernel. Along axis a, with half-width h_a = max(d, dx_a)
+//    (d = 2 r the particle diameter), K(s) = (1 - |s| / h_a)_+ / h_a, and the weight of cell
+//    interval [x_lo, x_hi] is the kernel's integral over it,
+//        W_a = F(x_hi - c_a) - F(x_lo - c_a),  F(s) = int_{-inf}^{s} K,
+//    F(s) = (s + h)^2 / (2 h^2) on [-h, 0], 1 - (h - s)^2 / (2 h^2) on [0, h].
+//    The support (2 h_a) is at least 2 particle diameters and at least 2 cells wide. W_a is C^1
+//    in the centre position c_a with |dW_a/dc_a| <= 1 / h_a, so a particle moving at speed v
+//    along axis a changes a cell's particle-volume fraction at most at rate
+//    (V_s / V_cell) v / h_a (away from the grid boundary). Near the boundary the per-axis
+//    weights are renormalised over the cells inside the grid (the cut-off part of the kernel is
+//    put back into the grid), which keeps the volume exact; then w_pc = W_x W_y W_z.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "common/core/grid.hpp"
+
+namespace granair::cfd {
+
+using core::GridShape;
+
+enum class VoidFractionModel {
+    centre,  // all of a particle's volume in the cell holding its centre
+    kernel,  // smooth: separable tent kernel, half-width max(d, one cell) per axis
+};
+
+// Sparse particle-cell weights, CSR by particle: particle p's cells are
+// cell[offset[p] .. offset[p+1]) with weights weight[...] (dimensionless, summing to 1).
+struct ParticleCellWeights {
+    std::int64_t cell_count = 0;       // cells of the grid the weights were built on
+    std::vector<std::int64_t> offset;  // particles + 1 entries, offset[0] = 0
+    std::vector<std::int64_t> cell;    // linear cell index, i + n0 (j + n1 k)
+    std::vector<double> weight;
+
+    std::int64_t particle_count() const { return static_cast<std::int64_t>(offset.size()) - 1; }
+};
+
+// The weights of every particle (centres: 3 x N, m; radii: N, m, all > 0). Checks the grid
+// (cells and spacing positive) and the sizes.
+ParticleCellWeights cell_weights(const GridShape& grid, VoidFractionModel model,
+                                 const Eigen::Matrix3Xd& centres, const Eigen::VectorXd& radii);
+
+// Deposit: values is m x N (one column per particle, e.g. m = 3 for a force); returns
+// m * cell_count values, component r of cell c at [m c + r] (the grid-field layout), each the
+// sum_p w_pc values(r, p). sum over cells == sum over particles inside the grid (round-off).
+// Not divided by the cell volume: eq. (13)'s f = sum F_d / V_grid divides afterwards.
+std::vector<double> deposit(const ParticleCellWeights& weights,
+                            const Eigen::Ref<const Eigen::MatrixXd>& values);
+
+// Interpolate: field has m values per cell (layout as deposit returns); returns m x N with
+// column p = sum_c w_pc field(c), or `outside` in every component for a particle with no
+// weights (centre outside the grid). The exact transpose of deposit.
+Eigen::MatrixXd interpolate(const ParticleCellWeights& weights, const std::vector<double>& field,
+                            int components, double outside);
+
+// The void fraction of every cell:
+//     eps_c = max(floor, 1 - (sum_p w_pc V_p) / V_cell - solid_fraction_c),
+// V_p = 4/3 pi r_p^3, solid_fraction the optional per-cell volume fraction of immersed walls
+// (cell_count values in [0, 1]). floor must be in (0, 1): it keeps eps > 0 for the drag law
+// where particles (or walls) overfill a cell.
+std::vector<double> void_fraction(const GridShape& grid, VoidFractionModel model,
+                                  const Eigen::Matrix3Xd& centres, const Eigen::VectorXd& radii,
+                                  double floor,
+                                  const std::vector<double>* solid_fraction = nullptr);
+
+}  // namespace granair::cfd
