@@ -21,3 +21,10 @@ if(NOT GRANAIR_SANITIZE)
                         GTest::gtest_main granair_warnings)
   gtest_discover_tests(dem_flow_validation_tests PROPERTIES LABELS validation TIMEOUT 300)
 endif()
+
+# The gas solver (cfd-node/physics/gas_solver.hpp): Poiseuille order, mass conservation with a
+# moving void-fraction blob, Ergun packed bed, SDF-IBM channel. A few seconds in Release.
+add_executable(cfd_validation_tests cfd_validation_test.cpp)
+target_link_libraries(cfd_validation_tests PRIVATE cfd_physics granair_geometry GTest::gtest_main
+                      granair_warnings)
+gtest_discover_tests(cfd_validation_tests PROPERTIES LABELS validation TIMEOUT 300)

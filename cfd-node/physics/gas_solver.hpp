@@ -1,0 +1,220 @@
+#pragma once
+// GasSolver: the volume-averaged, incompressible gas equations of the paper, eq. (11)-(12),
+// on a uniform staggered (MAC) grid, with the momentum exchange f of eq. (13) given per cell.
+//
+//   d(eps)/dt + div(eps u) = 0                                                      (11)
+//   eps rho (du/dt + u.grad u) = -eps grad p - f + div(eps tau) + eps rho g         (12)
+//   f = beta (u - v_s)  (N m^-3; beta >= 0 in kg m^-3 s^-1, v_s the particle velocity, m/s)
+//
+// Units SI: u, v_s m/s; p Pa (the full pressure, including the hydrostatic part); rho kg/m^3;
+// mu Pa s; eps dimensionless in (0, 1]. (12) is (11) subtracted from the conservative form.
+//
+// Grid (core::GridShape, cell (i,j,k) = index i + n0*(j + n1*k)): p, eps, beta, v_s at cell
+// centres; the normal velocity u_a on the faces normal to axis a. Face array of axis a has
+// (n_a + 1) x n_b x n_c entries, index i_a + (n_a+1)*(...) with the same i-fastest ordering (for
+// a = 0: i + (n0+1)*(j + n1*k)); face i_a lies between cells i_a - 1 and i_a. On a periodic axis
+// face n_a is face 0 (the array entry is kept equal to it).
+// Face values: eps_f, beta_f, v_s,f = mean of the two cells (a boundary face: its cell).
+//
+// One step dt (projection, non-incremental: p is the full pressure):
+//  1. predictor, per active face, with A = eps_f rho/dt + beta_f + chi_f:
+//       A u* = eps_f rho/dt u^n + eps_f rho (g - u.grad u) + mu div(eps grad u)
+//              + beta_f v_s,f + chi_f u_wall
+//     (chi_f: the IBM penalty of the blended forcing below, 0 otherwise);
+//     advection explicit, first-order upwind (non-conservative form); viscous term explicit,
+//     as mu div(eps grad u_a) (the part of div(eps tau) that remains for div u = 0 and uniform
+//     eps; the transpose and bulk terms are omitted); exchange and IBM penalty implicit.
+//  2. pressure: div(eps_f^2/A grad p) = div(eps_f u*) + (eps^{n+1} - eps^n)/dt, solved by
+//     Eigen's ConjugateGradient + IncompleteCholesky to `pressure_tolerance` (relative,
+//     ||r||/||b||).
+//  3. correction u = u* - (eps_f/A) grad p, so div(eps_f u) + (eps^{n+1} - eps^n)/dt = 0 to the
+//     solver tolerance (continuity_residual()).
+// Void fraction: set_void_fraction() gives eps at the end of the next advance(); over its
+// substeps eps moves linearly, and eps_f uses the end value throughout (so the matrix is built
+// once per advance and the continuity holds per substep and over the whole interval).
+//
+// Boundaries per domain face (0..5 = x-, x+, y-, y+, z-, z+):
+//  wall: no slip, u = wall_velocity (tangential components; the normal one is 0), ghost cells.
+//  inlet: normal velocity into the domain = speed (or profile(x) at the face centre), the
+//         tangential velocity 0.
+//  outlet: p = pressure on the face (Dirichlet at h/2), zero normal gradient of velocity.
+//  periodic: both faces of the axis must be periodic.
+// Without an outlet the pressure is fixed up to a constant: the first cell with an open face gets
+// its diagonal doubled (an extra link to p = 0), which leaves the solution exact for a compatible
+// right side (net inflow = -d/dt of the total eps; then that cell's p is 0); an incompatible one
+// shows up as a mass source in that cell (continuity_residual()).
+//
+// Immersed walls (SDF-IBM): each face centre x gets phi(x) = min over the walls (their union)
+// and the solid fraction alpha = clamp(0.5 - phi/h, 0, 1), h = the cell extent along grad phi
+// (sum_a |n_a| h_a): the fraction of a cell-sized segment along the normal that lies in the
+// solid. The wall velocity is that of the nearest wall. The walls are evaluated at time() when
+// advance() starts (every advance while any are set). Two forcings (options.immersed_forcing):
+//  sharp (default): faces with phi <= 0 are covered: u = u_wall, fixed (no flow through them, no
+//    pressure correction). A fluid face whose stencil reaches a covered face uses a ghost value
+//    that puts u_wall at the interpolated wall position (linear in phi, at least half way to
+//    the covered face): second order where the wall lies at least h/2 from the fluid face (a
+//    wall on cell faces, as in the grid-aligned case), first order where it is closer.
+//  blended: alpha = 1 faces are covered; 0 < alpha < 1 gets an implicit penalty
+//    chi = (eps_f rho/dt) alpha/(1-alpha) in A, which for beta = 0 is exactly direct forcing
+//    u = (1-alpha) u_fluid + alpha u_wall and enters the pressure equation, so (11) stays exact;
+//    first order, and its steady state depends on dt.
+// Cells whose faces are all fixed get p = 0 and are left out of the continuity.
+// Without an outlet, a fluid region enclosed by immersed walls away from cell 0 is not pinned
+// (CG then relies on a compatible right side).
+//
+// Time step (explicit advection and diffusion): max_dt() = 1 / (X/cfl + Y) with
+//   X = max over cells of sum_a max(|u_a| on the cell's two a-faces) / h_a   (CFL, cfl = 0.5)
+//   Y = 2 nu sum_a 1/h_a^2 * eps_max/eps_min                       (viscous: nu dt/h^2 <= 1/6)
+// so that X dt + Y dt <= 1 keeps the explicit update positive with both limits active.
+// advance(T) takes n = ceil(T / max_dt()) equal substeps (dt = T/n, at most max_dt()).
+//
+// Call order: construct; optionally set_immersed_walls, reset_void_fraction, set_exchange;
+// then per coupling interval: set_void_fraction(eps at t + T), set_exchange(...), advance(T);
+// read velocity(), pressure(), pressure_gradient(), momentum_source().
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCore>
+
+#include "common/core/grid.hpp"
+#include "common/geometry/sdf.hpp"
+
+namespace granair::cfd {
+
+using core::GridShape;
+using core::Vec3;
+
+enum class BoundaryType { wall, inlet, outlet, periodic };
+
+// How immersed walls act on the gas (header comment, "Immersed walls").
+enum class ImmersedForcing { sharp, blended };
+
+struct BoundaryCondition {
+    BoundaryType type = BoundaryType::wall;
+    Vec3 wall_velocity = Vec3::Zero();           // wall: m/s (tangential part used)
+    double speed = 0;                            // inlet: m/s into the domain
+    std::function<double(const Vec3&)> profile;  // inlet: m/s at a face centre; overrides speed
+    double pressure = 0;                         // outlet: Pa
+
+    static BoundaryCondition wall(const Vec3& velocity = Vec3::Zero());
+    static BoundaryCondition inlet(double speed);
+    static BoundaryCondition inlet(std::function<double(const Vec3&)> profile);
+    static BoundaryCondition outlet(double pressure = 0);
+    static BoundaryCondition periodic();
+};
+
+struct GasSolverOptions {
+    double density = 1.2;               // kg/m^3
+    double viscosity = 1.8e-5;          // Pa s
+    Vec3 gravity{0, 0, -9.81};          // m/s^2
+    double cfl = 0.5;                   // |u| dt / h <= cfl
+    double pressure_tolerance = 1e-10;  // relative residual of the pressure solve
+    int max_pressure_iterations = 5000;
+    std::array<BoundaryCondition, 6> boundaries{};  // x-, x+, y-, y+, z-, z+ (default: walls)
+    ImmersedForcing immersed_forcing = ImmersedForcing::sharp;
+};
+
+// A wall inside the grid. velocity(x, t) (m/s); empty: the SDF's own velocity_at(x, t).
+// Pass a constant velocity as a Vec3, not an Eigen expression such as Vec3::Zero() (that one
+// converts to both Vec3 and std::function, which is ambiguous).
+struct ImmersedWall {
+    geometry::Sdf sdf;
+    std::function<Vec3(const Vec3&, double)> velocity;
+
+    explicit ImmersedWall(geometry::Sdf s) : sdf(std::move(s)) {}
+    ImmersedWall(geometry::Sdf s, const Vec3& v)
+        : sdf(std::move(s)), velocity([v](const Vec3&, double) { return v; }) {}
+    ImmersedWall(geometry::Sdf s, std::function<Vec3(const Vec3&, double)> v)
+        : sdf(std::move(s)), velocity(std::move(v)) {}
+};
+
+struct PressureSolveInfo {
+    int iterations = 0;
+    double relative_residual = 0;  // ||M p - b|| / ||b|| (Eigen's error())
+    double rhs_norm = 0;           // ||b||_2 (s^-1): the continuity residual is <= tol * this
+};
+
+class GasSolver {
+  public:
+    GasSolver(const GridShape& grid, const GasSolverOptions& options);
+
+    // eps per cell (count()), in (0, 1]: the value at the end of the next advance().
+    void set_void_fraction(const std::vector<double>& eps);
+    // eps now and at the end of the next advance() (no d(eps)/dt): the initial state.
+    void reset_void_fraction(const std::vector<double>& eps);
+    // beta per cell (kg m^-3 s^-1, >= 0) and v_s (3 per cell, m/s), constant over advance().
+    void set_exchange(const std::vector<double>& beta,
+                      const std::vector<double>& particle_velocity);
+    void set_immersed_walls(std::vector<ImmersedWall> walls);
+
+    double max_dt() const;
+    // Advances by `interval` (s) in substeps() equal steps; returns their number.
+    int advance(double interval);
+
+    const GridShape& grid() const { return grid_; }
+    double time() const { return time_; }
+    int substeps() const { return substeps_; }
+    std::vector<double> velocity() const;  // 3 per cell, mean of the two faces (m/s)
+    const std::vector<double>& pressure() const { return p_; }  // Pa, per cell
+    std::vector<double> pressure_gradient() const;  // 3 per cell (Pa/m), mean of face gradients
+    const std::vector<double>& void_fraction() const { return eps_; }
+    const std::vector<double>& face_velocity(int axis) const { return u_[axis]; }
+    double face_solid_fraction(int axis, std::int64_t face) const { return alpha_[axis][face]; }
+    // Last substep: sum over faces of beta_f (u_f - v_s,f) V_f e_axis (N); V_f = cell volume,
+    // half at domain boundary faces. Equal and opposite to the drag on the particles.
+    const Vec3& momentum_source() const { return momentum_source_; }
+    const PressureSolveInfo& last_solve() const { return solve_info_; }
+    // Last substep: max over cells of |(eps^{n+1} - eps^n)/dt + div(eps_f u)| (s^-1).
+    double continuity_residual() const { return continuity_residual_; }
+
+  private:
+    enum class FaceKind : std::uint8_t { interior, outlet, fixed, alias };
+    struct Neighbour {
+        std::int64_t index;  // face index, or -1: ghost = factor * u_here + add
+        double factor;
+        double add;
+    };
+
+    std::int64_t face_count(int a) const;
+    std::int64_t face_index(int a, std::int64_t i, std::int64_t j, std::int64_t k) const;
+    std::int64_t cell_index(std::int64_t i, std::int64_t j, std::int64_t k) const;
+    Neighbour neighbour(int a, const std::int64_t idx[3], int b, int s) const;
+    Vec3 face_centre(int a, const std::int64_t idx[3]) const;
+    void update_faces(double dt);  // face kinds, eps_f, beta_f, v_s,f, alpha, A, matrix
+    void step(double dt, const std::vector<double>& eps_old, const std::vector<double>& eps_new);
+    double divergence(std::int64_t cell, const std::array<std::vector<double>, 3>& u) const;
+    void sync_periodic();
+
+    GridShape grid_;
+    GasSolverOptions opt_;
+    std::int64_t n_[3];
+    double h_[3];
+    bool periodic_[3];
+    bool has_outlet_ = false;
+    double time_ = 0;
+    int substeps_ = 0;
+
+    std::vector<double> p_, eps_, eps_next_, beta_, vs_;
+    std::array<std::vector<double>, 3> u_, ustar_, eps_f_, beta_f_, vs_f_, alpha_, phi_, uwall_,
+        a_f_;
+    std::array<std::vector<FaceKind>, 3> kind_;
+    std::vector<ImmersedWall> walls_;
+
+    bool dirty_ = true;
+    double matrix_dt_ = -1;
+    Eigen::SparseMatrix<double> matrix_;
+    Eigen::VectorXd pin_rhs_;  // the Dirichlet (outlet) part of the right side
+    std::vector<char> open_;   // per cell: has a face the pressure acts on
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                             Eigen::IncompleteCholesky<double>>
+        cg_;
+    PressureSolveInfo solve_info_;
+    Vec3 momentum_source_ = Vec3::Zero();
+    double continuity_residual_ = 0;
+};
+
+}  // namespace granair::cfd
