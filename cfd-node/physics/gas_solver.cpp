@@ -271,7 +271,14 @@ void GasSolver::update_faces(double dt) {
                     const std::int64_t cr = cell_index(hi[0], hi[1], hi[2]);
                     eps_f_[a][f] = 0.5 * (eps_next_[cl] + eps_next_[cr]);
                     beta_f_[a][f] = 0.5 * (beta_[cl] + beta_[cr]);
-                    vs_f_[a][f] = 0.5 * (vs_[3 * cl + a] + vs_[3 * cr + a]);
+                    // beta-weighted, so that beta_f v_s,f is the mean of beta v_s: the force
+                    // the gas feels is the mean of the cells' (the plain mean of v_s would not
+                    // conserve momentum where the particle velocity varies between cells).
+                    const double beta_sum = beta_[cl] + beta_[cr];
+                    vs_f_[a][f] =
+                        beta_sum > 0
+                            ? (beta_[cl] * vs_[3 * cl + a] + beta_[cr] * vs_[3 * cr + a]) / beta_sum
+                            : 0.5 * (vs_[3 * cl + a] + vs_[3 * cr + a]);
                     double alpha = 0, uw = 0;
                     phi_[a][f] = std::numeric_limits<double>::infinity();
                     if (!walls_.empty() && kind != FaceKind::alias) {

@@ -14,7 +14,8 @@
 // (n_a + 1) x n_b x n_c entries, index i_a + (n_a+1)*(...) with the same i-fastest ordering (for
 // a = 0: i + (n0+1)*(j + n1*k)); face i_a lies between cells i_a - 1 and i_a. On a periodic axis
 // face n_a is face 0 (the array entry is kept equal to it).
-// Face values: eps_f, beta_f, v_s,f = mean of the two cells (a boundary face: its cell).
+// Face values: eps_f, beta_f = mean of the two cells (a boundary face: its cell); v_s,f the
+// beta-weighted mean, so beta_f v_s,f = mean of beta v_s (momentum exchanged as the cells give it).
 //
 // One step dt (projection, non-incremental: p is the full pressure):
 //  1. predictor, per active face, with A = eps_f rho/dt + beta_f + chi_f:
@@ -165,7 +166,8 @@ class GasSolver {
     const std::vector<double>& face_velocity(int axis) const { return u_[axis]; }
     double face_solid_fraction(int axis, std::int64_t face) const { return alpha_[axis][face]; }
     // Last substep: sum over faces of beta_f (u_f - v_s,f) V_f e_axis (N); V_f = cell volume,
-    // half at domain boundary faces. Equal and opposite to the drag on the particles.
+    // half at domain boundary faces. The gas loses this momentum per second: it equals the
+    // drag on the particles (f of eq. 13 integrated), up to the face averaging of u.
     const Vec3& momentum_source() const { return momentum_source_; }
     const PressureSolveInfo& last_solve() const { return solve_info_; }
     // Last substep: max over cells of |(eps^{n+1} - eps^n)/dt + div(eps_f u)| (s^-1).
