@@ -28,3 +28,22 @@ add_executable(cfd_validation_tests cfd_validation_test.cpp)
 target_link_libraries(cfd_validation_tests PRIVATE cfd_physics granair_geometry GTest::gtest_main
                       granair_warnings)
 gtest_discover_tests(cfd_validation_tests PROPERTIES LABELS validation TIMEOUT 300)
+
+# Coupled DEM-CFD (cfd_coupling_validation_test.cpp): settling sphere (Schiller-Naumann terminal
+# velocity), fixed bed of particles (Ergun), momentum exchange identity. A few seconds in Release.
+add_executable(cfd_coupling_validation_tests cfd_coupling_validation_test.cpp)
+target_link_libraries(cfd_coupling_validation_tests PRIVATE cfd_physics dem_physics granair_geometry
+                      GTest::gtest_main granair_warnings)
+gtest_discover_tests(cfd_coupling_validation_tests PROPERTIES LABELS validation TIMEOUT 300)
+
+# Test 4 of the same file (-DGRANAIR_COUPLING_FLUIDIZATION selects it): 400 particles two-way
+# coupled to the gas under a ramped inlet, 1e5 DEM steps, ~7 s in Release; under the sanitizers
+# ~10x slower, and it adds no code path beyond tests 1-3, so only without GRANAIR_SANITIZE.
+if(NOT GRANAIR_SANITIZE)
+  add_executable(cfd_fluidization_validation_tests cfd_coupling_validation_test.cpp)
+  target_compile_definitions(cfd_fluidization_validation_tests PRIVATE
+                             GRANAIR_COUPLING_FLUIDIZATION)
+  target_link_libraries(cfd_fluidization_validation_tests PRIVATE cfd_physics dem_physics
+                        granair_geometry GTest::gtest_main granair_warnings)
+  gtest_discover_tests(cfd_fluidization_validation_tests PROPERTIES LABELS validation TIMEOUT 300)
+endif()
