@@ -7,3 +7,8 @@ target_link_libraries(exchange_bench PRIVATE granair_messaging test_support CLI1
 add_executable(dem_pour_bench dem_pour_bench.cpp)
 target_link_libraries(dem_pour_bench PRIVATE dem_physics granair_geometry CLI11::CLI11
                       nlohmann_json::nlohmann_json granair_warnings)
+
+# Gas solver: cost per CFD step and CG iterations at 32^3, 64^3, 128^3 cells (issue 4, point 7).
+add_executable(gas_solver_bench gas_solver_bench.cpp)
+target_link_libraries(gas_solver_bench PRIVATE cfd_physics CLI11::CLI11
+                      nlohmann_json::nlohmann_json granair_warnings)
