@@ -233,94 +233,89 @@ void GasSolver::update_faces(double dt) {
     const double rho = opt_.density;
     const double t = time_;
     for (int a = 0; a < 3; ++a) {
-        const std::int64_t d[3] = {n_[0] + (a == 0), n_[1] + (a == 1), n_[2] + (a == 2)};
-        for (std::int64_t k = 0; k < d[2]; ++k)
-            for (std::int64_t j = 0; j < d[1]; ++j)
-                for (std::int64_t i = 0; i < d[0]; ++i) {
-                    const std::int64_t idx[3] = {i, j, k};
-                    const std::int64_t f = i + d[0] * (j + d[1] * k);
-                    FaceKind kind = FaceKind::interior;
-                    double fixed = 0;
-                    if (periodic_[a] && idx[a] == n_[a]) {
-                        kind = FaceKind::alias;
-                    } else if (!periodic_[a] && (idx[a] == 0 || idx[a] == n_[a])) {
-                        const int side = idx[a] == 0 ? 0 : 1;
-                        const BoundaryCondition& bc = opt_.boundaries[2 * a + side];
-                        if (bc.type == BoundaryType::outlet) {
-                            kind = FaceKind::outlet;
-                        } else {
-                            kind = FaceKind::fixed;
-                            if (bc.type == BoundaryType::inlet) {
-                                const double v =
-                                    bc.profile ? bc.profile(face_centre(a, idx)) : bc.speed;
-                                fixed = side == 0 ? v : -v;
-                            }
-                        }
+        for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
+            const std::int64_t i = idx[0], j = idx[1], k = idx[2];
+            FaceKind kind = FaceKind::interior;
+            double fixed = 0;
+            if (periodic_[a] && idx[a] == n_[a]) {
+                kind = FaceKind::alias;
+            } else if (!periodic_[a] && (idx[a] == 0 || idx[a] == n_[a])) {
+                const int side = idx[a] == 0 ? 0 : 1;
+                const BoundaryCondition& bc = opt_.boundaries[2 * a + side];
+                if (bc.type == BoundaryType::outlet) {
+                    kind = FaceKind::outlet;
+                } else {
+                    kind = FaceKind::fixed;
+                    if (bc.type == BoundaryType::inlet) {
+                        const double v = bc.profile ? bc.profile(face_centre(a, idx)) : bc.speed;
+                        fixed = side == 0 ? v : -v;
                     }
-                    // The two cells beside the face (one for a boundary face).
-                    std::int64_t lo[3] = {i, j, k}, hi[3] = {i, j, k};
-                    lo[a] -= 1;
-                    if (periodic_[a]) {
-                        lo[a] = wrap(lo[a], n_[a]);
-                        hi[a] = wrap(hi[a], n_[a]);
-                    } else {
-                        if (lo[a] < 0) lo[a] = hi[a];
-                        if (hi[a] >= n_[a]) hi[a] = lo[a];
-                    }
-                    const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
-                    const std::int64_t cr = cell_index(hi[0], hi[1], hi[2]);
-                    eps_f_[a][f] = 0.5 * (eps_next_[cl] + eps_next_[cr]);
-                    beta_f_[a][f] = 0.5 * (beta_[cl] + beta_[cr]);
-                    // beta-weighted, so that beta_f v_s,f is the mean of beta v_s: the force
-                    // the gas feels is the mean of the cells' (the plain mean of v_s would not
-                    // conserve momentum where the particle velocity varies between cells).
-                    const double beta_sum = beta_[cl] + beta_[cr];
-                    vs_f_[a][f] =
-                        beta_sum > 0
-                            ? (beta_[cl] * vs_[3 * cl + a] + beta_[cr] * vs_[3 * cr + a]) / beta_sum
-                            : 0.5 * (vs_[3 * cl + a] + vs_[3 * cr + a]);
-                    double alpha = 0, uw = 0;
-                    phi_[a][f] = std::numeric_limits<double>::infinity();
-                    if (!walls_.empty() && kind != FaceKind::alias) {
-                        const Vec3 x = face_centre(a, idx);
-                        double phi_min = std::numeric_limits<double>::infinity();
-                        const ImmersedWall* nearest = nullptr;
-                        Vec3 normal = Vec3::UnitX();
-                        for (const ImmersedWall& w : walls_) {
-                            const geometry::SdfSample s = w.sdf.sample(x, t);
-                            if (s.distance < phi_min) {
-                                phi_min = s.distance;
-                                nearest = &w;
-                                normal = s.gradient;
-                            }
-                        }
-                        const double hn = std::abs(normal[0]) * h_[0] +
-                                          std::abs(normal[1]) * h_[1] + std::abs(normal[2]) * h_[2];
-                        alpha = std::clamp(0.5 - phi_min / hn, 0.0, 1.0);
-                        phi_[a][f] = phi_min;
-                        if (alpha > 0) {
-                            const Vec3 v = nearest->velocity ? nearest->velocity(x, t)
-                                                             : nearest->sdf.velocity_at(x, t);
-                            uw = v[a];
-                        }
-                    }
-                    alpha_[a][f] = alpha;
-                    const bool sharp = opt_.immersed_forcing == ImmersedForcing::sharp;
-                    const bool covered = sharp ? phi_[a][f] <= 0 : alpha >= kFullyCovered;
-                    double chi = 0;
-                    if (kind == FaceKind::fixed) {
-                        uwall_[a][f] = fixed;
-                    } else if (kind != FaceKind::alias && covered) {
-                        kind = FaceKind::fixed;
-                        uwall_[a][f] = uw;
-                    } else {
-                        uwall_[a][f] = uw;
-                        if (!sharp) chi = eps_f_[a][f] * rho / dt * alpha / (1 - alpha);
-                    }
-                    kind_[a][f] = kind;
-                    a_f_[a][f] = eps_f_[a][f] * rho / dt + beta_f_[a][f] + chi;
-                    if (kind == FaceKind::fixed) u_[a][f] = uwall_[a][f];
                 }
+            }
+            // The two cells beside the face (one for a boundary face).
+            std::int64_t lo[3] = {i, j, k}, hi[3] = {i, j, k};
+            lo[a] -= 1;
+            if (periodic_[a]) {
+                lo[a] = wrap(lo[a], n_[a]);
+                hi[a] = wrap(hi[a], n_[a]);
+            } else {
+                if (lo[a] < 0) lo[a] = hi[a];
+                if (hi[a] >= n_[a]) hi[a] = lo[a];
+            }
+            const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
+            const std::int64_t cr = cell_index(hi[0], hi[1], hi[2]);
+            eps_f_[a][f] = 0.5 * (eps_next_[cl] + eps_next_[cr]);
+            beta_f_[a][f] = 0.5 * (beta_[cl] + beta_[cr]);
+            // beta-weighted, so that beta_f v_s,f is the mean of beta v_s: the force
+            // the gas feels is the mean of the cells' (the plain mean of v_s would not
+            // conserve momentum where the particle velocity varies between cells).
+            const double beta_sum = beta_[cl] + beta_[cr];
+            vs_f_[a][f] =
+                beta_sum > 0
+                    ? (beta_[cl] * vs_[3 * cl + a] + beta_[cr] * vs_[3 * cr + a]) / beta_sum
+                    : 0.5 * (vs_[3 * cl + a] + vs_[3 * cr + a]);
+            double alpha = 0, uw = 0;
+            phi_[a][f] = std::numeric_limits<double>::infinity();
+            if (!walls_.empty() && kind != FaceKind::alias) {
+                const Vec3 x = face_centre(a, idx);
+                double phi_min = std::numeric_limits<double>::infinity();
+                const ImmersedWall* nearest = nullptr;
+                Vec3 normal = Vec3::UnitX();
+                for (const ImmersedWall& w : walls_) {
+                    const geometry::SdfSample s = w.sdf.sample(x, t);
+                    if (s.distance < phi_min) {
+                        phi_min = s.distance;
+                        nearest = &w;
+                        normal = s.gradient;
+                    }
+                }
+                const double hn = std::abs(normal[0]) * h_[0] + std::abs(normal[1]) * h_[1] +
+                                  std::abs(normal[2]) * h_[2];
+                alpha = std::clamp(0.5 - phi_min / hn, 0.0, 1.0);
+                phi_[a][f] = phi_min;
+                if (alpha > 0) {
+                    const Vec3 v = nearest->velocity ? nearest->velocity(x, t)
+                                                     : nearest->sdf.velocity_at(x, t);
+                    uw = v[a];
+                }
+            }
+            alpha_[a][f] = alpha;
+            const bool sharp = opt_.immersed_forcing == ImmersedForcing::sharp;
+            const bool covered = sharp ? phi_[a][f] <= 0 : alpha >= kFullyCovered;
+            double chi = 0;
+            if (kind == FaceKind::fixed) {
+                uwall_[a][f] = fixed;
+            } else if (kind != FaceKind::alias && covered) {
+                kind = FaceKind::fixed;
+                uwall_[a][f] = uw;
+            } else {
+                uwall_[a][f] = uw;
+                if (!sharp) chi = eps_f_[a][f] * rho / dt * alpha / (1 - alpha);
+            }
+            kind_[a][f] = kind;
+            a_f_[a][f] = eps_f_[a][f] * rho / dt + beta_f_[a][f] + chi;
+            if (kind == FaceKind::fixed) u_[a][f] = uwall_[a][f];
+        });
     }
     sync_periodic();
 
@@ -378,13 +373,10 @@ void GasSolver::update_faces(double dt) {
 void GasSolver::sync_periodic() {
     for (int a = 0; a < 3; ++a) {
         if (!periodic_[a]) continue;
-        const std::int64_t d[3] = {n_[0] + (a == 0), n_[1] + (a == 1), n_[2] + (a == 2)};
-        for (std::int64_t k = 0; k < d[2]; ++k)
-            for (std::int64_t j = 0; j < d[1]; ++j)
-                for (std::int64_t i = 0; i < d[0]; ++i) {
-                    const std::int64_t f = i + d[0] * (j + d[1] * k);
-                    if (kind_[a][f] == FaceKind::alias) u_[a][f] = u_[a][face_index(a, i, j, k)];
-                }
+        for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
+            const std::int64_t i = idx[0], j = idx[1], k = idx[2];
+            if (kind_[a][f] == FaceKind::alias) u_[a][f] = u_[a][face_index(a, i, j, k)];
+        });
     }
 }
 
@@ -433,76 +425,69 @@ void GasSolver::step(double dt, const std::vector<double>& eps_old,
     const double rho = opt_.density, mu = opt_.viscosity;
     // 1. Predictor.
     for (int a = 0; a < 3; ++a) {
-        const std::int64_t d[3] = {n_[0] + (a == 0), n_[1] + (a == 1), n_[2] + (a == 2)};
-        for (std::int64_t k = 0; k < d[2]; ++k)
-            for (std::int64_t j = 0; j < d[1]; ++j)
-                for (std::int64_t i = 0; i < d[0]; ++i) {
-                    const std::int64_t idx[3] = {i, j, k};
-                    const std::int64_t f = i + d[0] * (j + d[1] * k);
-                    const FaceKind kind = kind_[a][f];
-                    if (kind == FaceKind::alias) continue;
-                    if (kind == FaceKind::fixed) {
-                        ustar_[a][f] = uwall_[a][f];
-                        continue;
-                    }
-                    const double u = u_[a][f], ef = eps_f_[a][f];
-                    // A neighbour face covered by an immersed wall (sharp forcing): the ghost
-                    // value that puts u_wall where phi = 0 on the segment between the two faces
-                    // (linear phi), theta = phi_f/(phi_f - phi_nb) clamped to >= 1/2 (then the
-                    // ghost is no stiffer than a grid wall's, so max_dt still holds).
-                    const bool sharp = opt_.immersed_forcing == ImmersedForcing::sharp;
-                    auto value = [&](const Neighbour& nb) {
-                        if (nb.index < 0) return nb.factor * u + nb.add;
-                        if (sharp && kind_[a][nb.index] == FaceKind::fixed &&
-                            phi_[a][nb.index] <= 0) {
-                            const double phi = phi_[a][f], phi_nb = phi_[a][nb.index];
-                            const double theta = std::max(phi / (phi - phi_nb), 0.5);
-                            const double uw = uwall_[a][nb.index];
-                            return uw + (uw - u) * (1 - theta) / theta;
-                        }
-                        return u_[a][nb.index];
-                    };
-                    double adv = 0, lap = 0;
-                    for (int b = 0; b < 3; ++b) {
-                        const Neighbour nm = neighbour(a, idx, b, -1);
-                        const Neighbour np = neighbour(a, idx, b, +1);
-                        const double um = value(nm);
-                        const double up = value(np);
-                        const double em = nm.index >= 0 ? 0.5 * (ef + eps_f_[a][nm.index]) : ef;
-                        const double ep = np.index >= 0 ? 0.5 * (ef + eps_f_[a][np.index]) : ef;
-                        lap += (ep * (up - u) - em * (u - um)) / (h_[b] * h_[b]);
-                        // Advecting velocity u_b at this face: itself, or the mean of the four
-                        // b-faces of the two cells beside it.
-                        double ub = u;
-                        if (b != a) {
-                            std::int64_t lo = idx[a] - 1, hi = idx[a];
-                            if (periodic_[a]) {
-                                lo = wrap(lo, n_[a]);
-                                hi = wrap(hi, n_[a]);
-                            } else {
-                                if (lo < 0) lo = hi;
-                                if (hi >= n_[a]) hi = lo;
-                            }
-                            ub = 0;
-                            for (std::int64_t ca : {lo, hi})
-                                for (std::int64_t off = 0; off < 2; ++off) {
-                                    std::int64_t q[3] = {idx[0], idx[1], idx[2]};
-                                    q[a] = ca;
-                                    q[b] += off;
-                                    ub += u_[b][face_index(b, q[0], q[1], q[2])];
-                                }
-                            ub *= 0.25;
-                        }
-                        adv += ub > 0 ? ub * (u - um) / h_[b] : ub * (up - u) / h_[b];
-                    }
-                    const double alpha = alpha_[a][f];
-                    // The blended forcing's penalty, as in A (update_faces).
-                    const double chi =
-                        !sharp && alpha > 0 ? ef * rho / dt * alpha / (1 - alpha) : 0.0;
-                    const double rhs = ef * rho / dt * u + ef * rho * (opt_.gravity[a] - adv) +
-                                       mu * lap + beta_f_[a][f] * vs_f_[a][f] + chi * uwall_[a][f];
-                    ustar_[a][f] = rhs / a_f_[a][f];
+        for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
+            const FaceKind kind = kind_[a][f];
+            if (kind == FaceKind::alias) return;
+            if (kind == FaceKind::fixed) {
+                ustar_[a][f] = uwall_[a][f];
+                return;
+            }
+            const double u = u_[a][f], ef = eps_f_[a][f];
+            // A neighbour face covered by an immersed wall (sharp forcing): the ghost
+            // value that puts u_wall where phi = 0 on the segment between the two faces
+            // (linear phi), theta = phi_f/(phi_f - phi_nb) clamped to >= 1/2 (then the
+            // ghost is no stiffer than a grid wall's, so max_dt still holds).
+            const bool sharp = opt_.immersed_forcing == ImmersedForcing::sharp;
+            auto value = [&](const Neighbour& nb) {
+                if (nb.index < 0) return nb.factor * u + nb.add;
+                if (sharp && kind_[a][nb.index] == FaceKind::fixed && phi_[a][nb.index] <= 0) {
+                    const double phi = phi_[a][f], phi_nb = phi_[a][nb.index];
+                    const double theta = std::max(phi / (phi - phi_nb), 0.5);
+                    const double uw = uwall_[a][nb.index];
+                    return uw + (uw - u) * (1 - theta) / theta;
                 }
+                return u_[a][nb.index];
+            };
+            double adv = 0, lap = 0;
+            for (int b = 0; b < 3; ++b) {
+                const Neighbour nm = neighbour(a, idx, b, -1);
+                const Neighbour np = neighbour(a, idx, b, +1);
+                const double um = value(nm);
+                const double up = value(np);
+                const double em = nm.index >= 0 ? 0.5 * (ef + eps_f_[a][nm.index]) : ef;
+                const double ep = np.index >= 0 ? 0.5 * (ef + eps_f_[a][np.index]) : ef;
+                lap += (ep * (up - u) - em * (u - um)) / (h_[b] * h_[b]);
+                // Advecting velocity u_b at this face: itself, or the mean of the four
+                // b-faces of the two cells beside it.
+                double ub = u;
+                if (b != a) {
+                    std::int64_t lo = idx[a] - 1, hi = idx[a];
+                    if (periodic_[a]) {
+                        lo = wrap(lo, n_[a]);
+                        hi = wrap(hi, n_[a]);
+                    } else {
+                        if (lo < 0) lo = hi;
+                        if (hi >= n_[a]) hi = lo;
+                    }
+                    ub = 0;
+                    for (std::int64_t ca : {lo, hi})
+                        for (std::int64_t off = 0; off < 2; ++off) {
+                            std::int64_t q[3] = {idx[0], idx[1], idx[2]};
+                            q[a] = ca;
+                            q[b] += off;
+                            ub += u_[b][face_index(b, q[0], q[1], q[2])];
+                        }
+                    ub *= 0.25;
+                }
+                adv += ub > 0 ? ub * (u - um) / h_[b] : ub * (up - u) / h_[b];
+            }
+            const double alpha = alpha_[a][f];
+            // The blended forcing's penalty, as in A (update_faces).
+            const double chi = !sharp && alpha > 0 ? ef * rho / dt * alpha / (1 - alpha) : 0.0;
+            const double rhs = ef * rho / dt * u + ef * rho * (opt_.gravity[a] - adv) + mu * lap +
+                               beta_f_[a][f] * vs_f_[a][f] + chi * uwall_[a][f];
+            ustar_[a][f] = rhs / a_f_[a][f];
+        });
     }
     // 2. Pressure: M p = -(div(eps_f u*) + (eps^{n+1} - eps^n)/dt) + outlet terms.
     const std::int64_t nc = grid_.count();
@@ -534,39 +519,35 @@ void GasSolver::step(double dt, const std::vector<double>& eps_old,
     const double volume = grid_.cell_volume();
     momentum_source_.setZero();
     for (int a = 0; a < 3; ++a) {
-        const std::int64_t d[3] = {n_[0] + (a == 0), n_[1] + (a == 1), n_[2] + (a == 2)};
-        for (std::int64_t k = 0; k < d[2]; ++k)
-            for (std::int64_t j = 0; j < d[1]; ++j)
-                for (std::int64_t i = 0; i < d[0]; ++i) {
-                    const std::int64_t idx[3] = {i, j, k};
-                    const std::int64_t f = i + d[0] * (j + d[1] * k);
-                    const FaceKind kind = kind_[a][f];
-                    if (kind == FaceKind::alias) continue;
-                    const double g = eps_f_[a][f] / a_f_[a][f];
-                    std::int64_t lo[3] = {i, j, k};
-                    lo[a] -= 1;
-                    if (kind == FaceKind::interior) {
-                        if (periodic_[a]) lo[a] = wrap(lo[a], n_[a]);
-                        const std::int64_t cr = cell_index(i, j, k);
-                        const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
-                        u_[a][f] = ustar_[a][f] - g * (p_[cr] - p_[cl]) / h_[a];
-                    } else if (kind == FaceKind::outlet) {
-                        const int side = idx[a] == 0 ? 0 : 1;
-                        const double pb = opt_.boundaries[2 * a + side].pressure;
-                        if (side == 0) {
-                            const std::int64_t c = cell_index(i, j, k);
-                            u_[a][f] = ustar_[a][f] - g * (p_[c] - pb) * 2 / h_[a];
-                        } else {
-                            const std::int64_t c = cell_index(lo[0], lo[1], lo[2]);
-                            u_[a][f] = ustar_[a][f] - g * (pb - p_[c]) * 2 / h_[a];
-                        }
-                    } else {
-                        u_[a][f] = uwall_[a][f];
-                    }
-                    const bool boundary = !periodic_[a] && (idx[a] == 0 || idx[a] == n_[a]);
-                    momentum_source_[a] += beta_f_[a][f] * (u_[a][f] - vs_f_[a][f]) *
-                                           (boundary ? 0.5 * volume : volume);
+        for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
+            const std::int64_t i = idx[0], j = idx[1], k = idx[2];
+            const FaceKind kind = kind_[a][f];
+            if (kind == FaceKind::alias) return;
+            const double g = eps_f_[a][f] / a_f_[a][f];
+            std::int64_t lo[3] = {i, j, k};
+            lo[a] -= 1;
+            if (kind == FaceKind::interior) {
+                if (periodic_[a]) lo[a] = wrap(lo[a], n_[a]);
+                const std::int64_t cr = cell_index(i, j, k);
+                const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
+                u_[a][f] = ustar_[a][f] - g * (p_[cr] - p_[cl]) / h_[a];
+            } else if (kind == FaceKind::outlet) {
+                const int side = idx[a] == 0 ? 0 : 1;
+                const double pb = opt_.boundaries[2 * a + side].pressure;
+                if (side == 0) {
+                    const std::int64_t c = cell_index(i, j, k);
+                    u_[a][f] = ustar_[a][f] - g * (p_[c] - pb) * 2 / h_[a];
+                } else {
+                    const std::int64_t c = cell_index(lo[0], lo[1], lo[2]);
+                    u_[a][f] = ustar_[a][f] - g * (pb - p_[c]) * 2 / h_[a];
                 }
+            } else {
+                u_[a][f] = uwall_[a][f];
+            }
+            const bool boundary = !periodic_[a] && (idx[a] == 0 || idx[a] == n_[a]);
+            momentum_source_[a] +=
+                beta_f_[a][f] * (u_[a][f] - vs_f_[a][f]) * (boundary ? 0.5 * volume : volume);
+        });
     }
     sync_periodic();
 

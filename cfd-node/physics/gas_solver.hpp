@@ -190,6 +190,18 @@ class GasSolver {
     void step(double dt, const std::vector<double>& eps_old, const std::vector<double>& eps_new);
     double divergence(std::int64_t cell, const std::array<std::vector<double>, 3>& u) const;
     void sync_periodic();
+    // Calls fn(idx, f) for every face normal to axis a (idx = its (i, j, k), i fastest; f = its
+    // index in the face arrays of axis a).
+    template <class Fn>
+    void for_each_face(int a, Fn&& fn) {
+        const std::int64_t d[3] = {n_[0] + (a == 0), n_[1] + (a == 1), n_[2] + (a == 2)};
+        for (std::int64_t k = 0; k < d[2]; ++k)
+            for (std::int64_t j = 0; j < d[1]; ++j)
+                for (std::int64_t i = 0; i < d[0]; ++i) {
+                    const std::int64_t idx[3] = {i, j, k};
+                    fn(idx, i + d[0] * (j + d[1] * k));
+                }
+    }
 
     GridShape grid_;
     GasSolverOptions opt_;
