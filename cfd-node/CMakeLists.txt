@@ -1,7 +1,8 @@
 # cfd-node: the gas solver. physics/ is plain C++ + Eigen; cfd_adapter translates protocol
 # messages; main.cpp is the executable.
-add_library(cfd_physics STATIC physics/gas_model.cpp physics/drag.cpp physics/void_fraction.cpp
-                               physics/gas_solver.cpp)
+add_library(cfd_physics STATIC physics/drag.cpp physics/void_fraction.cpp
+                               physics/gas_solver.cpp
+                               physics/particle_coupling.cpp)
 target_link_libraries(cfd_physics PUBLIC granair_core granair_geometry PRIVATE granair_warnings)
 
 add_library(cfd_adapter STATIC cfd_adapter.cpp)

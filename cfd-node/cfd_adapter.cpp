@@ -1,6 +1,12 @@
 #include "cfd-node/cfd_adapter.hpp"
 
+#include <algorithm>
+#include <string>
+
+#include "cfd-node/physics/drag.hpp"
+#include "common/geometry/motion.hpp"
 #include "common/messaging/grid_spec.hpp"
+#include "common/node/scene_walls.hpp"
 #include "granair/v1/exchange.pb.h"
 
 namespace granair::cfd {
@@ -8,65 +14,181 @@ namespace granair::cfd {
 using messaging::from_proto;
 using messaging::to_proto;
 
+namespace {
+
+VoidFractionModel parse_void_fraction_model(const std::string& name) {
+    if (name.empty() || name == "kernel") return VoidFractionModel::kernel;
+    if (name == "centre") return VoidFractionModel::centre;
+    throw core::InputError("unknown void fraction model '" + name + "' (kernel, centre)");
+}
+
+ImmersedForcing parse_forcing(const std::string& name) {
+    if (name.empty() || name == "sharp") return ImmersedForcing::sharp;
+    if (name == "blended") return ImmersedForcing::blended;
+    throw core::InputError("unknown immersed forcing '" + name + "' (sharp, blended)");
+}
+
+BoundaryCondition boundary(const v1::GasBoundary& b) {
+    switch (b.type()) {
+        case v1::GasBoundary::INLET:
+            return BoundaryCondition::inlet(b.speed());
+        case v1::GasBoundary::OUTLET:
+            return BoundaryCondition::outlet(b.pressure());
+        case v1::GasBoundary::PERIODIC:
+            return BoundaryCondition::periodic();
+        default:
+            return BoundaryCondition::wall(from_proto(b.velocity()));
+    }
+}
+
+}  // namespace
+
 v1::Capabilities CfdSolver::capabilities() const {
     v1::Capabilities c;
-    for (const char* a : {"gas_velocity", "pressure_gradient", "pressure"})
+    for (const char* a : {"drag_coefficient", "gas_velocity", "pressure_gradient", "force",
+                          "pressure", "void_fraction", "solid_fraction"})
         c.add_provides(a);
-    c.add_consumes("void_fraction");
-    c.add_models("gas_at_rest");
+    for (const char* a : {"id", "position", "velocity", "radius"})
+        c.add_consumes(a);
+    for (const char* m : {"drag_gidaspow", "drag_di_felice", "void_fraction_kernel",
+                          "void_fraction_centre", "immersed_walls_sdf", "moving_walls"})
+        c.add_models(m);
     return c;
 }
 
 v1::Ready CfdSolver::setup(const v1::Setup& setup) {
     core::check(setup.has_cfd(), "the CFD node got a setup without a CFD part");
     const auto& c = setup.cfd();
-    GasProperties gas;
-    gas.density = c.density();
-    gas.viscosity = c.viscosity();
-    gas.gravity = from_proto(c.gravity());
-    model_ = std::make_unique<GasModel>(from_proto(c.grid()), gas);
+    const GridShape grid = from_proto(c.grid());
+    GasSolverOptions o;
+    o.density = c.density();
+    o.viscosity = c.viscosity();
+    o.gravity = from_proto(c.gravity());
+    o.immersed_forcing = parse_forcing(c.immersed_forcing());
+    if (c.boundaries_size() > 0) {
+        core::check_input(c.boundaries_size() == 6, "the gas needs 6 boundaries (",
+                          "x-, x+, y-, y+, z-, z+), got ", c.boundaries_size());
+        for (int f = 0; f < 6; ++f)
+            o.boundaries[static_cast<std::size_t>(f)] = boundary(c.boundaries(f));
+    }
+    gas_ = std::make_unique<GasSolver>(grid, o);
+    for (const v1::Wall& w : c.walls()) {
+        const node::SceneWall sw = node::wall_from_proto(w);
+        walls_.emplace_back(geometry::moving(sw.shape, sw.motion));
+    }
+    if (!walls_.empty()) gas_->set_immersed_walls(walls_);
+
+    CouplingSettings s;
+    s.drag_law = c.drag_law().empty() ? DragLaw::gidaspow : parse_drag_law(c.drag_law());
+    s.void_fraction_model = parse_void_fraction_model(c.void_fraction_model());
+    if (c.void_fraction_floor() > 0) s.void_fraction_floor = c.void_fraction_floor();
+    s.gas_density = c.density();
+    s.gas_viscosity = c.viscosity();
+    coupling_ = std::make_unique<ParticleCoupling>(grid, s);
+    fixed_force_ = c.fluid_force() == v1::FIXED;
     dem_dt_ = setup.schedule().dem_dt_s();
+
     v1::Ready ready;
     ready.set_tick(tick_);
-    ready.set_cell_count(static_cast<std::uint64_t>(model_->grid().count()));
+    ready.set_cell_count(static_cast<std::uint64_t>(grid.count()));
     return ready;
 }
 
 void CfdSolver::accept(const messaging::Message& m) {
-    core::check(m.type() == v1::GRID_FIELDS, "the CFD node does not use ",
-                messaging::type_name(m.type()));
-    const auto eps = m.array("void_fraction", v1::FLOAT64, 1, model_->grid().count()).as_f64();
-    model_->set_void_fraction(std::vector<double>(eps.begin(), eps.end()));
+    core::check(m.type() == v1::PARTICLE_STATE, "the CFD node does not use ",
+                messaging::type_name(m.type()), " (it takes the DEM's PARTICLE_STATE)");
+    const auto ps = m.parse<v1::ParticleState>();
+    const auto n = static_cast<std::int64_t>(ps.count());
+    const auto id = m.array("id", v1::UINT64, 1, n).as_u64();
+    const auto x = m.array("position", v1::FLOAT64, 3, n).as_f64();
+    const auto v = m.array("velocity", v1::FLOAT64, 3, n).as_f64();
+    const auto r = m.array("radius", v1::FLOAT64, 1, n).as_f64();
+    ids_.assign(id.begin(), id.end());
+    particles_.position = Eigen::Map<const Eigen::Matrix3Xd>(x.data(), 3, n);
+    particles_.velocity = Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, n);
+    particles_.radius = Eigen::Map<const Eigen::VectorXd>(r.data(), n);
+    particles_time_ = ps.time_s();
+    have_particles_ = true;
+}
+
+// The particles onto the grid, with the immersed walls where they are at the particles' time.
+void CfdSolver::map_particles() {
+    core::check(have_particles_, "the CFD node was asked to advance before it got the particles");
+    if (!walls_.empty())
+        coupling_->set_solid_fraction(cell_solid_fraction(gas_->grid(), walls_, particles_time_));
+    coupling_->map_particles(particles_, gas_->velocity());
 }
 
 void CfdSolver::advance(const v1::Advance& request, node::Progress& progress) {
     const std::int64_t ticks = request.target_tick() - tick_;
-    if (ticks == 0) return;
-    const double dt =
-        static_cast<double>(ticks) * dem_dt_ / static_cast<double>(request.substeps());
-    for (std::int64_t s = 0; s < request.substeps(); ++s) {
-        model_->step(dt);
-        ++steps_;
+    map_particles();
+    gas_->set_exchange(coupling_->exchange_beta(), coupling_->exchange_velocity());
+    if (ticks == 0) {
+        // The initial state: eps of the first particles, no d(eps)/dt.
+        gas_->reset_void_fraction(coupling_->void_fraction());
+        return;
+    }
+    // request.substeps() steps of at most gas.dt; eps moves linearly from the last interval's
+    // to the new one over them, and each may take CFL substeps of its own (GasSolver::advance).
+    const std::int64_t chunks = std::max<std::int64_t>(1, request.substeps());
+    const double dt = static_cast<double>(ticks) * dem_dt_ / static_cast<double>(chunks);
+    const std::vector<double> eps0 = gas_->void_fraction();
+    const std::vector<double>& eps1 = coupling_->void_fraction();
+    std::vector<double> eps(eps0.size());
+    for (std::int64_t s = 1; s <= chunks; ++s) {
+        const double w = static_cast<double>(s) / static_cast<double>(chunks);
+        for (std::size_t c = 0; c < eps.size(); ++c)
+            eps[c] = eps0[c] + w * (eps1[c] - eps0[c]);
+        gas_->set_void_fraction(eps);
+        steps_ += gas_->advance(dt);
         progress.step();
     }
     tick_ = request.target_tick();
 }
 
 void CfdSolver::outputs(const v1::Advance& request, node::Outbox& out) {
-    if (!request.send_fields()) return;
-    auto fields = std::make_unique<v1::GridFields>();
-    fields->set_tick(tick_);
-    fields->set_time_s(static_cast<double>(tick_) * dem_dt_);
-    *fields->mutable_grid() = to_proto(model_->grid());
-    std::vector<messaging::Array> arrays;
-    const auto n = static_cast<std::size_t>(model_->grid().count());
-    arrays.push_back(
-        messaging::Array::copy_f64("gas_velocity", model_->velocity().data(), n, 3, out.pool));
-    arrays.push_back(messaging::Array::copy_f64(
-        "pressure_gradient", model_->pressure_gradient().data(), n, 3, out.pool));
-    arrays.push_back(
-        messaging::Array::copy_f64("pressure", model_->pressure().data(), n, 1, out.pool));
-    out.messages.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
+    const double time = static_cast<double>(tick_) * dem_dt_;
+    if (request.send_fluid_forces()) {
+        const ParticleFluidTerms t = coupling_->particle_terms(*gas_);
+        auto forces = std::make_unique<v1::ParticleFluidForces>();
+        forces->set_tick(tick_);
+        forces->set_count(ids_.size());
+        const std::size_t n = ids_.size();
+        std::vector<messaging::Array> arrays;
+        arrays.push_back(messaging::Array::copy_u64("id", ids_.data(), n, out.pool));
+        if (fixed_force_) {
+            const Eigen::Matrix3Xd f = t.force(particles_.velocity, particles_.radius);
+            arrays.push_back(messaging::Array::copy_f64("force", f.data(), n, 3, out.pool));
+        } else {
+            arrays.push_back(messaging::Array::copy_f64("drag_coefficient",
+                                                        t.drag_coefficient.data(), n, 1, out.pool));
+            arrays.push_back(
+                messaging::Array::copy_f64("gas_velocity", t.gas_velocity.data(), n, 3, out.pool));
+            arrays.push_back(messaging::Array::copy_f64(
+                "pressure_gradient", t.pressure_gradient.data(), n, 3, out.pool));
+        }
+        out.messages.push_back({v1::PARTICLE_FLUID_FORCES, std::move(forces), std::move(arrays)});
+    }
+    if (request.send_fields()) {
+        auto fields = std::make_unique<v1::GridFields>();
+        fields->set_tick(tick_);
+        fields->set_time_s(time);
+        *fields->mutable_grid() = to_proto(gas_->grid());
+        const auto n = static_cast<std::size_t>(gas_->grid().count());
+        std::vector<messaging::Array> arrays;
+        arrays.push_back(
+            messaging::Array::copy_f64("gas_velocity", gas_->velocity().data(), n, 3, out.pool));
+        arrays.push_back(messaging::Array::copy_f64(
+            "pressure_gradient", gas_->pressure_gradient().data(), n, 3, out.pool));
+        arrays.push_back(
+            messaging::Array::copy_f64("pressure", gas_->pressure().data(), n, 1, out.pool));
+        arrays.push_back(messaging::Array::copy_f64("void_fraction", gas_->void_fraction().data(),
+                                                    n, 1, out.pool));
+        if (!walls_.empty())
+            arrays.push_back(messaging::Array::copy_f64(
+                "solid_fraction", coupling_->solid_fraction().data(), n, 1, out.pool));
+        out.messages.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
+    }
 }
 
 }  // namespace granair::cfd

@@ -1,8 +1,15 @@
 #pragma once
-// CfdSolver: the cfd-node's adapter between the protocol and the physics (GasModel).
+// CfdSolver: the cfd-node's adapter between the protocol and the physics: the GasSolver (the
+// volume-averaged gas equations with immersed walls) and the ParticleCoupling (void fraction,
+// drag, momentum exchange). Per coupling interval it takes the DEM's ParticleState, maps it onto
+// the grid, advances the gas, and answers the ParticleFluidForces the DEM applies over the next
+// interval (exchange.proto; the order of the steps is in docs/coupling.md).
+#include <cstdint>
 #include <memory>
+#include <vector>
 
-#include "cfd-node/physics/gas_model.hpp"
+#include "cfd-node/physics/gas_solver.hpp"
+#include "cfd-node/physics/particle_coupling.hpp"
 #include "common/node/node_solver.hpp"
 
 namespace granair::cfd {
@@ -19,7 +26,17 @@ class CfdSolver final : public node::NodeSolver {
     std::int64_t steps() const override { return steps_; }
 
   private:
-    std::unique_ptr<GasModel> model_;
+    void map_particles();
+
+    std::unique_ptr<GasSolver> gas_;
+    std::unique_ptr<ParticleCoupling> coupling_;
+    std::vector<ImmersedWall> walls_;
+    bool fixed_force_ = false;  // dem.fluid_force = fixed: send one force per particle
+    // The particles of the last ParticleState (in its row order) and its time.
+    std::vector<std::uint64_t> ids_;
+    ParticleSample particles_;
+    double particles_time_ = 0;
+    bool have_particles_ = false;
     double dem_dt_ = 0;
     std::int64_t tick_ = 0;
     std::int64_t steps_ = 0;

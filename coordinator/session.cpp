@@ -109,7 +109,7 @@ struct Node {
     std::int64_t steps = 0;
     std::uint64_t messages_to = 0, messages_from = 0, bytes_to = 0, bytes_from = 0;
     // Data received during the current Advance.
-    std::optional<Message> particle_state, fields;
+    std::optional<Message> particle_state, fields, fluid_forces;
 
     std::string label() const {
         std::string s = "node '" + name + "'";
@@ -458,6 +458,16 @@ class Session {
                 return reject(std::string("a ") + role_label(hello.role()) +
                               " node has already joined ('" + n->name + "')");
         }
+        // Protocol 1.1 added the CFD's ParticleFluidForces (Advance.send_fluid_forces): a 1.0
+        // gas node would ignore the request and the run would stop at its first interval.
+        if (hello.role() == v1::ROLE_CFD && hello.protocol_minor() < 1) {
+            const std::string reason = core::detail::concat(
+                "node '", hello.node_name(), "' speaks protocol ", hello.protocol_major(), ".",
+                hello.protocol_minor(),
+                "; a gas node must speak 1.1 or later (it sends ParticleFluidForces)");
+            reject(reason);
+            throw RunError(reason);
+        }
         if (const std::string missing = missing_capability(hello); !missing.empty()) {
             const std::string reason =
                 "node '" + hello.node_name() + "' cannot take part in this scene: " + missing;
@@ -498,16 +508,22 @@ class Session {
     // What this scene needs a node of Hello's role to provide and consume (the arrays it
     // exchanges, exchange.proto), and the first that Hello's capabilities lack; "" if none.
     std::string missing_capability(const v1::Hello& hello) const {
-        std::vector<std::string> provides, consumes;
+        std::vector<std::string> provides, consumes, models;
+        // The per-particle fluid terms of dem.fluid_force (exchange.proto ParticleFluidForces).
+        const std::vector<std::string> fluid_terms =
+            scene_.dem.fluid_force == config::FluidForce::fixed
+                ? std::vector<std::string>{"force"}
+                : std::vector<std::string>{"drag_coefficient", "gas_velocity", "pressure_gradient"};
         if (hello.role() == v1::ROLE_DEM) {
             provides = {"id", "position", "velocity", "angular_velocity", "radius"};
-            if (needs_gas()) {
-                provides.push_back("void_fraction");
-                consumes.push_back("pressure_gradient");
-            }
+            if (needs_gas()) consumes = fluid_terms;
         } else {
-            provides = {"gas_velocity", "pressure_gradient"};
-            consumes = {"void_fraction"};
+            provides = fluid_terms;
+            for (const char* a : {"gas_velocity", "pressure", "void_fraction"})
+                provides.emplace_back(a);
+            consumes = {"id", "position", "velocity", "radius"};
+            models = {"drag_" + scene_.gas->drag_law,
+                      "void_fraction_" + scene_.gas->void_fraction_model};
         }
         const auto& caps = hello.capabilities();
         auto has = [](const auto& list, const std::string& name) {
@@ -517,6 +533,8 @@ class Session {
             if (!has(caps.provides(), p)) return "it does not provide '" + p + "'";
         for (const auto& c : consumes)
             if (!has(caps.consumes(), c)) return "it does not consume '" + c + "'";
+        for (const auto& m : models)
+            if (!has(caps.models(), m)) return "it does not implement the model '" + m + "'";
         return "";
     }
 
@@ -569,6 +587,38 @@ class Session {
         return g;
     }
 
+    // The scene's wall as the protocol writes it (the DEM's and, immersed, the gas's).
+    static void wall_to_proto(const config::WallScene& w, v1::Wall* wall) {
+        wall->set_name(w.name);
+        switch (w.shape) {
+            case config::WallShape::plane:
+                wall->set_shape(v1::Wall::PLANE);
+                break;
+            case config::WallShape::box:
+                wall->set_shape(v1::Wall::BOX);
+                break;
+            case config::WallShape::cylinder:
+                wall->set_shape(v1::Wall::CYLINDER);
+                break;
+            case config::WallShape::sphere:
+                wall->set_shape(v1::Wall::SPHERE);
+                break;
+        }
+        *wall->mutable_point() = messaging::to_proto(w.point);
+        *wall->mutable_normal() = messaging::to_proto(w.normal);
+        *wall->mutable_centre() = messaging::to_proto(w.centre);
+        *wall->mutable_half_extents() = messaging::to_proto(w.half_extents);
+        *wall->mutable_axis() = messaging::to_proto(w.axis);
+        wall->set_radius(w.radius);
+        wall->set_half_length(w.half_length);
+        wall->set_inverted(w.inverted);
+        for (const config::VelocityKnot& k : w.motion) {
+            auto* knot = wall->add_motion();
+            knot->set_time_s(k.time);
+            *knot->mutable_velocity() = messaging::to_proto(k.velocity);
+        }
+    }
+
     void setup_nodes() {
         for (auto& n : nodes_) {
             v1::Setup s;
@@ -596,37 +646,8 @@ class Session {
                 };
                 pairing(scene_.dem.contact.particle_particle, d->mutable_particle_particle());
                 pairing(scene_.dem.contact.particle_wall, d->mutable_particle_wall());
-                for (const config::WallScene& w : scene_.dem.walls) {
-                    auto* wall = d->add_walls();
-                    wall->set_name(w.name);
-                    switch (w.shape) {
-                        case config::WallShape::plane:
-                            wall->set_shape(v1::Wall::PLANE);
-                            break;
-                        case config::WallShape::box:
-                            wall->set_shape(v1::Wall::BOX);
-                            break;
-                        case config::WallShape::cylinder:
-                            wall->set_shape(v1::Wall::CYLINDER);
-                            break;
-                        case config::WallShape::sphere:
-                            wall->set_shape(v1::Wall::SPHERE);
-                            break;
-                    }
-                    *wall->mutable_point() = messaging::to_proto(w.point);
-                    *wall->mutable_normal() = messaging::to_proto(w.normal);
-                    *wall->mutable_centre() = messaging::to_proto(w.centre);
-                    *wall->mutable_half_extents() = messaging::to_proto(w.half_extents);
-                    *wall->mutable_axis() = messaging::to_proto(w.axis);
-                    wall->set_radius(w.radius);
-                    wall->set_half_length(w.half_length);
-                    wall->set_inverted(w.inverted);
-                    for (const config::VelocityKnot& k : w.motion) {
-                        auto* knot = wall->add_motion();
-                        knot->set_time_s(k.time);
-                        *knot->mutable_velocity() = messaging::to_proto(k.velocity);
-                    }
-                }
+                for (const config::WallScene& w : scene_.dem.walls)
+                    wall_to_proto(w, d->add_walls());
                 d->set_threads(static_cast<std::uint32_t>(scene_.dem.threads));
                 d->set_neighbor_skin(scene_.dem.neighbor_skin);
                 d->set_fluid_force(scene_.dem.fluid_force == config::FluidForce::fixed
@@ -638,6 +659,36 @@ class Session {
                 c->set_viscosity(scene_.gas->viscosity);
                 *c->mutable_gravity() = messaging::to_proto(scene_.dem.gravity);
                 *c->mutable_grid() = messaging::to_proto(gas_grid());
+                const config::GasScene& gas = *scene_.gas;
+                c->set_max_dt_s(gas.dt);
+                c->set_drag_law(gas.drag_law);
+                c->set_void_fraction_model(gas.void_fraction_model);
+                c->set_void_fraction_floor(gas.void_fraction_floor);
+                c->set_immersed_forcing(gas.immersed_forcing);
+                c->set_fluid_force(scene_.dem.fluid_force == config::FluidForce::fixed
+                                       ? v1::FIXED
+                                       : v1::PER_SUBSTEP);
+                for (const config::GasBoundary& b : gas.boundaries) {
+                    auto* out = c->add_boundaries();
+                    switch (b.type) {
+                        case config::GasBoundaryType::wall:
+                            out->set_type(v1::GasBoundary::WALL);
+                            break;
+                        case config::GasBoundaryType::inlet:
+                            out->set_type(v1::GasBoundary::INLET);
+                            break;
+                        case config::GasBoundaryType::outlet:
+                            out->set_type(v1::GasBoundary::OUTLET);
+                            break;
+                        case config::GasBoundaryType::periodic:
+                            out->set_type(v1::GasBoundary::PERIODIC);
+                            break;
+                    }
+                    out->set_speed(b.speed);
+                    out->set_pressure(b.pressure);
+                }
+                for (const config::WallScene& w : scene_.dem.walls)
+                    wall_to_proto(w, c->add_walls());
             }
             send(*n, v1::SETUP, s);
         }
@@ -672,7 +723,7 @@ class Session {
     struct Step {
         Node* node;
         std::int64_t substeps;
-        bool want_state, want_fields;
+        bool want_state, want_fields, want_forces;
         const Message* input;  // forwarded before the Advance, or null
     };
 
@@ -686,8 +737,10 @@ class Session {
             a.set_substeps(s.substeps);
             a.set_send_particle_state(s.want_state);
             a.set_send_fields(s.want_fields);
+            a.set_send_fluid_forces(s.want_forces);
             n.particle_state.reset();
             n.fields.reset();
+            n.fluid_forces.reset();
             n.doing = core::detail::concat("advancing to tick ", target);
             n.busy = s.substeps > 0;
             n.last_progress = Clock::now();
@@ -731,6 +784,30 @@ class Session {
                         n.fields = m;
                         break;
                     }
+                    case v1::PARTICLE_FLUID_FORCES: {
+                        if (n.role != v1::ROLE_CFD) unexpected(n, m, expected);
+                        const auto ff = m.parse<v1::ParticleFluidForces>();
+                        if (ff.tick() != target)
+                            fail(n, core::detail::concat(n.label(), " sent fluid forces of tick ",
+                                                         ff.tick(), " while advancing to tick ",
+                                                         target));
+                        // Checked here, so that a bad one is this node's error, not the DEM's.
+                        const auto count = static_cast<std::int64_t>(ff.count());
+                        if (ff.count() != particle_count_)
+                            fail(n, core::detail::concat(n.label(), " sent fluid forces for ",
+                                                         ff.count(), " particles; the DEM has ",
+                                                         particle_count_));
+                        m.array("id", v1::UINT64, 1, count);
+                        if (scene_.dem.fluid_force == config::FluidForce::fixed) {
+                            m.array("force", v1::FLOAT64, 3, count);
+                        } else {
+                            m.array("drag_coefficient", v1::FLOAT64, 1, count);
+                            m.array("gas_velocity", v1::FLOAT64, 3, count);
+                            m.array("pressure_gradient", v1::FLOAT64, 3, count);
+                        }
+                        n.fluid_forces = m;
+                        break;
+                    }
                     case v1::ADVANCED: {
                         const auto done = m.parse<v1::Advanced>();
                         if (done.tick_reached() != target)
@@ -747,6 +824,10 @@ class Session {
                         if (s.want_fields && !n.fields)
                             fail(n, n.label() +
                                         " answered ADVANCED without the fields it "
+                                        "was asked for");
+                        if (s.want_forces && !n.fluid_forces)
+                            fail(n, n.label() +
+                                        " answered ADVANCED without the fluid forces it "
                                         "was asked for");
                         n.tick = target;
                         n.busy = false;
@@ -792,15 +873,17 @@ class Session {
                                                 " is not a multiple of coupling.interval ", n));
         progress_.start(opt_.progress, scene_.duration, scene_.end_tick);
 
-        // Tick 0: the initial state, then the gas's initial fields from the DEM's.
-        advance({{&dem, 0, true, cfd != nullptr, nullptr}}, 0);
+        // Tick 0: the initial particles, then the gas's initial state and the particles' first
+        // fluid forces from them. With gas, the DEM sends its state every interval (the gas
+        // maps it onto the grid) and the gas sends the fluid forces of the next interval.
+        advance({{&dem, 0, true, false, false, nullptr}}, 0);
         record(0);
-        std::optional<Message> dem_fields = std::move(dem.fields);
-        std::optional<Message> cfd_fields;
+        std::optional<Message> dem_state = dem.particle_state;
+        std::optional<Message> forces;
         if (cfd) {
-            advance({{cfd, 0, false, true, &*dem_fields}}, 0);
-            cfd_fields = std::move(cfd->fields);
-            record_fields(0, dem_fields, cfd_fields);
+            advance({{cfd, 0, false, field_output_due(0), true, &*dem_state}}, 0);
+            forces = std::move(cfd->fluid_forces);
+            record_fields(0, cfd->fields);
         }
 
         // In vacuum nothing couples: the DEM advances in one request up to the next output or
@@ -821,24 +904,26 @@ class Session {
             // The state at output and probe ticks, and at the end for the summary.
             const bool state =
                 particle_output_due(target) || probe_due(target) || target == scene_.end_tick;
+            const bool fields = field_output_due(target);
             if (!cfd) {
-                advance({{&dem, target - t, state, false, nullptr}}, target);
+                advance({{&dem, target - t, state, false, false, nullptr}}, target);
             } else if (serial) {
-                // DEM with the gas's newest fields, then the gas with the DEM's newest.
-                advance({{&dem, n, state, true, &*cfd_fields}}, target);
-                dem_fields = std::move(dem.fields);
-                advance({{cfd, m, false, true, &*dem_fields}}, target);
-                cfd_fields = std::move(cfd->fields);
+                // The DEM with the gas's newest forces, then the gas with the DEM's newest state.
+                advance({{&dem, n, true, false, false, &*forces}}, target);
+                dem_state = dem.particle_state;
+                advance({{cfd, m, false, fields, true, &*dem_state}}, target);
+                forces = std::move(cfd->fluid_forces);
             } else {
-                // Both at once, each with the other's fields of the previous interval.
-                advance({{&dem, n, state, true, &*cfd_fields}, {cfd, m, false, true, &*dem_fields}},
+                // Both at once, each with the other's data of the previous interval.
+                advance({{&dem, n, true, false, false, &*forces},
+                         {cfd, m, false, fields, true, &*dem_state}},
                         target);
-                dem_fields = std::move(dem.fields);
-                cfd_fields = std::move(cfd->fields);
+                dem_state = dem.particle_state;
+                forces = std::move(cfd->fluid_forces);
             }
             clock_tick_ = target;
             if (state) record(target);
-            if (cfd && field_output_due(target)) record_fields(target, dem_fields, cfd_fields);
+            if (cfd && fields) record_fields(target, cfd->fields);
             progress_.update(target);
         }
         progress_.finish();
@@ -918,8 +1003,7 @@ class Session {
         results_->flush();
     }
 
-    void record_fields(std::int64_t tick, const std::optional<Message>& dem_fields,
-                       const std::optional<Message>& cfd_fields) {
+    void record_fields(std::int64_t tick, const std::optional<Message>& cfd_fields) {
         if (!field_output_due(tick)) return;
         const auto g = gas_grid();
         io::FieldFrameView f;
@@ -929,14 +1013,12 @@ class Session {
             f.cells[a] = g.cells[a];
         f.origin = g.origin;
         f.spacing = g.spacing;
-        for (const auto* src : {&dem_fields, &cfd_fields}) {
-            if (!*src) continue;
-            for (const auto& a : (*src)->arrays) {
-                if (a.descriptor().dtype() != v1::FLOAT64 ||
-                    a.count() != static_cast<std::uint64_t>(g.count()))
-                    continue;
-                f.fields.push_back({a.name(), static_cast<int>(a.components()), a.as_f64().data()});
-            }
+        if (!cfd_fields) return;
+        for (const auto& a : cfd_fields->arrays) {
+            if (a.descriptor().dtype() != v1::FLOAT64 ||
+                a.count() != static_cast<std::uint64_t>(g.count()))
+                continue;
+            f.fields.push_back({a.name(), static_cast<int>(a.components()), a.as_f64().data()});
         }
         results_->write_fields(f);
     }

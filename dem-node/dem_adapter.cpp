@@ -1,9 +1,8 @@
 #include "dem-node/dem_adapter.hpp"
 
 #include "common/core/log.hpp"
-#include "common/geometry/csg.hpp"
-#include "common/geometry/primitives.hpp"
 #include "common/messaging/grid_spec.hpp"
+#include "common/node/scene_walls.hpp"
 #include "granair/v1/exchange.pb.h"
 
 namespace granair::dem {
@@ -21,44 +20,6 @@ ContactParams contact_params(const v1::ContactPairing& c, const char* pairing) {
     } catch (const core::InputError& e) {
         throw core::InputError(std::string(pairing) + " contact: " + e.what());
     }
-}
-
-// The scene's wall as an Sdf (common/geometry) with its motion.
-Wall make_wall(const v1::Wall& w) {
-    const std::string what = "wall '" + w.name() + "': ";
-    geometry::Sdf shape = [&] {
-        try {
-            switch (w.shape()) {
-                case v1::Wall::PLANE:
-                    return geometry::plane(from_proto(w.point()), from_proto(w.normal()));
-                case v1::Wall::BOX:
-                    return geometry::box(from_proto(w.centre()), from_proto(w.half_extents()));
-                case v1::Wall::CYLINDER:
-                    return geometry::cylinder(from_proto(w.centre()), from_proto(w.axis()),
-                                              w.radius(), w.half_length());
-                case v1::Wall::SPHERE:
-                    return geometry::sphere(from_proto(w.centre()), w.radius());
-                default:
-                    break;
-            }
-        } catch (const core::Error& e) {
-            throw core::InputError(what + e.what());
-        }
-        throw core::InputError(what + "no shape given");
-    }();
-    if (w.inverted()) shape = geometry::complement(shape);
-    Wall wall{w.name(), shape, geometry::Motion()};
-    if (w.motion_size() > 0) {
-        std::vector<geometry::VelocityKnot> knots;
-        for (const auto& k : w.motion())
-            knots.push_back({k.time_s(), from_proto(k.velocity())});
-        try {
-            wall.motion = geometry::Motion::piecewise_linear(std::move(knots));
-        } catch (const core::Error& e) {
-            throw core::InputError(what + "motion: " + e.what());
-        }
-    }
-    return wall;
 }
 
 }  // namespace
@@ -103,8 +64,10 @@ v1::Ready DemSolver::setup(const v1::Setup& setup) {
     params.fluid_force =
         d.fluid_force() == v1::FIXED ? FluidForceMode::fixed : FluidForceMode::per_substep;
     std::vector<Wall> walls;
-    for (const auto& w : d.walls())
-        walls.push_back(make_wall(w));
+    for (const auto& w : d.walls()) {
+        node::SceneWall sw = node::wall_from_proto(w);
+        walls.push_back({std::move(sw.name), std::move(sw.shape), std::move(sw.motion)});
+    }
     model_ = std::make_unique<DemModel>(params, fill(fill_spec), std::move(walls));
     if (ps.settle_time_s() > 0) {
         const double spent = model_->settle(ps.settle_time_s());

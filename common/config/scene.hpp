@@ -2,6 +2,7 @@
 // The scene: everything a run needs, as plain structs with SI units. Loaded and validated by
 // load_scene() (scene_loader.hpp); the schema (every key, unit, default, range) is defined
 // once in scene_schema.cpp and rendered into docs/scene.md by `coordinator --scene-reference`.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -102,11 +103,24 @@ struct ProbeScene {
     std::uint64_t particle_id = 0;  // particle
 };
 
+// One face of the gas domain (gas.boundaries.<face>).
+enum class GasBoundaryType { wall, inlet, outlet, periodic };
+struct GasBoundary {
+    GasBoundaryType type = GasBoundaryType::wall;
+    double speed = 0;     // inlet: m/s into the domain
+    double pressure = 0;  // outlet: Pa
+};
+
 struct GasScene {
     double density = 1.2;       // kg/m^3
     double viscosity = 1.8e-5;  // Pa s
     Grid grid;
-    double dt = 0;  // s, one CFD step; divides coupling.interval * dem.dt
+    double dt = 0;  // s, the largest CFD step; divides coupling.interval * dem.dt
+    std::string drag_law = "gidaspow";           // gas.drag
+    std::string void_fraction_model = "kernel";  // gas.void_fraction.model
+    double void_fraction_floor = 0.1;
+    std::string immersed_forcing = "sharp";
+    std::array<GasBoundary, 6> boundaries{};  // x_min, x_max, y_min, y_max, z_min, z_max
 };
 
 enum class CouplingOrder { serial, parallel };

@@ -905,6 +905,45 @@ ContactPairing contact_pairing(const Values& values, const std::string& prefix) 
             number(".tangential_stiffness")};
 }
 
+// gas.boundaries: each face's type, with speed only on inlets and pressure only on outlets,
+// and periodic faces in pairs.
+std::array<GasBoundary, 6> gas_boundaries(const Tree& tree, const Values& values) {
+    static const char* const faces[6] = {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
+    std::array<GasBoundary, 6> out{};
+    for (std::size_t f = 0; f < 6; ++f) {
+        const std::string at = std::string("gas.boundaries.") + faces[f];
+        const std::string type = std::get<std::string>(values.at(at + ".type"));
+        GasBoundary& b = out[f];
+        b.type = type == "inlet"      ? GasBoundaryType::inlet
+                 : type == "outlet"   ? GasBoundaryType::outlet
+                 : type == "periodic" ? GasBoundaryType::periodic
+                                      : GasBoundaryType::wall;
+        b.speed = std::get<double>(values.at(at + ".speed"));
+        b.pressure = std::get<double>(values.at(at + ".pressure"));
+        for (const auto& [key, applies] :
+             {std::pair{std::string(".speed"), b.type == GasBoundaryType::inlet},
+              std::pair{std::string(".pressure"), b.type == GasBoundaryType::outlet}}) {
+            if (!applies && tree.leaves.count(at + key))
+                fail(place_of(tree, at + key), at + key,
+                     "applies only to " + std::string(key == ".speed" ? "an inlet" : "an outlet") +
+                         "; this face is " + type);
+        }
+    }
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+        const bool lo = out[2 * axis].type == GasBoundaryType::periodic;
+        const bool hi = out[2 * axis + 1].type == GasBoundaryType::periodic;
+        if (lo != hi) {
+            const std::string face =
+                std::string("gas.boundaries.") + faces[2 * axis + (lo ? 1 : 0)];
+            fail(place_of(tree, face + ".type"), face + ".type",
+                 std::string("must be periodic too: gas.boundaries.") +
+                     faces[2 * axis + (lo ? 0 : 1)] +
+                     " is periodic, and a periodic axis wraps both faces");
+        }
+    }
+    return out;
+}
+
 Scene build_scene(const Tree& tree) {
     const Values values = typed_values(tree);
     auto number = [&](const std::string& path) { return std::get<double>(values.at(path)); };
@@ -953,6 +992,11 @@ Scene build_scene(const Tree& tree) {
         std::copy(cells.begin(), cells.end(), gas.grid.cells);
         gas.grid.box = {vec("gas.grid.min"), vec("gas.grid.max")};
         check_box(tree, "gas.grid", gas.grid.box);
+        gas.drag_law = text("gas.drag");
+        gas.void_fraction_model = text("gas.void_fraction.model");
+        gas.void_fraction_floor = number("gas.void_fraction.floor");
+        gas.immersed_forcing = text("gas.immersed_forcing");
+        gas.boundaries = gas_boundaries(tree, values);
         scene.gas = gas;
     }
 

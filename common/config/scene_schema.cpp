@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string>
 
 namespace granair::config {
 
@@ -26,7 +27,61 @@ Range above(double lo) {
     return {lo, std::nullopt, true, false};
 }  // (lo, inf)
 
+// The keys of the six faces of the gas domain, gas.boundaries.<face>.{type, speed, pressure}
+// (their paths live in static storage: KeySpec holds string views).
+std::vector<KeySpec> boundary_keys() {
+    static const std::vector<std::string> paths = [] {
+        std::vector<std::string> p;
+        for (const char* face : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"})
+            for (const char* key : {"type", "speed", "pressure"})
+                p.push_back(std::string("gas.boundaries.") + face + "." + key);
+        return p;
+    }();
+    std::vector<KeySpec> keys;
+    for (std::size_t i = 0; i < paths.size(); i += 3) {
+        keys.push_back({paths[i],
+                        ValueType::choice,
+                        "",
+                        "wall",
+                        any(),
+                        {"wall", "inlet", "outlet", "periodic"},
+                        "This face of the gas domain: wall (no slip, at rest), inlet (gas "
+                        "enters at speed), outlet (at pressure) or periodic (then the opposite "
+                        "face too)."});
+        keys.push_back({paths[i + 1],
+                        ValueType::number,
+                        "m/s",
+                        "0",
+                        any(),
+                        {},
+                        "Inlet only: the gas (interstitial) speed into the domain; the "
+                        "superficial velocity is eps times it."});
+        keys.push_back({paths[i + 2],
+                        ValueType::number,
+                        "Pa",
+                        "0",
+                        any(),
+                        {},
+                        "Outlet only: the pressure on the face (the full pressure, as the gas "
+                        "solver's, which includes the hydrostatic part)."});
+    }
+    return keys;
+}
+
+std::vector<KeySpec> make_listed_keys();
+
+// Every key: the listed ones with the face keys after gas.immersed_forcing.
 std::vector<KeySpec> make_keys() {
+    std::vector<KeySpec> keys = make_listed_keys();
+    const auto after = std::find_if(keys.begin(), keys.end(), [](const KeySpec& k) {
+        return k.path == "gas.immersed_forcing";
+    });
+    const std::vector<KeySpec> faces = boundary_keys();
+    keys.insert(after + 1, faces.begin(), faces.end());
+    return keys;
+}
+
+std::vector<KeySpec> make_listed_keys() {
     using T = ValueType;
     // clang-format off
     return {
@@ -126,13 +181,32 @@ std::vector<KeySpec> make_keys() {
         {"gas.viscosity",           T::number,  "Pa s",   "1.8e-5",        open_closed(0, 10),   {},
          "Gas dynamic viscosity."},
         {"gas.dt",                  T::number,  "s",      std::nullopt,    open_closed(0, 1),    {},
-         "CFD time step; coupling.interval x dem.dt is a whole number of them."},
+         "Largest CFD time step; coupling.interval x dem.dt is a whole number of them. The gas "
+         "takes smaller steps where its CFL (|u| dt / h <= 0.5) or viscous limit needs."},
         {"gas.grid.cells",          T::int3,    "",       std::nullopt,    closed(1, 4096),      {},
          "Number of grid cells along x, y and z."},
         {"gas.grid.min",            T::vec3,    "m",      std::nullopt,    any(),                {},
          "Lower corner of the gas domain."},
         {"gas.grid.max",            T::vec3,    "m",      std::nullopt,    any(),                {},
          "Upper corner of the gas domain; above min in every component."},
+        {"gas.drag",                T::choice,  "",       "gidaspow",      any(),
+         {"gidaspow", "di_felice"},
+         "Drag law: gidaspow (the paper, eq. 8-10: Ergun for eps <= 0.8, Wen-Yu with "
+         "Schiller-Naumann above) or di_felice (Di Felice 1994)."},
+        {"gas.void_fraction.model", T::choice,  "",       "kernel",        any(),
+         {"kernel", "centre"},
+         "How particles fill cells: kernel (smooth, a tent kernel at least one particle "
+         "diameter and one cell wide; eps changes smoothly as particles cross faces) or "
+         "centre (all of a particle in the cell of its centre)."},
+        {"gas.void_fraction.floor", T::number,  "",       "0.1",           Range{0, 1, true, true},
+         {},
+         "Smallest void fraction a cell gets (where particles overfill it); keeps the drag "
+         "finite."},
+        {"gas.immersed_forcing",    T::choice,  "",       "sharp",         any(),
+         {"sharp", "blended"},
+         "How the walls act on the gas (they are immersed in the grid as signed distance "
+         "functions): sharp (faces inside a wall take its velocity, ghost values put it at "
+         "the wall) or blended (a penalty weighted by each face's solid fraction)."},
 
         {"coupling.interval",       T::integer, "ticks",  "1",             closed(1, 1e6),       {},
          "DEM steps between exchanges with the gas."},

@@ -16,7 +16,7 @@ namespace granair::messaging {
 
 // The protocol version this build speaks.
 inline constexpr std::uint32_t kProtocolMajor = v1::PROTOCOL_MAJOR;
-inline constexpr std::uint32_t kProtocolMinor = 0;
+inline constexpr std::uint32_t kProtocolMinor = 1;  // 1.1: CFD ParticleFluidForces, CfdScene 5-11
 
 // Printable names ("ADVANCE") for logs and errors.
 std::string type_name(v1::MessageType type);

@@ -60,6 +60,10 @@ void Trace::record(const char* dir, v1::MessageType type, std::int64_t tick, std
         v1::ParticleState p;
         p.ParseFromString(payload);
         extra = core::detail::concat(",\"data_tick\":", p.tick());
+    } else if (type == v1::PARTICLE_FLUID_FORCES) {
+        v1::ParticleFluidForces f;
+        f.ParseFromString(payload);
+        extra = core::detail::concat(",\"data_tick\":", f.tick());
     }
     if (!arrays.empty()) {
         extra += ",\"arrays\":[";

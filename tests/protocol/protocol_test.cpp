@@ -152,7 +152,7 @@ TEST_F(ProtocolTest, NodeOfAnotherMajorVersionIsRefusedNamingBothVersions) {
     const auto node_code = node.wait(20s);
     const auto r = finish(coord, 20s);
     ASSERT_EQ(node_code, 3) << node.log();  // rejected
-    EXPECT_NE(node.log().find("speaks protocol 2.0, this coordinator speaks protocol 1.0"),
+    EXPECT_NE(node.log().find("speaks protocol 2.0, this coordinator speaks protocol 1."),
               std::string::npos)
         << node.log();
     ASSERT_EQ(r.code, 3) << r.log;
@@ -214,15 +214,16 @@ TEST_P(MessageOrder, EveryMessageInOrderWithTheRightTicks) {
     const std::int64_t n = c.interval;
 
     // Expected command stream of each node (what it receives after SETUP), with the data
-    // tick of each input: serial gives the gas the DEM's newest fields (tick t), parallel the
-    // previous interval's (t - n); the DEM always gets the gas's fields of the interval start.
+    // tick of each input: serial gives the gas the DEM's newest particle state (tick t),
+    // parallel the previous interval's (t - n); the DEM always gets the fluid forces the gas
+    // computed at the interval's start.
     std::vector<std::string> dem_expect = {"ADVANCE 0/0"},
-                             cfd_expect = {"GRID_FIELDS@0", "ADVANCE 0/0"};
+                             cfd_expect = {"PARTICLE_STATE@0", "ADVANCE 0/0"};
     for (std::int64_t k = 1; k <= intervals; ++k) {
         const std::int64_t t = k * n;
-        dem_expect.push_back("GRID_FIELDS@" + std::to_string(t - n));
+        dem_expect.push_back("PARTICLE_FLUID_FORCES@" + std::to_string(t - n));
         dem_expect.push_back("ADVANCE " + std::to_string(t) + "/" + std::to_string(n));
-        cfd_expect.push_back("GRID_FIELDS@" + std::to_string(serial ? t : t - n));
+        cfd_expect.push_back("PARTICLE_STATE@" + std::to_string(serial ? t : t - n));
         cfd_expect.push_back("ADVANCE " + std::to_string(t) + "/" + std::to_string(c.cfd_steps));
     }
     dem_expect.push_back("SHUTDOWN");
@@ -241,8 +242,8 @@ TEST_P(MessageOrder, EveryMessageInOrderWithTheRightTicks) {
             if (type == "ADVANCE")
                 out.push_back("ADVANCE " + std::to_string(l["target_tick"].get<long>()) + "/" +
                               std::to_string(l["substeps"].get<long>()));
-            else if (type == "GRID_FIELDS")
-                out.push_back("GRID_FIELDS@" + std::to_string(l["data_tick"].get<long>()));
+            else if (l.contains("data_tick"))
+                out.push_back(type + "@" + std::to_string(l["data_tick"].get<long>()));
             else
                 out.push_back(type);
         }

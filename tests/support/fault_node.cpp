@@ -1,7 +1,7 @@
 // fault_node: a second, independent implementation of the node side of the protocol
 // (session.proto), written directly on the messaging layer, for protocol tests. It behaves
 // like a well-mannered node of either role (data of the right shapes, gas at rest, particles
-// at rest) until told to misbehave:
+// at rest, no fluid force) until told to misbehave:
 //   --fault garbage@T       answers the Advance to tick T with random bytes
 //   --fault checksum@T      ... with a valid envelope whose checksum is wrong
 //   --fault truncated@T     ... with a payload shorter than the envelope says
@@ -67,6 +67,14 @@ void heartbeats(messaging::Context& ctx, const Options& o, const std::string& id
     }
 }
 
+// Particle ids 0..n-1, as the rows of the states and forces this node sends.
+messaging::Array id_array(std::uint64_t n) {
+    std::vector<std::uint64_t> ids(n);
+    for (std::uint64_t i = 0; i < n; ++i)
+        ids[i] = i;
+    return messaging::Array::u64("id", std::move(ids));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -98,20 +106,27 @@ int main(int argc, char** argv) {
     hello.set_role(o.role == "dem" ? v1::ROLE_DEM : v1::ROLE_CFD);
     hello.set_node_name(o.name);
     hello.set_protocol_major(o.major);
+    // Another major version's minor is 0 (the tests name "2.0").
+    hello.set_protocol_minor(o.major == messaging::kProtocolMajor ? messaging::kProtocolMinor : 0);
     hello.set_pid(::getpid());
     hello.set_software("granair fault_node");
     // What it sends (see below); --fault no-capabilities declares nothing.
     if (kind != "no-capabilities") {
         auto* caps = hello.mutable_capabilities();
         if (o.role == "dem") {
-            for (const char* a :
-                 {"id", "position", "velocity", "angular_velocity", "radius", "void_fraction"})
+            for (const char* a : {"id", "position", "velocity", "angular_velocity", "radius"})
                 caps->add_provides(a);
-            caps->add_consumes("pressure_gradient");
+            for (const char* a : {"drag_coefficient", "gas_velocity", "pressure_gradient", "force"})
+                caps->add_consumes(a);
         } else {
-            for (const char* a : {"gas_velocity", "pressure_gradient"})
+            for (const char* a : {"drag_coefficient", "gas_velocity", "pressure_gradient", "force",
+                                  "pressure", "void_fraction"})
                 caps->add_provides(a);
-            caps->add_consumes("void_fraction");
+            for (const char* a : {"id", "position", "velocity", "radius"})
+                caps->add_consumes(a);
+            for (const char* m : {"drag_gidaspow", "drag_di_felice", "void_fraction_kernel",
+                                  "void_fraction_centre"})
+                caps->add_models(m);
         }
     }
     ep.send(v1::HELLO, hello, 0);
@@ -168,8 +183,11 @@ int main(int argc, char** argv) {
                 ep.send(v1::READY, ready, tick);
                 break;
             }
-            case v1::GRID_FIELDS:
-                break;  // inputs: accepted, unused
+            case v1::PARTICLE_STATE:  // the CFD's input: only its count is used
+                particles = m.parse<v1::ParticleState>().count();
+                break;
+            case v1::PARTICLE_FLUID_FORCES:
+                break;  // the DEM's input: accepted, unused
             case v1::ADVANCE: {
                 const auto a = m.parse<v1::Advance>();
                 const std::int64_t target = a.target_tick();
@@ -224,17 +242,32 @@ int main(int argc, char** argv) {
                     ps.set_tick(tick);
                     ps.set_time_s(time);
                     ps.set_count(particles);
-                    std::vector<std::uint64_t> ids(particles);
-                    for (std::uint64_t i = 0; i < particles; ++i)
-                        ids[i] = i;
                     std::vector<messaging::Array> arrays;
-                    arrays.push_back(messaging::Array::u64("id", std::move(ids)));
+                    arrays.push_back(id_array(particles));
                     for (const char* n : {"position", "velocity", "angular_velocity"})
                         arrays.push_back(
                             messaging::Array::f64(n, std::vector<double>(3 * particles, 0.0), 3));
                     arrays.push_back(
                         messaging::Array::f64("radius", std::vector<double>(particles, 1e-4), 1));
                     ep.send(v1::PARTICLE_STATE, ps, tick, std::move(arrays));
+                }
+                if (a.send_fluid_forces()) {
+                    v1::ParticleFluidForces ff;
+                    ff.set_tick(tick);
+                    ff.set_count(particles);
+                    std::vector<messaging::Array> arrays;
+                    arrays.push_back(id_array(particles));
+                    if (setup.cfd().fluid_force() == v1::FIXED) {
+                        arrays.push_back(messaging::Array::f64(
+                            "force", std::vector<double>(3 * particles, 0.0), 3));
+                    } else {
+                        arrays.push_back(messaging::Array::f64(
+                            "drag_coefficient", std::vector<double>(particles, 0.0), 1));
+                        for (const char* n : {"gas_velocity", "pressure_gradient"})
+                            arrays.push_back(messaging::Array::f64(
+                                n, std::vector<double>(3 * particles, 0.0), 3));
+                    }
+                    ep.send(v1::PARTICLE_FLUID_FORCES, ff, tick, std::move(arrays));
                 }
                 if (a.send_fields()) {
                     v1::GridFields f;
@@ -251,6 +284,8 @@ int main(int argc, char** argv) {
                                                                std::vector<double>(3 * n, 0.0), 3));
                         arrays.push_back(messaging::Array::f64("pressure_gradient",
                                                                std::vector<double>(3 * n, 0.0), 3));
+                        arrays.push_back(
+                            messaging::Array::f64("pressure", std::vector<double>(n, 0.0), 1));
                     }
                     ep.send(v1::GRID_FIELDS, f, tick, std::move(arrays));
                 }

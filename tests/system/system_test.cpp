@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <set>
 
 #include "common/io/results_reader.hpp"
 #include "tests/support/test_support.hpp"
@@ -79,31 +80,50 @@ TEST(DefaultScene, RunsInAirAndWritesSummaryAndResultsThatReadBack) {
     }
 
     io::ResultsReader results(dir / "out/results.h5");
-    // Buoyancy from the gas's hydrostatic pressure gradient, -V grad p = -V rho_f g:
-    // a = g (1 - rho_f / rho_p) with the scene's air (1.2) and powder (2500).
-    expect_uniform_acceleration(results, 1e-5, -9.81 * (1 - 1.2 / 2500));
-
-    // Void fraction: the particles' volume is conserved when mapped to the grid,
-    // sum (1 - eps) V_cell = N V_p (every particle is inside the grid).
-    ASSERT_GE(results.field_frame_count(), 1u);
-    const auto fields = results.field_frame(0);
+    // The powder starts as a slab across the whole (closed) box and falls; the gas holds it
+    // back, so every particle falls slower than with buoyancy alone (a = g (1 - rho_f/rho_p)).
+    ASSERT_GE(results.particle_frame_count(), 3u);
+    ASSERT_EQ(results.field_frame_count(), results.particle_frame_count());
+    const double g = 9.81, rho_f = 1.2, rho_p = 2500;
     const double cell_volume = (0.004 / 8) * (0.004 / 8) * (0.016 / 32);
     const double vp = 4.0 / 3.0 * M_PI * std::pow(5e-5, 3);
-    bool found = false;
-    for (std::size_t k = 0; k < fields.names.size(); ++k) {
-        if (fields.names[k] == "void_fraction") {
-            found = true;
-            double solid = 0;
-            for (double e : fields.data[k])
-                solid += (1 - e) * cell_volume;
-            // Round-off of summing 2048 cells: relative 1e-12 is far above it.
-            EXPECT_NEAR(solid / (5000 * vp), 1.0, 1e-12);
+    for (std::size_t f = 1; f < results.particle_frame_count(); ++f) {
+        const auto particles = results.particle_frame(f);
+        const auto fields = results.field_frame(f);
+        ASSERT_EQ(fields.tick, particles.tick);
+        const double t = particles.time, buoyant = -g * (1 - rho_f / rho_p) * t;
+        double particle_flux = 0;  // sum V_p v_z (m^4/s)
+        for (std::size_t i = 0; i < particles.id.size(); ++i) {
+            ASSERT_GT(particles.velocity[3 * i + 2], buoyant) << "particle " << particles.id[i];
+            ASSERT_LT(particles.velocity[3 * i + 2], 0.0) << "particle " << particles.id[i];
+            particle_flux += vp * particles.velocity[3 * i + 2];
         }
-        if (fields.names[k] == "pressure_gradient") {
-            EXPECT_NEAR(fields.data[k][2], 1.2 * -9.81, 1e-12);  // rho_f g_z, at rest
+        // The air the powder displaces goes up: in a closed box the mixture is incompressible,
+        // so sum_c eps u_z V_c = -sum_p V_p v_z (equation 11 summed over the box). The gas's eps
+        // moves with the particles' displacement over the last interval (dt_c = 1e-4 s), i.e.
+        // with their velocity half an interval earlier: under near-uniform acceleration the
+        // ratio is (t - dt_c/2)/t. 0.5% bounds the rest: the cell-centre velocity (mean of two
+        // faces) and the drag's departure from uniform acceleration (measured: <= 0.1%).
+        double gas_flux = 0;
+        std::set<std::string> names(fields.names.begin(), fields.names.end());
+        for (const char* name : {"void_fraction", "gas_velocity", "pressure", "pressure_gradient"})
+            ASSERT_TRUE(names.count(name)) << name;
+        const auto column = [&](const std::string& name) {
+            const auto at = std::find(fields.names.begin(), fields.names.end(), name);
+            return fields.data[static_cast<std::size_t>(at - fields.names.begin())];
+        };
+        const std::vector<double> eps = column("void_fraction"), u = column("gas_velocity");
+        double solid = 0;
+        for (std::size_t c = 0; c < eps.size(); ++c) {
+            gas_flux += eps[c] * u[3 * c + 2] * cell_volume;
+            solid += (1 - eps[c]) * cell_volume;
         }
+        EXPECT_NEAR(gas_flux / -particle_flux, (t - 0.5e-4) / t, 0.005) << "t = " << t;
+        // Void fraction: the particles' volume is conserved when mapped to the grid (every
+        // particle is inside it; no cell reaches the floor). Round-off of summing 2048 cells:
+        // relative 1e-12 is far above it.
+        EXPECT_NEAR(solid / (5000 * vp), 1.0, 1e-12);
     }
-    EXPECT_TRUE(found);
     EXPECT_FALSE(read_file(dir / "out/results.xdmf").empty());
 }
 
@@ -116,22 +136,6 @@ TEST(DefaultScene, VacuumStartsNoCfdNodeAndFallsAtG) {
     io::ResultsReader results(dir / "out/results.h5");
     expect_uniform_acceleration(results, 1e-5, -9.81);
     EXPECT_EQ(results.field_frame_count(), 0u);
-}
-
-TEST(DefaultScene, ParallelCouplingGivesTheSameParticlesAsSerialForGasAtRest) {
-    // With the gas at rest its fields do not change, so the one-interval lag of parallel
-    // coupling must not change the particles: both orders give identical frames.
-    TempDir a, b;
-    const auto ra =
-        run_scene(a, "configs/die_filling.yaml", {"scene.duration=0.004", "coupling.order=serial"});
-    const auto rb = run_scene(b, "configs/die_filling.yaml",
-                              {"scene.duration=0.004", "coupling.order=parallel"});
-    ASSERT_EQ(ra.code, 0) << ra.log;
-    ASSERT_EQ(rb.code, 0) << rb.log;
-    io::ResultsReader fa(a / "out/results.h5"), fb(b / "out/results.h5");
-    ASSERT_EQ(fa.particle_frame_count(), fb.particle_frame_count());
-    const auto last = fa.particle_frame_count() - 1;
-    EXPECT_EQ(fa.particle_frame(last).position, fb.particle_frame(last).position);
 }
 
 TEST(DefaultScene, LargeParticleStatesThroughSharedMemoryEqualThoseThroughTheSocket) {

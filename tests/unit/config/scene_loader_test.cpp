@@ -253,6 +253,55 @@ TEST(SceneLoader, SchemaDefaultsAgreeWithSceneStructDefaults) {
     ASSERT_TRUE(with_gas.gas.has_value());
     EXPECT_EQ(with_gas.gas->density, GasScene{}.density);
     EXPECT_EQ(with_gas.gas->viscosity, GasScene{}.viscosity);
+    EXPECT_EQ(with_gas.gas->drag_law, GasScene{}.drag_law);
+    EXPECT_EQ(with_gas.gas->void_fraction_model, GasScene{}.void_fraction_model);
+    EXPECT_EQ(with_gas.gas->void_fraction_floor, GasScene{}.void_fraction_floor);
+    EXPECT_EQ(with_gas.gas->immersed_forcing, GasScene{}.immersed_forcing);
+    for (const GasBoundary& b : with_gas.gas->boundaries) {
+        EXPECT_EQ(b.type, GasBoundary{}.type);
+        EXPECT_EQ(b.speed, GasBoundary{}.speed);
+        EXPECT_EQ(b.pressure, GasBoundary{}.pressure);
+    }
+}
+
+// The gas models and the six domain faces (gas.boundaries.<face>).
+TEST(SceneLoader, GasModelsAndBoundariesLoad) {
+    const std::string text = replace(kFull, "  dt: 5.0e-5\n",
+                                     "  dt: 5.0e-5\n  drag: di_felice\n"
+                                     "  void_fraction: {model: centre, floor: 0.3}\n"
+                                     "  immersed_forcing: blended\n"
+                                     "  boundaries:\n"
+                                     "    x_min: {type: periodic}\n    x_max: {type: periodic}\n"
+                                     "    z_min: {type: inlet, speed: 0.66}\n"
+                                     "    z_max: {type: outlet, pressure: 101325}\n");
+    const Scene scene = load_scene_text(text, "test.yaml");
+    const GasScene& gas = *scene.gas;
+    EXPECT_EQ(gas.drag_law, "di_felice");
+    EXPECT_EQ(gas.void_fraction_model, "centre");
+    EXPECT_DOUBLE_EQ(gas.void_fraction_floor, 0.3);
+    EXPECT_EQ(gas.immersed_forcing, "blended");
+    EXPECT_EQ(gas.boundaries[0].type, GasBoundaryType::periodic);
+    EXPECT_EQ(gas.boundaries[1].type, GasBoundaryType::periodic);
+    EXPECT_EQ(gas.boundaries[2].type, GasBoundaryType::wall);
+    EXPECT_EQ(gas.boundaries[4].type, GasBoundaryType::inlet);
+    EXPECT_DOUBLE_EQ(gas.boundaries[4].speed, 0.66);
+    EXPECT_EQ(gas.boundaries[5].type, GasBoundaryType::outlet);
+    EXPECT_DOUBLE_EQ(gas.boundaries[5].pressure, 101325);
+}
+
+TEST(SceneLoader, GasBoundaryErrorsNameTheFaceAndLine) {
+    const std::string speed_on_wall =
+        replace(kFull, "  dt: 5.0e-5\n", "  dt: 5.0e-5\n  boundaries:\n    y_max: {speed: 1}\n");
+    EXPECT_THAT(load_error(speed_on_wall),
+                StartsWith(at(speed_on_wall, "y_max:") + "gas.boundaries.y_max.speed: applies "
+                                                         "only to an inlet; this face is wall"));
+    const std::string half_periodic = replace(
+        kFull, "  dt: 5.0e-5\n", "  dt: 5.0e-5\n  boundaries:\n    z_max: {type: periodic}\n");
+    EXPECT_THAT(load_error(half_periodic),
+                HasSubstr("gas.boundaries.z_min.type: must be periodic too"));
+    EXPECT_THAT(load_error(kFull, {"gas.void_fraction.floor=1"}),
+                HasSubstr("gas.void_fraction.floor: 1 is out of range"));
+    EXPECT_THAT(load_error(kFull, {"gas.drag=stokes"}), HasSubstr("gas.drag"));
 }
 
 TEST(SceneLoader, FullSceneLoadsEveryValue) {

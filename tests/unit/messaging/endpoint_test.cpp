@@ -150,7 +150,9 @@ TEST_F(EndpointTest, OtherMajorVersionIsRefusedNamingBoth) {
     dealer_.send_raw(f);
     auto r = receive();
     ASSERT_EQ(r.status, ReceiveStatus::malformed);
-    EXPECT_NE(r.error.find("speaks protocol 2.0, this process speaks 1.0"), std::string::npos)
+    EXPECT_NE(r.error.find("speaks protocol 2.0, this process speaks 1." +
+                           std::to_string(messaging::kProtocolMinor)),
+              std::string::npos)
         << r.error;
 }
 

@@ -1,0 +1,140 @@
+#include "cfd-node/physics/particle_coupling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "common/core/check.hpp"
+
+namespace granair::cfd {
+
+namespace {
+
+double sphere_volume(double r) {
+    return 4.0 / 3.0 * std::numbers::pi * r * r * r;
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd ParticleFluidTerms::force(const Eigen::Matrix3Xd& velocity,
+                                           const Eigen::VectorXd& radius) const {
+    Eigen::Matrix3Xd f(3, velocity.cols());
+    for (Eigen::Index p = 0; p < velocity.cols(); ++p)
+        f.col(p) = drag_coefficient[p] * (gas_velocity.col(p) - velocity.col(p)) -
+                   sphere_volume(radius[p]) * pressure_gradient.col(p);
+    return f;
+}
+
+ParticleCoupling::ParticleCoupling(const GridShape& grid, const CouplingSettings& settings)
+    : grid_(grid), settings_(settings) {
+    core::check(settings.void_fraction_floor > 0 && settings.void_fraction_floor < 1,
+                "coupling: the void fraction floor must be in (0, 1), got ",
+                settings.void_fraction_floor);
+    core::check(settings.gas_density > 0 && settings.gas_viscosity > 0,
+                "coupling: the gas density and viscosity must be positive");
+    const auto n = static_cast<std::size_t>(grid.count());
+    eps_.assign(n, 1.0);
+    beta_.assign(n, 0.0);
+    v_s_.assign(3 * n, 0.0);
+}
+
+void ParticleCoupling::set_solid_fraction(std::vector<double> alpha) {
+    core::check(alpha.empty() || alpha.size() == static_cast<std::size_t>(grid_.count()),
+                "coupling: ", alpha.size(), " solid fractions for ", grid_.count(), " cells");
+    alpha_ = std::move(alpha);
+}
+
+void ParticleCoupling::map_particles(const ParticleSample& p,
+                                     const std::vector<double>& gas_velocity) {
+    const Eigen::Index n = p.radius.size();
+    core::check(p.position.cols() == n && p.velocity.cols() == n,
+                "coupling: positions, velocities and radii of different particle counts");
+    const auto cells = static_cast<std::size_t>(grid_.count());
+    core::check(gas_velocity.size() == 3 * cells, "coupling: gas velocity of ", gas_velocity.size(),
+                " values for ", cells, " cells");
+    weights_ = cell_weights(grid_, settings_.void_fraction_model, p.position, p.radius);
+
+    // eps per cell (header, step 1).
+    Eigen::RowVectorXd volume(n);
+    for (Eigen::Index q = 0; q < n; ++q)
+        volume[q] = sphere_volume(p.radius[q]);
+    const std::vector<double> solid = deposit(weights_, volume);
+    const double vc = grid_.cell_volume();
+    for (std::size_t c = 0; c < cells; ++c) {
+        const double open = alpha_.empty() ? 1.0 : 1.0 - alpha_[c];
+        eps_[c] =
+            open > 0 ? std::max(settings_.void_fraction_floor, 1 - solid[c] / (vc * open)) : 1.0;
+    }
+
+    // gamma per particle, from the slip against the gas velocity at the particle.
+    const Eigen::MatrixXd u_p = interpolate(weights_, gas_velocity, 3, 0.0);
+    gamma_.setZero(n);
+    outside_ = 0;
+    // eps = 1 exactly (a lone particle in a huge cell, or a cell of a covered region) is the
+    // limit gamma of an isolated sphere; the drag law's gamma needs eps < 1 (it is written for
+    // eq. 7's beta / (1 - eps)), and 1 - 2^-53 changes it by ~1e-16 relative.
+    const double eps_max = std::nextafter(1.0, 0.0);
+    for (Eigen::Index q = 0; q < n; ++q) {
+        const std::int64_t cell = grid_.locate(p.position.col(q));
+        if (cell < 0) {
+            ++outside_;
+            continue;
+        }
+        gamma_[q] = particle_drag_coefficient(
+            settings_.drag_law,
+            DragInput{.eps = std::min(eps_[static_cast<std::size_t>(cell)], eps_max),
+                      .slip = (u_p.col(q) - p.velocity.col(q)).norm(),
+                      .d = 2 * p.radius[q],
+                      .rho_f = settings_.gas_density,
+                      .mu_f = settings_.gas_viscosity});
+    }
+
+    // Exchange fields: beta_c V_c = sum w gamma, beta_c v_s,c V_c = sum w gamma v.
+    const std::vector<double> gamma_sum = deposit(weights_, gamma_.transpose());
+    Eigen::Matrix3Xd gv(3, n);
+    for (Eigen::Index q = 0; q < n; ++q)
+        gv.col(q) = gamma_[q] * p.velocity.col(q);
+    const std::vector<double> momentum = deposit(weights_, gv);
+    for (std::size_t c = 0; c < cells; ++c) {
+        beta_[c] = gamma_sum[c] / vc;
+        for (std::size_t a = 0; a < 3; ++a)
+            v_s_[3 * c + a] = gamma_sum[c] > 0 ? momentum[3 * c + a] / gamma_sum[c] : 0.0;
+    }
+}
+
+ParticleFluidTerms ParticleCoupling::particle_terms(const GasSolver& gas) const {
+    core::check(!weights_.offset.empty(), "coupling: particle_terms before map_particles");
+    ParticleFluidTerms t;
+    t.drag_coefficient = gamma_;
+    t.gas_velocity = interpolate(weights_, gas.velocity(), 3, 0.0);
+    t.pressure_gradient = interpolate(weights_, gas.pressure_gradient(), 3, 0.0);
+    return t;
+}
+
+std::vector<double> cell_solid_fraction(const GridShape& grid,
+                                        const std::vector<ImmersedWall>& walls, double t) {
+    std::vector<double> alpha(static_cast<std::size_t>(grid.count()), 0.0);
+    if (walls.empty()) return alpha;
+    const Vec3& h = grid.spacing;
+    for (std::int64_t k = 0; k < grid.cells[2]; ++k)
+        for (std::int64_t j = 0; j < grid.cells[1]; ++j)
+            for (std::int64_t i = 0; i < grid.cells[0]; ++i) {
+                const Vec3 x = grid.centre(i, j, k);
+                double phi = std::numeric_limits<double>::infinity();
+                Vec3 normal = Vec3::UnitX();
+                for (const ImmersedWall& w : walls) {
+                    const geometry::SdfSample s = w.sdf.sample(x, t);
+                    if (s.distance < phi) {
+                        phi = s.distance;
+                        normal = s.gradient;
+                    }
+                }
+                const double hn = normal.cwiseAbs().dot(h);
+                alpha[static_cast<std::size_t>(i + grid.cells[0] * (j + grid.cells[1] * k))] =
+                    std::clamp(0.5 - phi / hn, 0.0, 1.0);
+            }
+    return alpha;
+}
+
+}  // namespace granair::cfd

@@ -1,0 +1,98 @@
+#pragma once
+// ParticleCoupling: the CFD side of the two-way gas-particle coupling (paper eq. 7-13), between
+// a particle state (from the DEM) and the GasSolver. Once per coupling interval:
+//
+//  1. map_particles(particles, u): with the particle-cell weights of void_fraction.hpp (one set
+//     for everything below, so that deposit and interpolation are exact transposes):
+//       eps_c    = max(floor, 1 - (sum_p w_pc V_p) / (V_c (1 - alpha_c)))  for alpha_c < 1,
+//                  1 in cells the immersed walls cover whole (alpha_c = 1);
+//       gamma_p  = beta(eps_c(p), |u_p - v_p|) V_p / (1 - eps_c(p))  (drag.hpp, kg/s), with
+//                  eps_c(p) the eps of the cell holding the particle's centre (eq. 7-8 use the
+//                  particle's cell) and u_p = sum_c w_pc u_c the gas velocity interpolated to
+//                  it;
+//       beta_c   = sum_p w_pc gamma_p / V_c               (kg m^-3 s^-1, the implicit exchange)
+//       v_s,c    = sum_p w_pc gamma_p v_p / (beta_c V_c)  (m/s; 0 where beta_c = 0).
+//     alpha_c is the immersed walls' solid fraction of the cell (set_solid_fraction, from
+//     cell_solid_fraction below): eps is the gas fraction of the cell's part outside the walls,
+//     which is what the drag law's packing sees and what the gas equations use there (the walls
+//     themselves act on the gas through the GasSolver's immersed forcing, not through eps, so
+//     their motion is not counted twice in the continuity equation).
+//  2. The caller hands eps, beta_c and v_s,c to the GasSolver and advances it.
+//  3. particle_terms(gas): per particle what the DEM needs to recompute the drag at every one
+//     of its steps with its current velocity v (eq. 1, 7): F = gamma_p (u_p - v) - V_p grad p_p,
+//     gamma_p from step 1 (the coefficient the gas was advanced with) and u_p, grad p_p
+//     interpolated with the same weights from the gas state after the advance.
+// Newton's third law: with these fields the drag the particles get, sum_p gamma_p (u_p - v_p),
+// equals the momentum the gas loses, sum_c beta_c (u_c - v_s,c) V_c, to round-off (interpolation
+// and deposit are transposes, and beta_c v_s,c V_c = sum_p w_pc gamma_p v_p).
+//
+// A particle whose centre is outside the gas grid gets no weights: it does not count in eps,
+// exchanges nothing, and particle_terms gives it gamma = 0, u = 0, grad p = 0 (no gas force).
+#include <Eigen/Core>
+#include <vector>
+
+#include "cfd-node/physics/drag.hpp"
+#include "cfd-node/physics/gas_solver.hpp"
+#include "cfd-node/physics/void_fraction.hpp"
+
+namespace granair::cfd {
+
+struct CouplingSettings {
+    DragLaw drag_law = DragLaw::gidaspow;
+    VoidFractionModel void_fraction_model = VoidFractionModel::kernel;
+    double void_fraction_floor = 0.1;  // in (0, 1): eps never below it (overfilled cells)
+    double gas_density = 1.2;          // kg/m^3
+    double gas_viscosity = 1.8e-5;     // Pa s
+};
+
+// The particles as the coupling needs them (3 x N positions in m, velocities in m/s; N radii).
+struct ParticleSample {
+    Eigen::Matrix3Xd position;
+    Eigen::Matrix3Xd velocity;
+    Eigen::VectorXd radius;
+};
+
+// Per particle, for the DEM's per-substep drag (exchange.proto ParticleFluidForces).
+struct ParticleFluidTerms {
+    Eigen::VectorXd drag_coefficient;    // gamma_p, kg/s
+    Eigen::Matrix3Xd gas_velocity;       // u_p, m/s
+    Eigen::Matrix3Xd pressure_gradient;  // grad p at the particle, Pa/m
+    Eigen::Matrix3Xd force(const Eigen::Matrix3Xd& velocity, const Eigen::VectorXd& radius) const;
+};
+
+class ParticleCoupling {
+  public:
+    ParticleCoupling(const GridShape& grid, const CouplingSettings& settings);
+
+    // The immersed walls' volume fraction per cell (count() values in [0, 1]); empty: none.
+    void set_solid_fraction(std::vector<double> alpha);
+    // Step 1 of the header; gas_velocity: 3 per cell (GasSolver::velocity()), m/s.
+    void map_particles(const ParticleSample& particles, const std::vector<double>& gas_velocity);
+
+    const std::vector<double>& void_fraction() const { return eps_; }
+    const std::vector<double>& solid_fraction() const { return alpha_; }
+    const std::vector<double>& exchange_beta() const { return beta_; }
+    const std::vector<double>& exchange_velocity() const { return v_s_; }
+    const Eigen::VectorXd& drag_coefficient() const { return gamma_; }
+    std::int64_t particles_outside() const { return outside_; }
+
+    // Step 3 of the header, from the gas state now.
+    ParticleFluidTerms particle_terms(const GasSolver& gas) const;
+
+  private:
+    GridShape grid_;
+    CouplingSettings settings_;
+    std::vector<double> alpha_;
+    ParticleCellWeights weights_;
+    std::vector<double> eps_, beta_, v_s_;
+    Eigen::VectorXd gamma_;
+    std::int64_t outside_ = 0;
+};
+
+// The solid fraction of every cell covered by the walls at time t (s): the GasSolver's rule at
+// the cell centre, alpha = clamp(1/2 - phi/h, 0, 1), phi the distance to the nearest wall (their
+// union) and h = sum_a |n_a| h_a the cell's extent along the wall normal n.
+std::vector<double> cell_solid_fraction(const GridShape& grid,
+                                        const std::vector<ImmersedWall>& walls, double t);
+
+}  // namespace granair::cfd
