@@ -688,7 +688,7 @@ class Session {
                     out->set_pressure(b.pressure);
                 }
                 for (const config::WallScene& w : scene_.dem.walls)
-                    wall_to_proto(w, c->add_walls());
+                    if (w.gas) wall_to_proto(w, c->add_walls());
             }
             send(*n, v1::SETUP, s);
         }

@@ -76,6 +76,7 @@ struct WallScene {
     double radius = 0;                 // cylinder, sphere (m)
     double half_length = 0;            // cylinder (m)
     bool inverted = false;             // true: particles live inside the shape
+    bool gas = true;                   // immersed in the gas too (with a gas section)
     std::vector<VelocityKnot> motion;  // empty: static
     std::string source_place;          // "file:line" of the item, for messages
 };

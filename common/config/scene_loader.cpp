@@ -844,6 +844,7 @@ std::vector<WallScene> build_walls(const Tree& tree, const Values& values) {
         if (has(item + ".radius")) w.radius = number(item + ".radius");
         if (has(item + ".half_length")) w.half_length = number(item + ".half_length");
         w.inverted = text(item + ".inverted") == "true";
+        w.gas = text(item + ".gas") == "true";
         const std::string motion = item + ".motion";
         for (std::size_t j = 0; j < list_count(tree, motion); ++j) {
             const std::string knot = item_path(motion, j);

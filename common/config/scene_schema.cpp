@@ -171,6 +171,11 @@ std::vector<KeySpec> make_listed_keys() {
          {"true", "false"},
          "false: the shape is solid and the particles stay outside it; true: the particles live "
          "inside the shape (a container: box, drum, spherical shell)."},
+        {"walls[].gas",             T::choice,  "",       "true",          any(),
+         {"true", "false"},
+         "With a gas section: true, the wall is immersed in the gas as well (the gas cannot "
+         "pass it, and moves with it); false, only the particles see it (a gas distributor, "
+         "or a container whose faces are the gas domain's own faces)."},
         {"walls[].motion[].time",   T::number,  "s",      std::nullopt,    at_least(0),          {},
          "Time of the knot; the knots' times increase strictly."},
         {"walls[].motion[].velocity", T::vec3,  "m/s",    std::nullopt,    any(),                {},

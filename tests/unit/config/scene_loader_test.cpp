@@ -88,6 +88,7 @@ walls:
     centre: [0, 0, 0.001]
     half_extents: [0.01, 0.02, 0.03]
     inverted: true
+    gas: false
   - name: drum
     shape: cylinder
     centre: [0, 0, 0.01]
@@ -246,6 +247,7 @@ TEST(SceneLoader, SchemaDefaultsAgreeWithSceneStructDefaults) {
     // Item defaults: walls[0] of kFull does not write inverted, nor motion.
     const Scene full = load_scene_text(kFull, "test.yaml");
     EXPECT_EQ(full.dem.walls.at(0).inverted, WallScene{}.inverted);
+    EXPECT_EQ(full.dem.walls.at(0).gas, WallScene{}.gas);
     EXPECT_EQ(full.dem.walls.at(0).motion.size(), WallScene{}.motion.size());
 
     const Scene with_gas =
@@ -372,6 +374,7 @@ TEST(SceneLoader, FullSceneLoadsEveryValue) {
     EXPECT_EQ(bin.centre, Vec3(0, 0, 0.001));
     EXPECT_EQ(bin.half_extents, Vec3(0.01, 0.02, 0.03));
     EXPECT_TRUE(bin.inverted);
+    EXPECT_FALSE(bin.gas);
     const WallScene& drum = scene.dem.walls[2];
     EXPECT_EQ(drum.shape, WallShape::cylinder);
     EXPECT_EQ(drum.centre, Vec3(0, 0, 0.01));
@@ -933,7 +936,7 @@ TEST(SceneLoaderWalls, ItemErrorsNameTheItemAndItsLine) {
     EXPECT_EQ(load_error(far), at(far, "name: s") +
                                    "walls[0].colour: unknown key (item 'walls[0]' holds: name, "
                                    "shape, point, normal, centre, half_extents, axis, radius, "
-                                   "half_length, inverted, motion)");
+                                   "half_length, inverted, gas, motion)");
 
     const std::string no_shape = with_walls("  - name: s\n    radius: 1\n");
     EXPECT_EQ(load_error(no_shape), at(no_shape, "- name: s") +
