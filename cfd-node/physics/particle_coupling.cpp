@@ -90,25 +90,36 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
                       .mu_f = settings_.gas_viscosity});
     }
 
-    // Exchange fields: beta_c V_c = sum w gamma, beta_c v_s,c V_c = sum w gamma v.
-    const std::vector<double> gamma_sum = deposit(weights_, gamma_.transpose());
-    Eigen::Matrix3Xd gv(3, n);
-    for (Eigen::Index q = 0; q < n; ++q)
-        gv.col(q) = gamma_[q] * p.velocity.col(q);
-    const std::vector<double> momentum = deposit(weights_, gv);
+    // Exchange fields, in one pass: beta_c V_c = sum w gamma, beta_c v_s,c V_c = sum w gamma v.
+    Eigen::Matrix4Xd exchange(4, n);
+    for (Eigen::Index q = 0; q < n; ++q) {
+        exchange(0, q) = gamma_[q];
+        exchange.block<3, 1>(1, q) = gamma_[q] * p.velocity.col(q);
+    }
+    const std::vector<double> sums = deposit(weights_, exchange);
     for (std::size_t c = 0; c < cells; ++c) {
-        beta_[c] = gamma_sum[c] / vc;
+        const double gamma_sum = sums[4 * c];
+        beta_[c] = gamma_sum / vc;
         for (std::size_t a = 0; a < 3; ++a)
-            v_s_[3 * c + a] = gamma_sum[c] > 0 ? momentum[3 * c + a] / gamma_sum[c] : 0.0;
+            v_s_[3 * c + a] = gamma_sum > 0 ? sums[4 * c + 1 + a] / gamma_sum : 0.0;
     }
 }
 
 ParticleFluidTerms ParticleCoupling::particle_terms(const GasSolver& gas) const {
     core::check(!weights_.offset.empty(), "coupling: particle_terms before map_particles");
+    // u and grad p in one pass over the weights (6 values per cell).
+    const std::vector<double> u = gas.velocity(), grad_p = gas.pressure_gradient();
+    std::vector<double> both(2 * u.size());
+    for (std::size_t c = 0; c < u.size() / 3; ++c)
+        for (std::size_t a = 0; a < 3; ++a) {
+            both[6 * c + a] = u[3 * c + a];
+            both[6 * c + 3 + a] = grad_p[3 * c + a];
+        }
+    const Eigen::MatrixXd at_particles = interpolate(weights_, both, 6, 0.0);
     ParticleFluidTerms t;
     t.drag_coefficient = gamma_;
-    t.gas_velocity = interpolate(weights_, gas.velocity(), 3, 0.0);
-    t.pressure_gradient = interpolate(weights_, gas.pressure_gradient(), 3, 0.0);
+    t.gas_velocity = at_particles.topRows<3>();
+    t.pressure_gradient = at_particles.bottomRows<3>();
     return t;
 }
 

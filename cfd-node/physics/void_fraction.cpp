@@ -1,6 +1,7 @@
 #include "cfd-node/physics/void_fraction.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -27,13 +28,26 @@ double tent_cdf(double s, double h) {
     return 1 - (h - s) * (h - s) / (2 * h * h);
 }
 
+// Cell weights along one axis: a few cells for kernels up to a few cells wide, held inline (no
+// allocation per particle; wider kernels, h >> dx, spill into `more`).
 struct AxisWeights {
+    static constexpr std::size_t kInline = 8;
     std::int64_t first = 0;  // first cell index along the axis
-    std::vector<double> w;   // renormalised weights of cells first, first + 1, ...
+    std::size_t size = 0;
+    std::array<double, kInline> inline_w{};
+    std::vector<double> more;
+    void push_back(double w) {
+        if (size < kInline)
+            inline_w[size] = w;
+        else
+            more.push_back(w);
+        ++size;
+    }
+    double& operator[](std::size_t i) { return i < kInline ? inline_w[i] : more[i - kInline]; }
 };
 
 // The tent's cell weights along one axis for centre coordinate x (inside the grid).
-AxisWeights axis_weights(const GridShape& grid, int a, double x, double h) {
+void axis_weights(const GridShape& grid, int a, double x, double h, AxisWeights& out) {
     const double dx = grid.spacing[a];
     const double o = grid.origin[a];
     const std::int64_t n = grid.cells[a];
@@ -41,20 +55,60 @@ AxisWeights axis_weights(const GridShape& grid, int a, double x, double h) {
         std::clamp(static_cast<std::int64_t>(std::floor((x - h - o) / dx)), std::int64_t{0}, n - 1);
     const auto hi =
         std::clamp(static_cast<std::int64_t>(std::floor((x + h - o) / dx)), std::int64_t{0}, n - 1);
-    AxisWeights out;
     out.first = lo;
+    out.size = 0;
+    out.more.clear();
     double sum = 0;
     for (std::int64_t i = lo; i <= hi; ++i) {
         const double x_lo = o + static_cast<double>(i) * dx;
         const double w = tent_cdf(x_lo + dx - x, h) - tent_cdf(x_lo - x, h);
-        out.w.push_back(w);
+        out.push_back(w);
         sum += w;
     }
     // sum > 0: the cell holding x always gets a positive share of the kernel.
     GRANAIR_ASSERT(sum > 0);
-    for (double& w : out.w)
-        w /= sum;
-    return out;
+    for (std::size_t i = 0; i < out.size; ++i)
+        out[i] /= sum;
+}
+
+// sum_p w_pc values(:, p) into out (M values per cell), M fixed so the inner loop unrolls.
+template <int M>
+void deposit_rows(const ParticleCellWeights& weights, const Eigen::Ref<const Eigen::MatrixXd>& v,
+                  std::vector<double>& out) {
+    for (Eigen::Index p = 0; p < v.cols(); ++p) {
+        const auto begin = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p)]);
+        const auto end = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p) + 1]);
+        double value[M];
+        for (int r = 0; r < M; ++r)
+            value[r] = v(r, p);
+        for (std::size_t e = begin; e < end; ++e) {
+            double* cell = &out[M * static_cast<std::size_t>(weights.cell[e])];
+            const double w = weights.weight[e];
+            for (int r = 0; r < M; ++r)
+                cell[r] += w * value[r];
+        }
+    }
+}
+
+// Column p of out = sum_c w_pc field(c) (M values per cell); particles without weights keep
+// their column as it is.
+template <int M>
+void interpolate_rows(const ParticleCellWeights& weights, const std::vector<double>& field,
+                      Eigen::MatrixXd& out) {
+    for (std::int64_t p = 0; p < weights.particle_count(); ++p) {
+        const auto begin = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p)]);
+        const auto end = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p) + 1]);
+        if (begin == end) continue;
+        double sum[M] = {};
+        for (std::size_t e = begin; e < end; ++e) {
+            const double* cell = &field[M * static_cast<std::size_t>(weights.cell[e])];
+            const double w = weights.weight[e];
+            for (int r = 0; r < M; ++r)
+                sum[r] += w * cell[r];
+        }
+        for (int r = 0; r < M; ++r)
+            out(r, p) = sum[r];
+    }
 }
 
 }  // namespace
@@ -68,6 +122,11 @@ ParticleCellWeights cell_weights(const GridShape& grid, VoidFractionModel model,
     out.cell_count = grid.count();
     out.offset.reserve(static_cast<std::size_t>(centres.cols()) + 1);
     out.offset.push_back(0);
+    // Kernels a cell wide or less touch at most 3 x 3 x 3 cells.
+    const std::size_t per_particle = model == VoidFractionModel::centre ? 1 : 27;
+    out.cell.reserve(per_particle * static_cast<std::size_t>(centres.cols()));
+    out.weight.reserve(per_particle * static_cast<std::size_t>(centres.cols()));
+    AxisWeights w[3];
     for (Eigen::Index p = 0; p < centres.cols(); ++p) {
         const double r = radii[p];
         core::check(std::isfinite(r) && r > 0,
@@ -80,16 +139,15 @@ ParticleCellWeights cell_weights(const GridShape& grid, VoidFractionModel model,
                 out.cell.push_back(home);
                 out.weight.push_back(1.0);
             } else {
-                AxisWeights w[3];
                 for (int a = 0; a < 3; ++a)
-                    w[a] = axis_weights(grid, a, x[a], std::max(2 * r, grid.spacing[a]));
-                for (std::size_t k = 0; k < w[2].w.size(); ++k)
-                    for (std::size_t j = 0; j < w[1].w.size(); ++j)
-                        for (std::size_t i = 0; i < w[0].w.size(); ++i) {
+                    axis_weights(grid, a, x[a], std::max(2 * r, grid.spacing[a]), w[a]);
+                for (std::size_t k = 0; k < w[2].size; ++k)
+                    for (std::size_t j = 0; j < w[1].size; ++j)
+                        for (std::size_t i = 0; i < w[0].size; ++i) {
                             const std::int64_t ci = w[0].first + static_cast<std::int64_t>(i);
                             const std::int64_t cj = w[1].first + static_cast<std::int64_t>(j);
                             const std::int64_t ck = w[2].first + static_cast<std::int64_t>(k);
-                            const double wt = w[0].w[i] * w[1].w[j] * w[2].w[k];
+                            const double wt = w[0][i] * w[1][j] * w[2][k];
                             if (wt == 0) continue;
                             out.cell.push_back(ci + grid.cells[0] * (cj + grid.cells[1] * ck));
                             out.weight.push_back(wt);
@@ -107,6 +165,19 @@ std::vector<double> deposit(const ParticleCellWeights& weights,
                 " particle values for ", weights.particle_count(), " particles");
     const auto m = static_cast<std::size_t>(values.rows());
     std::vector<double> out(m * static_cast<std::size_t>(weights.cell_count), 0.0);
+    switch (m) {
+        case 1:
+            deposit_rows<1>(weights, values, out);
+            return out;
+        case 3:
+            deposit_rows<3>(weights, values, out);
+            return out;
+        case 4:
+            deposit_rows<4>(weights, values, out);
+            return out;
+        default:
+            break;
+    }
     for (Eigen::Index p = 0; p < values.cols(); ++p) {
         const auto begin = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p)]);
         const auto end = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p) + 1]);
@@ -127,7 +198,22 @@ Eigen::MatrixXd interpolate(const ParticleCellWeights& weights, const std::vecto
                 "interpolate: ", field.size(), " field values for ", weights.cell_count,
                 " cells x ", components, " components");
     const std::int64_t n = weights.particle_count();
-    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(components, n);
+    // Particles without weights (outside the grid) keep `outside`.
+    Eigen::MatrixXd out = Eigen::MatrixXd::Constant(components, n, outside);
+    switch (m) {
+        case 1:
+            interpolate_rows<1>(weights, field, out);
+            return out;
+        case 3:
+            interpolate_rows<3>(weights, field, out);
+            return out;
+        case 6:
+            interpolate_rows<6>(weights, field, out);
+            return out;
+        default:
+            break;
+    }
+    out.setZero();
     for (std::int64_t p = 0; p < n; ++p) {
         const auto begin = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p)]);
         const auto end = static_cast<std::size_t>(weights.offset[static_cast<std::size_t>(p) + 1]);

@@ -393,6 +393,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
             w.scratch1[s] = v[order[s]];
         v.swap(w.scratch1);
     };
+    drag_kick_.h = -1;  // its arrays are by slot
     permute3(position_);
     permute3(velocity_);
     permute3(angular_velocity_);
@@ -899,6 +900,30 @@ KickResult kick_all(const std::vector<std::int32_t>& first, const std::vector<in
 }
 }  // namespace
 
+void DemModel::build_drag_kick(double h) {
+    const auto n = static_cast<std::size_t>(size());
+    DragKick& k = drag_kick_;
+    k.decay.resize(n);
+    k.gain.resize(n);
+    k.target.resize(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto slot = static_cast<std::int32_t>(i);
+        const auto id = static_cast<Eigen::Index>(id_[i]);
+        const double a = drag_->beta[id] * inv_mass_[slot] * h;
+        const double decay = std::exp(-a);
+        const double phi = a > 1e-12 ? -std::expm1(-a) / a : 1.0 - 0.5 * a;
+        const double gain = phi * h * inv_mass_[slot];
+        // fluid_force() depends on the position only through a grid grad p (set_pressure_
+        // gradient), which a cached kick cannot follow: kick() does not use the cache then.
+        const Vec3 target = (1.0 - decay) * drag_->gas_velocity.col(id) + gain * fluid_force(slot);
+        k.decay[i] = decay;
+        k.gain[i] = gain;
+        for (int a3 = 0; a3 < 3; ++a3)
+            k.target[3 * i + static_cast<std::size_t>(a3)] = target[a3];
+    }
+    k.h = h;
+}
+
 DemModel::Drift DemModel::kick(double h, double drift) {
     const bool fluid = !grad_p_.empty() || fixed_force_.cols() > 0 || drag_;
     const KickArrays arrays{position_.data(), velocity_.data(), force_.data(),
@@ -910,7 +935,22 @@ DemModel::Drift DemModel::kick(double h, double drift) {
     const double* __restrict inv_m = inv_mass_.data();
     const double* __restrict inv_i = inv_inertia_.data();
     KickResult r;
-    if (drag_) {
+    if (drag_ && grad_p_.empty() && h == params_.dt) {
+        // The same update as below with the per-slot factors built once (build_drag_kick).
+        if (drag_kick_.h != h) build_drag_kick(h);
+        const double* __restrict decay = drag_kick_.decay.data();
+        const double* __restrict gain = drag_kick_.gain.data();
+        const double* __restrict target = drag_kick_.target.data();
+        r = kick_all(impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift, arrays,
+                     [=](std::int32_t i) {
+                         const double hi = h * inv_i[i];
+                         for (int a = 0; a < 3; ++a) {
+                             v[3 * i + a] = decay[i] * v[3 * i + a] + target[3 * i + a] +
+                                            gain[i] * f[3 * i + a];
+                             w[3 * i + a] += hi * t[3 * i + a];
+                         }
+                     });
+    } else if (drag_) {
         // m dv/dt = F + beta (u - v) with F, beta and u held over the kick: the exact solution,
         // v(h) = E v + (1 - E) u + phi h F / m with a = h beta / m, E = exp(-a) and
         // phi = (1 - E) / a. Stable for any m / beta (a particle whose relaxation time is below
@@ -1016,6 +1056,7 @@ void DemModel::set_fluid_drag(FluidDrag drag) {
                 "fluid drag for ", drag.beta.size(), " particles, the DEM has ", n);
     core::check((drag.beta.array() >= 0).all(), "a drag coefficient is negative");
     drag_ = std::move(drag);
+    drag_kick_.h = -1;
 }
 
 void DemModel::set_fixed_fluid_force(Eigen::Matrix3Xd force_by_id) {
@@ -1031,6 +1072,7 @@ void DemModel::set_pressure_gradient(const GridShape& grid, std::vector<double> 
                 "pressure gradient has ", grad_p.size(), " values for ", grid.count(), " cells");
     gas_grid_ = grid;
     grad_p_ = std::move(grad_p);
+    drag_kick_.h = -1;
 }
 
 std::vector<double> DemModel::void_fraction(const GridShape& grid) const {

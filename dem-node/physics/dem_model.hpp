@@ -207,6 +207,14 @@ class DemModel {
     std::vector<TangentialHistory> wall_history_;
     // Fluid forces.
     std::optional<FluidDrag> drag_;
+    // The full-step (h = dt) drag kick per slot, v <- decay v + target + gain F (see kick()):
+    // built from drag_ at the first such kick after set_fluid_drag or a rebuild (which moves
+    // slots), so the exponentials are evaluated once per coupling interval, not every step.
+    struct DragKick {
+        double h = -1;                            // the step it was built for; < 0: stale
+        std::vector<double> decay, gain, target;  // per slot (target: 3 per slot)
+    } drag_kick_;
+    void build_drag_kick(double h);
     Eigen::Matrix3Xd fixed_force_;  // by id; empty: none
     GridShape gas_grid_;
     std::vector<double> grad_p_;
