@@ -80,7 +80,26 @@ GasSolver::GasSolver(const GridShape& grid, const GasSolverOptions& options)
                       "gas solver: pressure_tolerance must be positive, got ",
                       opt_.pressure_tolerance);
     const std::int64_t n = grid.count();
+    // The gas at rest: hydrostatic, p = rho g.(x - x_0), x_0 the centre of the first outlet face
+    // (p there = its pressure), or of the grid's origin cell without one. Each step solves the
+    // full pressure again; this is what the gas's fields and the particles' forces show before
+    // the first step.
     p_.assign(n, 0.0);
+    Vec3 x0 = grid.centre(0, 0, 0);
+    double p0 = 0;
+    for (int face = 0; face < 6 && has_outlet_; ++face) {
+        if (opt_.boundaries[static_cast<std::size_t>(face)].type != BoundaryType::outlet) continue;
+        const int a = face / 2;
+        x0 = grid.origin + 0.5 * Vec3(n_[0] * h_[0], n_[1] * h_[1], n_[2] * h_[2]);
+        x0[a] = grid.origin[a] + (face % 2 == 0 ? 0.0 : static_cast<double>(n_[a]) * h_[a]);
+        p0 = opt_.boundaries[static_cast<std::size_t>(face)].pressure;
+        break;
+    }
+    for (std::int64_t k = 0; k < n_[2]; ++k)
+        for (std::int64_t j = 0; j < n_[1]; ++j)
+            for (std::int64_t i = 0; i < n_[0]; ++i)
+                p_[static_cast<std::size_t>(cell_index(i, j, k))] =
+                    p0 + opt_.density * opt_.gravity.dot(grid.centre(i, j, k) - x0);
     eps_.assign(n, 1.0);
     eps_next_ = eps_;
     beta_.assign(n, 0.0);
@@ -98,8 +117,11 @@ GasSolver::GasSolver(const GridShape& grid, const GasSolverOptions& options)
         a_f_[a].assign(nf, 1.0);
         kind_[a].assign(nf, FaceKind::interior);
     }
-    cg_.setTolerance(opt_.pressure_tolerance);
-    cg_.setMaxIterations(opt_.max_pressure_iterations);
+    cg_ic_.setTolerance(opt_.pressure_tolerance);
+    cg_ic_.setMaxIterations(opt_.max_pressure_iterations);
+    cg_mg_.setTolerance(opt_.pressure_tolerance);
+    cg_mg_.setMaxIterations(opt_.max_pressure_iterations);
+    cg_mg_.preconditioner().set_grid({n_[0], n_[1], n_[2]});
     update_faces(1.0);  // kinds and boundary values, so u_ holds the inlet values from the start
 }
 
@@ -236,7 +258,7 @@ void GasSolver::update_faces(double dt) {
         for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
             const std::int64_t i = idx[0], j = idx[1], k = idx[2];
             FaceKind kind = FaceKind::interior;
-            double fixed = 0;
+            double fixed = 0;  // the normal velocity of a fixed boundary face (an inlet's flux)
             if (periodic_[a] && idx[a] == n_[a]) {
                 kind = FaceKind::alias;
             } else if (!periodic_[a] && (idx[a] == 0 || idx[a] == n_[a])) {
@@ -304,7 +326,9 @@ void GasSolver::update_faces(double dt) {
             const bool covered = sharp ? phi_[a][f] <= 0 : alpha >= kFullyCovered;
             double chi = 0;
             if (kind == FaceKind::fixed) {
-                uwall_[a][f] = fixed;
+                // An inlet gives the superficial velocity (the flux eps_f u per area): the gas
+                // velocity on the face is that over the face's eps (its cell's).
+                uwall_[a][f] = fixed / eps_f_[a][f];
             } else if (kind != FaceKind::alias && covered) {
                 kind = FaceKind::fixed;
                 uwall_[a][f] = uw;
@@ -320,16 +344,25 @@ void GasSolver::update_faces(double dt) {
     sync_periodic();
 
     // Pressure matrix: row C = sum_faces k_f (p_C - p_N), k_f = eps_f^2 / (A_f h_a^2); outlet
-    // faces link to the given p at h/2 (2 k_f).
+    // faces link to the given p at h/2 (2 k_f). Written row by row straight into the compressed
+    // storage of matrix_, which keeps its memory from the last call (the pattern is the same
+    // every step; building it from triplets cost more than the multigrid CG at 128^3, mostly in
+    // fresh memory). The matrix is symmetric: column C is row C.
     const std::int64_t nc = grid_.count();
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(static_cast<std::size_t>(7 * nc));
-    std::vector<double> diag(nc, 0.0);
     pin_rhs_ = Eigen::VectorXd::Zero(nc);
+    open_.assign(nc, 1);
+    matrix_.resize(nc, nc);
+    matrix_.reserve(7 * nc);
+    bool pinned = has_outlet_;
     for (std::int64_t k = 0; k < n_[2]; ++k)
         for (std::int64_t j = 0; j < n_[1]; ++j)
             for (std::int64_t i = 0; i < n_[0]; ++i) {
                 const std::int64_t c = cell_index(i, j, k);
+                // The row's entries in the order of the faces, the diagonal last; a periodic
+                // axis of 1 or 2 cells gives repeated columns, summed below in this order.
+                std::pair<std::int64_t, double> row[7];
+                int m = 0;
+                double diag = 0;
                 for (int a = 0; a < 3; ++a)
                     for (int s = 0; s < 2; ++s) {
                         std::int64_t fi[3] = {i, j, k};
@@ -340,32 +373,43 @@ void GasSolver::update_faces(double dt) {
                         if (kind_[a][f] == FaceKind::interior) {
                             std::int64_t nb[3] = {i, j, k};
                             nb[a] = wrap(nb[a] + (s == 0 ? -1 : 1), n_[a]);
-                            diag[c] += kf;
-                            triplets.emplace_back(c, cell_index(nb[0], nb[1], nb[2]), -kf);
+                            diag += kf;
+                            row[m++] = {cell_index(nb[0], nb[1], nb[2]), -kf};
                         } else if (kind_[a][f] == FaceKind::outlet) {
                             const int side = fi[a] == 0 ? 0 : 1;
-                            diag[c] += 2 * kf;
+                            diag += 2 * kf;
                             pin_rhs_[c] += 2 * kf * opt_.boundaries[2 * a + side].pressure;
                         }
                     }
+                if (diag == 0) {
+                    open_[c] = 0;
+                    diag = 1;  // no open face: p = 0 (solved exactly, rhs 0)
+                } else if (!pinned) {
+                    diag *= 2;  // the link to p = 0 that fixes the constant (header)
+                    pinned = true;
+                }
+                row[m++] = {c, diag};
+                for (int e = 1; e < m; ++e)  // insertion sort by column: stable
+                    for (int q = e; q > 0 && row[q - 1].first > row[q].first; --q)
+                        std::swap(row[q - 1], row[q]);
+                matrix_.startVec(c);
+                for (int e = 0; e < m; ++e) {
+                    double v = row[e].second;
+                    while (e + 1 < m && row[e + 1].first == row[e].first)
+                        v += row[++e].second;
+                    matrix_.insertBack(row[e].first, c) = v;
+                }
             }
-    bool pinned = has_outlet_;
-    open_.assign(nc, 1);
-    for (std::int64_t c = 0; c < nc; ++c) {
-        if (diag[c] == 0) {
-            open_[c] = 0;
-            diag[c] = 1;  // no open face: p = 0 (solved exactly, rhs 0)
-        } else if (!pinned) {
-            diag[c] *= 2;  // the link to p = 0 that fixes the constant (header)
-            pinned = true;
-        }
-        triplets.emplace_back(c, c, diag[c]);
+    matrix_.finalize();
+    if (opt_.pressure_preconditioner == PressurePreconditioner::multigrid) {
+        cg_mg_.compute(matrix_);
+        core::check(cg_mg_.info() == Eigen::Success,
+                    "gas solver: the pressure preconditioner (multigrid) failed");
+    } else {
+        cg_ic_.compute(matrix_);
+        core::check(cg_ic_.info() == Eigen::Success,
+                    "gas solver: the pressure preconditioner (incomplete Cholesky) failed");
     }
-    matrix_.resize(nc, nc);
-    matrix_.setFromTriplets(triplets.begin(), triplets.end());
-    cg_.compute(matrix_);
-    core::check(cg_.info() == Eigen::Success,
-                "gas solver: the pressure preconditioner (incomplete Cholesky) failed");
     matrix_dt_ = dt;
     dirty_ = !walls_.empty();  // walls may move: re-evaluate their SDF every advance
 }
@@ -500,13 +544,19 @@ void GasSolver::step(double dt, const std::vector<double>& eps_old,
     for (std::int64_t c = 0; c < nc; ++c)
         if (!open_[c]) b[c] = 0;
     solve_info_.rhs_norm = b.norm();
+    auto solve = [&](auto& cg) {
+        p = cg.solveWithGuess(b, p);
+        core::check(cg.info() == Eigen::Success, "gas solver: pressure solve did not converge in ",
+                    cg.iterations(), " iterations (relative residual ", cg.error(), ", tolerance ",
+                    opt_.pressure_tolerance, ")");
+        solve_info_.iterations = static_cast<int>(cg.iterations());
+        solve_info_.relative_residual = cg.error();
+    };
     if (solve_info_.rhs_norm > 0) {
-        p = cg_.solveWithGuess(b, p);
-        core::check(cg_.info() == Eigen::Success, "gas solver: pressure solve did not converge in ",
-                    cg_.iterations(), " iterations (relative residual ", cg_.error(),
-                    ", tolerance ", opt_.pressure_tolerance, ")");
-        solve_info_.iterations = static_cast<int>(cg_.iterations());
-        solve_info_.relative_residual = cg_.error();
+        if (opt_.pressure_preconditioner == PressurePreconditioner::multigrid)
+            solve(cg_mg_);
+        else
+            solve(cg_ic_);
     } else {
         p.setZero();
         solve_info_.iterations = 0;

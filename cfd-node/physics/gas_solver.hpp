@@ -26,8 +26,16 @@
 //     as mu div(eps grad u_a) (the part of div(eps tau) that remains for div u = 0 and uniform
 //     eps; the transpose and bulk terms are omitted); exchange and IBM penalty implicit.
 //  2. pressure: div(eps_f^2/A grad p) = div(eps_f u*) + (eps^{n+1} - eps^n)/dt, solved by
-//     Eigen's ConjugateGradient + IncompleteCholesky to `pressure_tolerance` (relative,
-//     ||r||/||b||).
+//     Eigen's ConjugateGradient to `pressure_tolerance` (relative, ||r||/||b||), from the last
+//     step's p, preconditioned by (options.pressure_preconditioner):
+//       multigrid (default): one V-cycle of an aggregation multigrid (pressure_multigrid.hpp:
+//         2x2x2 cell aggregates, Galerkin coarse matrices, symmetric Gauss-Seidel); CG
+//         iterations nearly independent of the grid (bench: 14 at 32^3, 15 at 64^3, 16 at
+//         128^3);
+//       incomplete_cholesky: Eigen's IncompleteCholesky; iterations double per grid
+//         refinement (bench: about 160 at 32^3, 320 at 64^3).
+//     The matrix and the preconditioner are rebuilt whenever the faces are (eps, beta, walls
+//     or dt changed); bench/results/gas_solver_latest.md has the cost of both.
 //  3. correction u = u* - (eps_f/A) grad p, so div(eps_f u) + (eps^{n+1} - eps^n)/dt = 0 to the
 //     solver tolerance (continuity_residual()).
 // Void fraction: set_void_fraction() gives eps at the end of the next advance(); over its
@@ -36,8 +44,9 @@
 //
 // Boundaries per domain face (0..5 = x-, x+, y-, y+, z-, z+):
 //  wall: no slip, u = wall_velocity (tangential components; the normal one is 0), ghost cells.
-//  inlet: normal velocity into the domain = speed (or profile(x) at the face centre), the
-//         tangential velocity 0.
+//  inlet: superficial velocity into the domain = speed (or profile(x) at the face centre): the
+//         flux eps_f u per unit area, so the gas on the face moves at speed / eps of its cell
+//         (a particle-free inlet cell: speed itself); the tangential velocity 0.
 //  outlet: p = pressure on the face (Dirichlet at h/2), zero normal gradient of velocity.
 //  periodic: both faces of the axis must be periodic.
 // Without an outlet the pressure is fixed up to a constant: the first cell with an open face gets
@@ -81,6 +90,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 
+#include "cfd-node/physics/pressure_multigrid.hpp"
 #include "common/core/grid.hpp"
 #include "common/geometry/sdf.hpp"
 
@@ -94,10 +104,15 @@ enum class BoundaryType { wall, inlet, outlet, periodic };
 // How immersed walls act on the gas (header comment, "Immersed walls").
 enum class ImmersedForcing { sharp, blended };
 
+// The preconditioner of the pressure CG (header comment, step 2). Both give the same p to the
+// tolerance; multigrid is the faster from about 10^3 cells on (bench, per step: 3.5x at 12^3,
+// 7x at 32^3, 15x at 64^3, 89x at 128^3), and as fast below (where it is a direct solve).
+enum class PressurePreconditioner { incomplete_cholesky, multigrid };
+
 struct BoundaryCondition {
     BoundaryType type = BoundaryType::wall;
     Vec3 wall_velocity = Vec3::Zero();           // wall: m/s (tangential part used)
-    double speed = 0;                            // inlet: m/s into the domain
+    double speed = 0;                            // inlet: m/s into the domain, superficial
     std::function<double(const Vec3&)> profile;  // inlet: m/s at a face centre; overrides speed
     double pressure = 0;                         // outlet: Pa
 
@@ -115,6 +130,7 @@ struct GasSolverOptions {
     double cfl = 0.5;                   // |u| dt / h <= cfl
     double pressure_tolerance = 1e-10;  // relative residual of the pressure solve
     int max_pressure_iterations = 5000;
+    PressurePreconditioner pressure_preconditioner = PressurePreconditioner::multigrid;
     std::array<BoundaryCondition, 6> boundaries{};  // x-, x+, y-, y+, z-, z+ (default: walls)
     ImmersedForcing immersed_forcing = ImmersedForcing::sharp;
 };
@@ -223,9 +239,13 @@ class GasSolver {
     Eigen::SparseMatrix<double> matrix_;
     Eigen::VectorXd pin_rhs_;  // the Dirichlet (outlet) part of the right side
     std::vector<char> open_;   // per cell: has a face the pressure acts on
+    // One of the two is used (options.pressure_preconditioner).
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
                              Eigen::IncompleteCholesky<double>>
-        cg_;
+        cg_ic_;
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                             PressureMultigrid>
+        cg_mg_;
     PressureSolveInfo solve_info_;
     Vec3 momentum_source_ = Vec3::Zero();
     double continuity_residual_ = 0;

@@ -54,8 +54,8 @@ std::vector<KeySpec> boundary_keys() {
                         "0",
                         any(),
                         {},
-                        "Inlet only: the gas (interstitial) speed into the domain; the "
-                        "superficial velocity is eps times it."});
+                        "Inlet only: the superficial gas velocity into the domain (volume "
+                        "flux per area; the gas itself moves at speed / eps)."});
         keys.push_back({paths[i + 2],
                         ValueType::number,
                         "Pa",

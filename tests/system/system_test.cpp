@@ -87,6 +87,18 @@ TEST(DefaultScene, RunsInAirAndWritesSummaryAndResultsThatReadBack) {
     const double g = 9.81, rho_f = 1.2, rho_p = 2500;
     const double cell_volume = (0.004 / 8) * (0.004 / 8) * (0.016 / 32);
     const double vp = 4.0 / 3.0 * M_PI * std::pow(5e-5, 3);
+    // Before the first step the gas is at rest and hydrostatic: grad p = rho_f g in every cell
+    // (the pressure is linear in z, so its differences are exact to round-off: 1e-9 relative).
+    {
+        const auto initial = results.field_frame(0);
+        const auto at = std::find(initial.names.begin(), initial.names.end(), "pressure_gradient");
+        ASSERT_NE(at, initial.names.end());
+        const auto& grad_p = initial.data[static_cast<std::size_t>(at - initial.names.begin())];
+        for (std::size_t c = 0; c < grad_p.size() / 3; ++c) {
+            ASSERT_NEAR(grad_p[3 * c + 2], -rho_f * g, 1e-9 * rho_f * g) << "cell " << c;
+            ASSERT_NEAR(grad_p[3 * c], 0.0, 1e-9 * rho_f * g) << "cell " << c;
+        }
+    }
     for (std::size_t f = 1; f < results.particle_frame_count(); ++f) {
         const auto particles = results.particle_frame(f);
         const auto fields = results.field_frame(f);

@@ -676,10 +676,8 @@ TEST(CoupledFluidization, PressureDropLevelsOffAtBedWeight) {
                           .mu_f = kMu});
         }
         const Exchange e = exchange_fields(w, c);
-        // The inlet sets the gas (interstitial) speed on the inlet face, whose flux is
-        // eps_0 u with eps_0 the bottom cell's (end-of-interval) eps: U_s / eps_0 gives the
-        // superficial velocity U_s.
-        inlet = u_end * t / ramp / eps[0];
+        // The inlet gives the superficial velocity U_s.
+        inlet = u_end * t / ramp;
         gas.set_void_fraction(eps);
         gas.set_exchange(e.beta, e.v_s);
         gas.advance(t_interval);

@@ -279,7 +279,7 @@ BedResult run_bed(double beta, double eps, double u_s, double interval, int step
     grid.cells[2] = 2;
     grid.spacing = Vec3::Constant(1e-3);
     GasSolverOptions o = air();
-    o.boundaries[0] = BoundaryCondition::inlet(u_s / eps);  // gas (interstitial) velocity
+    o.boundaries[0] = BoundaryCondition::inlet(u_s);  // superficial: the gas moves at u_s / eps
     o.boundaries[1] = BoundaryCondition::outlet(0.0);
     o.boundaries[2] = o.boundaries[3] = BoundaryCondition::periodic();
     o.boundaries[4] = o.boundaries[5] = BoundaryCondition::periodic();
