@@ -1,6 +1,7 @@
 #include "cfd-node/cfd_adapter.hpp"
 
 #include <algorithm>
+#include <array>
 #include <string>
 
 #include "cfd-node/physics/drag.hpp"
@@ -28,9 +29,15 @@ ImmersedForcing parse_forcing(const std::string& name) {
     throw core::InputError("unknown immersed forcing '" + name + "' (sharp, blended)");
 }
 
-BoundaryCondition boundary(const v1::GasBoundary& b) {
+// Face `face` (0..5) of the scene's gas domain; periodic: which axes are periodic.
+BoundaryCondition boundary(const v1::GasBoundary& b, const GridShape& grid, int face,
+                           const std::array<bool, 3>& periodic) {
     switch (b.type()) {
         case v1::GasBoundary::INLET:
+            if (b.profile() == "parabolic")
+                return BoundaryCondition::parabolic_inlet(grid, face, b.speed(), periodic);
+            core::check_input(b.profile().empty() || b.profile() == "uniform",
+                              "unknown inlet profile '", b.profile(), "' (uniform, parabolic)");
             return BoundaryCondition::inlet(b.speed());
         case v1::GasBoundary::OUTLET:
             return BoundaryCondition::outlet(b.pressure());
@@ -68,8 +75,13 @@ v1::Ready CfdSolver::setup(const v1::Setup& setup) {
     if (c.boundaries_size() > 0) {
         core::check_input(c.boundaries_size() == 6, "the gas needs 6 boundaries (",
                           "x-, x+, y-, y+, z-, z+), got ", c.boundaries_size());
+        std::array<bool, 3> periodic{};
+        for (int axis = 0; axis < 3; ++axis)
+            periodic[static_cast<std::size_t>(axis)] =
+                c.boundaries(2 * axis).type() == v1::GasBoundary::PERIODIC;
         for (int f = 0; f < 6; ++f)
-            o.boundaries[static_cast<std::size_t>(f)] = boundary(c.boundaries(f));
+            o.boundaries[static_cast<std::size_t>(f)] =
+                boundary(c.boundaries(f), grid, f, periodic);
     }
     gas_ = std::make_unique<GasSolver>(grid, o);
     for (const v1::Wall& w : c.walls()) {

@@ -685,6 +685,7 @@ class Session {
                             break;
                     }
                     out->set_speed(b.speed);
+                    if (b.parabolic) out->set_profile("parabolic");
                     out->set_pressure(b.pressure);
                 }
                 for (const config::WallScene& w : scene_.dem.walls)

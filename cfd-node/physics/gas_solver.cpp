@@ -38,6 +38,24 @@ BoundaryCondition BoundaryCondition::inlet(std::function<double(const Vec3&)> pr
     b.profile = std::move(profile);
     return b;
 }
+BoundaryCondition BoundaryCondition::parabolic_inlet(const GridShape& grid, int face,
+                                                     double mean_speed,
+                                                     const std::array<bool, 3>& periodic_axes) {
+    core::check(face >= 0 && face < 6, "parabolic inlet: face must be 0..5, got ", face);
+    const int normal = face / 2;
+    return inlet([=](const Vec3& x) {
+        double u = mean_speed;
+        for (int b = 0; b < 3; ++b) {
+            if (b == normal || periodic_axes[static_cast<std::size_t>(b)]) continue;
+            const double length = static_cast<double>(grid.cells[b]) * grid.spacing[b];
+            const double s = 2 * (x[b] - grid.origin[b]) / length - 1;
+            const double n = static_cast<double>(grid.cells[b]);
+            u *= 1.5 * (1 - s * s) / (1 + 0.5 / (n * n));
+        }
+        return u;
+    });
+}
+
 BoundaryCondition BoundaryCondition::outlet(double pressure) {
     BoundaryCondition b;
     b.type = BoundaryType::outlet;

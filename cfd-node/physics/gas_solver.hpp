@@ -119,6 +119,14 @@ struct BoundaryCondition {
     static BoundaryCondition wall(const Vec3& velocity = Vec3::Zero());
     static BoundaryCondition inlet(double speed);
     static BoundaryCondition inlet(std::function<double(const Vec3&)> profile);
+    // An inlet on domain face `face` (0..5) whose speed is a product of parabolas across the
+    // face, 0 on its edges, along each tangential axis that is not periodic (uniform along a
+    // periodic one): the developed laminar profile of a channel, and close to a duct's. Scaled
+    // so that its mean over the face centres of `grid` is mean_speed (the inflow is exactly
+    // mean_speed x area): per axis 3/2 (1 - s^2) / (1 + 1/(2 n^2)), s in [-1, 1] across the
+    // face and n its cells (1 + 1/(2 n^2) is the mean of 3/2 (1 - s^2) at cell midpoints).
+    static BoundaryCondition parabolic_inlet(const GridShape& grid, int face, double mean_speed,
+                                             const std::array<bool, 3>& periodic_axes);
     static BoundaryCondition outlet(double pressure = 0);
     static BoundaryCondition periodic();
 };

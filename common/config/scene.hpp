@@ -108,8 +108,9 @@ struct ProbeScene {
 enum class GasBoundaryType { wall, inlet, outlet, periodic };
 struct GasBoundary {
     GasBoundaryType type = GasBoundaryType::wall;
-    double speed = 0;     // inlet: m/s into the domain
-    double pressure = 0;  // outlet: Pa
+    double speed = 0;        // inlet: m/s into the domain (superficial; the mean if parabolic)
+    bool parabolic = false;  // inlet: a parabolic profile across the face, else uniform
+    double pressure = 0;     // outlet: Pa
 };
 
 struct GasScene {

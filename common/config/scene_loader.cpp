@@ -920,13 +920,16 @@ std::array<GasBoundary, 6> gas_boundaries(const Tree& tree, const Values& values
                  : type == "periodic" ? GasBoundaryType::periodic
                                       : GasBoundaryType::wall;
         b.speed = std::get<double>(values.at(at + ".speed"));
+        b.parabolic = std::get<std::string>(values.at(at + ".profile")) == "parabolic";
         b.pressure = std::get<double>(values.at(at + ".pressure"));
+        const bool inlet = b.type == GasBoundaryType::inlet;
         for (const auto& [key, applies] :
-             {std::pair{std::string(".speed"), b.type == GasBoundaryType::inlet},
+             {std::pair{std::string(".speed"), inlet}, std::pair{std::string(".profile"), inlet},
               std::pair{std::string(".pressure"), b.type == GasBoundaryType::outlet}}) {
             if (!applies && tree.leaves.count(at + key))
                 fail(place_of(tree, at + key), at + key,
-                     "applies only to " + std::string(key == ".speed" ? "an inlet" : "an outlet") +
+                     "applies only to " +
+                         std::string(key == ".pressure" ? "an outlet" : "an inlet") +
                          "; this face is " + type);
         }
     }

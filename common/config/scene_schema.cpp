@@ -27,18 +27,18 @@ Range above(double lo) {
     return {lo, std::nullopt, true, false};
 }  // (lo, inf)
 
-// The keys of the six faces of the gas domain, gas.boundaries.<face>.{type, speed, pressure}
-// (their paths live in static storage: KeySpec holds string views).
+// The keys of the six faces of the gas domain, gas.boundaries.<face>.{type, speed, profile,
+// pressure} (their paths live in static storage: KeySpec holds string views).
 std::vector<KeySpec> boundary_keys() {
     static const std::vector<std::string> paths = [] {
         std::vector<std::string> p;
         for (const char* face : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"})
-            for (const char* key : {"type", "speed", "pressure"})
+            for (const char* key : {"type", "speed", "profile", "pressure"})
                 p.push_back(std::string("gas.boundaries.") + face + "." + key);
         return p;
     }();
     std::vector<KeySpec> keys;
-    for (std::size_t i = 0; i < paths.size(); i += 3) {
+    for (std::size_t i = 0; i < paths.size(); i += 4) {
         keys.push_back({paths[i],
                         ValueType::choice,
                         "",
@@ -57,6 +57,14 @@ std::vector<KeySpec> boundary_keys() {
                         "Inlet only: the superficial gas velocity into the domain (volume "
                         "flux per area; the gas itself moves at speed / eps)."});
         keys.push_back({paths[i + 2],
+                        ValueType::choice,
+                        "",
+                        "uniform",
+                        any(),
+                        {"uniform", "parabolic"},
+                        "Inlet only: uniform, or parabolic across the face (zero on its edges "
+                        "along each axis that is not periodic; speed is then the mean)."});
+        keys.push_back({paths[i + 3],
                         ValueType::number,
                         "Pa",
                         "0",

@@ -107,6 +107,45 @@ TEST(GasSolverPoiseuille, SteadyProfileIsSecondOrder) {
     EXPECT_GE(order_2, 1.8);
 }
 
+// A parabolic inlet (BoundaryCondition::parabolic_inlet) on a channel of length 4 H between
+// walls (y), periodic across (z), outlet downstream: it brings in exactly mean x area, with the
+// face speeds of its formula, and the flow it starts is the developed Poiseuille profile
+// (mean 2/3 of the peak), so 3 H downstream u(y) is the analytic parabola to the channel's own
+// discretization error (5.4e-3 at 16 cells, the Poiseuille test; 1e-2 leaves room for the
+// inlet's O(h^2) mismatch with the discrete profile, which the flow smooths within ~H).
+TEST(GasSolverInlet, ParabolicInletIsTheDevelopedChannelFlow) {
+    const std::int64_t n = 16;
+    const double h = kChannel / static_cast<double>(n), mean = 2.0 / 3.0 * kPeak;
+    GridShape grid;
+    grid.cells[0] = 4 * n;
+    grid.cells[1] = n;
+    grid.cells[2] = 1;
+    grid.spacing = Vec3::Constant(h);
+    GasSolverOptions o = air();
+    o.boundaries[0] = BoundaryCondition::parabolic_inlet(grid, 0, mean, {false, false, true});
+    o.boundaries[1] = BoundaryCondition::outlet(0.0);
+    o.boundaries[4] = o.boundaries[5] = BoundaryCondition::periodic();
+    GasSolver gas(grid, o);
+    run_to_steady(gas, kChannel);
+    const std::vector<double>& u = gas.face_velocity(0);
+    const auto nx1 = static_cast<std::size_t>(grid.cells[0] + 1);
+    double inflow = 0, num = 0, den = 0;
+    for (std::int64_t j = 0; j < n; ++j) {
+        const double y = (static_cast<double>(j) + 0.5) * h, s = 2 * y / kChannel - 1;
+        const double u_in = u[nx1 * static_cast<std::size_t>(j)];
+        // The formula: mean x 3/2 (1 - s^2) / (1 + 1/(2 n^2)), to round-off.
+        EXPECT_NEAR(u_in, mean * 1.5 * (1 - s * s) / (1 + 0.5 / (n * n)), 1e-15) << j;
+        inflow += u_in * h * h;
+        const double d = u[nx1 * static_cast<std::size_t>(j) + 3 * n] - poiseuille(y);
+        num += d * d;
+        den += poiseuille(y) * poiseuille(y);
+    }
+    EXPECT_NEAR(inflow / (mean * kChannel * h), 1.0, 1e-12);
+    const double error = std::sqrt(num / den);
+    std::cout << "parabolic inlet: relative L2 error 3 H downstream " << error << "\n";
+    EXPECT_LT(error, 1e-2);
+}
+
 // Couette flow: the y+ wall moves at U along x (a tangential wall velocity), y- at rest, no
 // body force: u(y) = U y / H, which the ghost-cell wall (2 u_w - u) reproduces exactly, so only
 // the transient (exp(-2 pi^2) ~ 3e-9 of U) is left. Tolerance 1e-6 U: rounding and transient

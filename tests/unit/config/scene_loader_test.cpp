@@ -263,6 +263,7 @@ TEST(SceneLoader, SchemaDefaultsAgreeWithSceneStructDefaults) {
         EXPECT_EQ(b.type, GasBoundary{}.type);
         EXPECT_EQ(b.speed, GasBoundary{}.speed);
         EXPECT_EQ(b.pressure, GasBoundary{}.pressure);
+        EXPECT_EQ(b.parabolic, GasBoundary{}.parabolic);
     }
 }
 
@@ -274,7 +275,7 @@ TEST(SceneLoader, GasModelsAndBoundariesLoad) {
                                      "  immersed_forcing: blended\n"
                                      "  boundaries:\n"
                                      "    x_min: {type: periodic}\n    x_max: {type: periodic}\n"
-                                     "    z_min: {type: inlet, speed: 0.66}\n"
+                                     "    z_min: {type: inlet, speed: 0.66, profile: parabolic}\n"
                                      "    z_max: {type: outlet, pressure: 101325}\n");
     const Scene scene = load_scene_text(text, "test.yaml");
     const GasScene& gas = *scene.gas;
@@ -287,6 +288,8 @@ TEST(SceneLoader, GasModelsAndBoundariesLoad) {
     EXPECT_EQ(gas.boundaries[2].type, GasBoundaryType::wall);
     EXPECT_EQ(gas.boundaries[4].type, GasBoundaryType::inlet);
     EXPECT_DOUBLE_EQ(gas.boundaries[4].speed, 0.66);
+    EXPECT_TRUE(gas.boundaries[4].parabolic);
+    EXPECT_FALSE(gas.boundaries[5].parabolic);
     EXPECT_EQ(gas.boundaries[5].type, GasBoundaryType::outlet);
     EXPECT_DOUBLE_EQ(gas.boundaries[5].pressure, 101325);
 }
