@@ -163,9 +163,13 @@ class Session {
             }
         }
         write_summary(status, error, seconds(Clock::now() - started));
-        if (code == exit_done)
+        if (code == exit_done) {
+            if (const auto f = fill_ratio())
+                core::log_info("fill ratio ", f->value, " (", f->die_mass_kg * 1e6,
+                               " mg in the die; bulk density ", f->bulk_density_kg_m3, " kg/m^3)");
             core::log_info("done: ", scene_.duration, " s simulated in ",
                            seconds(Clock::now() - started), " s; results in ", opt_.out_dir);
+        }
         return code;
     }
 
@@ -1000,6 +1004,7 @@ class Session {
             sample.velocity = v.velocity;
             results_->append_probe(spec, sample);
             probe_values_[probe.name] = {probe.name, tick, time, v};
+            if (tick == 0) probe_first_[probe.name] = {probe.name, tick, time, v};
         }
         results_->flush();
     }
@@ -1121,12 +1126,34 @@ class Session {
         for (const auto& probe : scene_.output.probes)
             if (auto it = probe_values_.find(probe.name); it != probe_values_.end())
                 d.probes.push_back(it->second);
+        d.fill_ratio = fill_ratio();
         d.results_file = results_ ? results_->h5_path() : "";
         try {
             write_summary_json(opt_.out_dir + "/summary.json", d);
         } catch (const std::exception& e) {
             core::log_error(e.what());
         }
+    }
+
+    // output.fill_ratio from the die probe's latest sample and the bulk probe's tick-0 one.
+    std::optional<SummaryData::FillRatio> fill_ratio() const {
+        const auto& o = scene_.output;
+        if (o.fill_die_probe.empty()) return std::nullopt;
+        const auto die = probe_values_.find(o.fill_die_probe);
+        const auto bulk = probe_first_.find(o.fill_bulk_probe);
+        if (die == probe_values_.end() || bulk == probe_first_.end()) return std::nullopt;
+        auto volume = [&](const std::string& name) {
+            for (const auto& p : o.probes)
+                if (p.name == name) return (p.region.max - p.region.min).prod();
+            return 0.0;
+        };
+        SummaryData::FillRatio f;
+        f.die_mass_kg = die->second.value.mass;
+        f.die_volume_m3 = volume(o.fill_die_probe);
+        f.bulk_density_kg_m3 = bulk->second.value.mass / volume(o.fill_bulk_probe);
+        if (!(f.bulk_density_kg_m3 > 0)) return std::nullopt;
+        f.value = f.die_mass_kg / (f.die_volume_m3 * f.bulk_density_kg_m3);
+        return f;
     }
 
     std::int64_t last_completed_tick() const {
@@ -1153,6 +1180,7 @@ class Session {
     std::unique_ptr<io::ResultsWriter> results_;
     std::optional<Message> last_state_;
     std::map<std::string, ProbeSummary> probe_values_;  // the latest sample of each probe
+    std::map<std::string, ProbeSummary> probe_first_;   // the tick-0 sample of each probe
     ProgressLine progress_;
 };
 

@@ -51,6 +51,11 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
         probes[p.name] = e;
     }
     j["probes"] = probes;
+    if (d.fill_ratio)
+        j["fill_ratio"] = {{"value", d.fill_ratio->value},
+                           {"die_mass_kg", d.fill_ratio->die_mass_kg},
+                           {"die_volume_m3", d.fill_ratio->die_volume_m3},
+                           {"bulk_density_kg_m3", d.fill_ratio->bulk_density_kg_m3}};
     const auto& c = d.coordinator;
     j["coordinator"] = {
         {"messages_sent", c.messages_sent}, {"messages_received", c.messages_received},

@@ -8,6 +8,7 @@
 //   count, mean_velocity [3] (m/s) | position [3] (m), velocity [3] (m/s)}}: each probe's
 //   latest sample (coordinator/probes.hpp); a probe never sampled is left out; {} without
 //   probes,
+//   fill_ratio {value, die_mass_kg, die_volume_m3, bulk_density_kg_m3} (with output.fill_ratio),
 //   coordinator {messages_sent, messages_received, bytes_sent, bytes_received, messaging_s,
 //   serialization_s},
 //   nodes [{name, role, pid, host, software, exit, compute_s, steps, messages_sent,
@@ -52,6 +53,11 @@ struct SummaryData {
     messaging::ChannelStats coordinator;
     std::vector<NodeSummary> nodes;
     std::vector<ProbeSummary> probes;  // in scene order
+    // output.fill_ratio: mass in the die at the end / (die volume x bulk density at tick 0).
+    struct FillRatio {
+        double value = 0, die_mass_kg = 0, die_volume_m3 = 0, bulk_density_kg_m3 = 0;
+    };
+    std::optional<FillRatio> fill_ratio;
 };
 
 // Writes atomically (temp file + rename). Throws core::Error naming the path.

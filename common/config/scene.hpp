@@ -137,6 +137,8 @@ struct Output {
     std::int64_t field_interval = 0;     // ticks between gas field frames; 0: none
     std::int64_t probe_interval = 0;     // ticks between probe samples; 0: none
     std::vector<ProbeScene> probes;
+    // Fill ratio (output.fill_ratio): two count_in_box probes, "" when off.
+    std::string fill_die_probe, fill_bulk_probe;
 };
 
 enum class Launch { spawn, external };

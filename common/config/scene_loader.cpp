@@ -1024,6 +1024,19 @@ Scene build_scene(const Tree& tree) {
                  "; set the ticks between samples (a multiple of coupling.interval)");
     }
 
+    scene.output.fill_die_probe = text("output.fill_ratio.die");
+    scene.output.fill_bulk_probe = text("output.fill_ratio.bulk");
+    for (const char* key : {"output.fill_ratio.die", "output.fill_ratio.bulk"}) {
+        const std::string name = text(key);
+        if (name.empty() && scene.output.fill_die_probe.empty()) continue;
+        const auto it = std::find_if(scene.output.probes.begin(), scene.output.probes.end(),
+                                     [&](const ProbeScene& p) { return p.name == name; });
+        if (it == scene.output.probes.end() || it->kind != ProbeKind::count_in_box)
+            fail(place_of(tree, key), key,
+                 (name.empty() ? std::string("is required with output.fill_ratio.die")
+                               : "'" + name + "' is not a count_in_box probe of output.probes"));
+    }
+
     Nodes& nodes = scene.nodes;
     nodes.launch = text("nodes.launch") == "external" ? Launch::external : Launch::spawn;
     nodes.transport = text("nodes.transport") == "tcp" ? Transport::tcp : Transport::ipc;

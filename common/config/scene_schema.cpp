@@ -248,6 +248,12 @@ std::vector<KeySpec> make_listed_keys() {
          {"count_in_box", "mean_velocity_in_box"}},
         {"output.probes[].id",      T::integer, "",       std::nullopt,    at_least(0),          {},
          "Id of the particle, below dem.particles.count.", "kind", {"particle"}},
+        {"output.fill_ratio.die",   T::string,  "",       "\"\"",          any(),                {},
+         "A count_in_box probe over the die cavity: the fill ratio is its mass at the end over "
+         "the mass of the full die at the bulk density of output.fill_ratio.bulk; \"\": none."},
+        {"output.fill_ratio.bulk",  T::string,  "",       "\"\"",          any(),                {},
+         "A count_in_box probe inside the settled powder at tick 0 (its mass over its box's "
+         "volume is the bulk density); required with output.fill_ratio.die."},
 
         {"nodes.launch",            T::choice,  "",       "spawn",         any(),
          {"spawn", "external"},

@@ -502,7 +502,7 @@ TEST_F(ProtocolTest, VacuumSceneStartsNoCfdNode) {
 // coordinator from what the nodes sent, read back from disk. (The physics of the frames is
 // checked against the closed form in tests/system.)
 TEST_F(ProtocolTest, DefaultSceneRunWritesSummaryAndResultsThatReadBack) {
-    Process p({bin("coordinator"), source("configs/die_filling.yaml"), "--set",
+    Process p({bin("coordinator"), source("tests/system/scenes/free_fall_air.yaml"), "--set",
                "scene.duration=0.004", "--out", dir_ / "out", "--progress", "never"},
               dir_ / "coordinator.log");
     const auto r = finish(p, 120s);

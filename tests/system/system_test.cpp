@@ -63,9 +63,10 @@ void expect_uniform_acceleration(const io::ResultsReader& results, double dt, do
     }
 }
 
-TEST(DefaultScene, RunsInAirAndWritesSummaryAndResultsThatReadBack) {
+TEST(FreeFallScene, RunsInAirAndWritesSummaryAndResultsThatReadBack) {
     TempDir dir;
-    const auto r = run_scene(dir, "configs/die_filling.yaml", {"scene.duration=0.01"});
+    const auto r =
+        run_scene(dir, "tests/system/scenes/free_fall_air.yaml", {"scene.duration=0.01"});
     ASSERT_EQ(r.code, 0) << r.log;
     EXPECT_EQ(r.summary["status"], "done");
     EXPECT_DOUBLE_EQ(r.summary["sim_time_reached_s"].get<double>(), 0.01);
@@ -139,9 +140,10 @@ TEST(DefaultScene, RunsInAirAndWritesSummaryAndResultsThatReadBack) {
     EXPECT_FALSE(read_file(dir / "out/results.xdmf").empty());
 }
 
-TEST(DefaultScene, VacuumStartsNoCfdNodeAndFallsAtG) {
+TEST(FreeFallScene, VacuumStartsNoCfdNodeAndFallsAtG) {
     TempDir dir;
-    const auto r = run_scene(dir, "configs/die_filling_vacuum.yaml", {"scene.duration=0.01"});
+    const auto r =
+        run_scene(dir, "tests/system/scenes/free_fall_vacuum.yaml", {"scene.duration=0.01"});
     ASSERT_EQ(r.code, 0) << r.log;
     ASSERT_EQ(r.summary["nodes"].size(), 1u);
     EXPECT_EQ(r.summary["nodes"][0]["role"], "dem");
@@ -150,7 +152,7 @@ TEST(DefaultScene, VacuumStartsNoCfdNodeAndFallsAtG) {
     EXPECT_EQ(results.field_frame_count(), 0u);
 }
 
-TEST(DefaultScene, LargeParticleStatesThroughSharedMemoryEqualThoseThroughTheSocket) {
+TEST(FreeFallScene, LargeParticleStatesThroughSharedMemoryEqualThoseThroughTheSocket) {
     // 20,000 particles: each 3-vector array (480 kB) is above ShmPool::kMinBytes.
     const std::vector<std::string> big = {"scene.duration=0.004", "dem.particles.count=20000",
                                           "dem.particles.region.max=[0.008,0.008,0.016]"};
@@ -160,8 +162,8 @@ TEST(DefaultScene, LargeParticleStatesThroughSharedMemoryEqualThoseThroughTheSoc
         return sets;
     };
     TempDir a, b;
-    const auto ra = run_scene(a, "configs/die_filling_vacuum.yaml", with("true"));
-    const auto rb = run_scene(b, "configs/die_filling_vacuum.yaml", with("false"));
+    const auto ra = run_scene(a, "tests/system/scenes/free_fall_vacuum.yaml", with("true"));
+    const auto rb = run_scene(b, "tests/system/scenes/free_fall_vacuum.yaml", with("false"));
     ASSERT_EQ(ra.code, 0) << ra.log;
     ASSERT_EQ(rb.code, 0) << rb.log;
     io::ResultsReader fa(a / "out/results.h5"), fb(b / "out/results.h5");
@@ -178,9 +180,9 @@ TEST(DefaultScene, LargeParticleStatesThroughSharedMemoryEqualThoseThroughTheSoc
             << e.path();
 }
 
-TEST(DefaultScene, BadOverrideStopsBeforeAnyNodeStarts) {
+TEST(FreeFallScene, BadOverrideStopsBeforeAnyNodeStarts) {
     TempDir dir;
-    const auto r = run_scene(dir, "configs/die_filling.yaml", {"dem.dt=-1"});
+    const auto r = run_scene(dir, "tests/system/scenes/free_fall_air.yaml", {"dem.dt=-1"});
     EXPECT_EQ(r.code, 2) << r.log;
     EXPECT_NE(r.log.find("dem.dt"), std::string::npos) << r.log;
     EXPECT_TRUE(read_file(dir / "out/summary.json").empty());  // nothing ran
@@ -195,9 +197,10 @@ namespace {
 // The command line: --set may come before or after the scene, each taking one value.
 TEST(CommandLine, SetOverridesBeforeAndAfterTheSceneAreApplied) {
     TempDir dir;
-    Process p({bin("coordinator"), "--set", "scene.duration=0.001",
-               source("configs/die_filling_vacuum.yaml"), "--set", "dem.dt=2e-5", "--check"},
-              dir / "log");
+    Process p(
+        {bin("coordinator"), "--set", "scene.duration=0.001",
+         source("tests/system/scenes/free_fall_vacuum.yaml"), "--set", "dem.dt=2e-5", "--check"},
+        dir / "log");
     ASSERT_EQ(p.wait(30s), 0) << p.log();
     EXPECT_NE(p.log().find("ok (50 ticks, vacuum)"), std::string::npos) << p.log();  // 1e-3/2e-5
 }

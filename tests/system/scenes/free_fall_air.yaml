@@ -1,10 +1,9 @@
-# The default scene. Until the DEM and CFD physics land (issues 3 and 4) it exercises the
-# whole co-simulation: powder (100 um glass-like spheres) released in air above a die,
-# falling under gravity and the gas's hydrostatic pressure gradient (buoyancy), with the
-# void fraction mapped to the gas grid every coupling interval.
+# Test scene (tests/system): free_fall_air. Powder (100 um glass-like spheres) released as a slab
+# in a closed box, in air (two-way coupled) or in vacuum (no cfd-node), falling under gravity;
+# the system tests check it against free fall, buoyancy and the air it displaces.
 # Every key is documented in docs/scene.md (`coordinator --scene-reference`).
 scene:
-  name: die_filling
+  name: free_fall_air
   duration: 0.02          # s of simulated time
 
 dem:

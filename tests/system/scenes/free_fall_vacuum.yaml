@@ -1,7 +1,9 @@
-# The default scene without gas: the same powder in vacuum. No cfd-node is started.
+# Test scene (tests/system): free_fall_vacuum. Powder (100 um glass-like spheres) released as a slab
+# in a closed box, in air (two-way coupled) or in vacuum (no cfd-node), falling under gravity;
+# the system tests check it against free fall, buoyancy and the air it displaces.
 # Every key is documented in docs/scene.md (`coordinator --scene-reference`).
 scene:
-  name: die_filling_vacuum
+  name: free_fall_vacuum
   duration: 0.02          # s of simulated time
 
 dem:

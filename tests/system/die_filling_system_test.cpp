@@ -1,0 +1,111 @@
+// The die-filling scenes (configs/die_filling.yaml, configs/die_filling_vacuum.yaml) through the
+// real coordinator and nodes, shortened (fewer particles, a short settle and 25 ms of the shoe's
+// run) so that they fit the test suite: what must hold in any die-filling run.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "common/io/results_reader.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace granair::testing {
+namespace {
+
+struct SceneRun {
+    int code = -1;
+    std::string log;
+    nlohmann::json summary;
+};
+
+SceneRun run(const TempDir& dir, const std::string& scene) {
+    Process p({bin("coordinator"), source(scene), "--out", dir / "out", "--progress", "never",
+               "--set", "dem.particles.count=3000", "--set", "dem.particles.settle_time=0.02",
+               "--set", "dem.threads=1", "--set", "scene.duration=0.025", "--set",
+               "output.particle_interval=6250", "--set", "output.field_interval=6250",
+               // 3000 particles settle to a bed ~1.6 mm tall: the bulk box inside it.
+               "--set", "output.probes[1].min=[-0.012, 0, 0.0002]", "--set",
+               "output.probes[1].max=[-0.002, 0.0012, 0.0012]"},
+              dir / "coordinator.log");
+    SceneRun r;
+    r.code = p.wait(280s).value_or(-1);
+    r.log = p.log();
+    const std::string s = read_file(dir / "out/summary.json");
+    if (!s.empty()) r.summary = nlohmann::json::parse(s);
+    return r;
+}
+
+// What holds in both: the walls keep every particle in the table, die and shoe (no particle
+// below the die floor, through the table or out of the slab), the die's mass only grows while
+// the shoe feeds it (nothing leaves a die open only at the top with the powder falling in),
+// and the fill ratio in summary.json is the die probe's last mass over the full die's, with the
+// bulk density of the settled powder at tick 0.
+void expect_die_filling(const TempDir& dir, const SceneRun& r, std::size_t nodes) {
+    ASSERT_EQ(r.code, 0) << r.log;
+    ASSERT_EQ(r.summary["nodes"].size(), nodes);
+    io::ResultsReader results(dir / "out/results.h5");
+    ASSERT_GE(results.particle_frame_count(), 2u);
+    for (std::size_t f = 0; f < results.particle_frame_count(); ++f) {
+        const auto frame = results.particle_frame(f);
+        for (std::size_t i = 0; i < frame.id.size(); ++i) {
+            const double x = frame.position[3 * i], y = frame.position[3 * i + 1],
+                         z = frame.position[3 * i + 2];
+            // Radius 0.1 mm; the SDF contact lets a particle overlap a wall by a few % of r.
+            ASSERT_GT(y, 0.09e-3) << "particle " << frame.id[i] << " frame " << f;
+            ASSERT_LT(y, 1.11e-3) << "particle " << frame.id[i] << " frame " << f;
+            ASSERT_GT(z, -9.91e-3) << "below the die floor: particle " << frame.id[i];
+            if (z < 0) {  // below the table top: only inside the die
+                ASSERT_GT(x, 0.09e-3) << "in the table: particle " << frame.id[i];
+                ASSERT_LT(x, 9.91e-3) << "in the table: particle " << frame.id[i];
+            }
+        }
+    }
+    const auto die = results.probe_series("die");
+    ASSERT_GE(die.size(), 20u);
+    for (std::size_t k = 1; k < die.size(); ++k)
+        EXPECT_GE(die.mass[k], die.mass[k - 1]) << "t = " << die.time[k];
+    EXPECT_GT(die.mass.back(), 0.0);  // the shoe's front edge starts at the die's
+    const auto& fr = r.summary["fill_ratio"];
+    ASSERT_TRUE(fr.is_object()) << r.summary.dump();
+    const auto bulk = results.probe_series("bulk");
+    const double box = 10e-3 * 1.2e-3 * 1e-3;  // the bulk probe's box as set above (m^3)
+    const double density = bulk.mass.front() / box;
+    // The settled powder: a random packing (solid fraction 0.55-0.64 in bulk), here in a slab
+    // six diameters thick on a floor, all of it within three diameters of a wall, where
+    // layering lowers the packing by up to ~0.15: 0.40-0.64 of 300 kg/m^3 (measured 0.49).
+    EXPECT_GT(density, 0.40 * 300);
+    EXPECT_LT(density, 0.64 * 300);
+    EXPECT_NEAR(fr["bulk_density_kg_m3"].get<double>(), density, 1e-9 * density);
+    EXPECT_NEAR(fr["value"].get<double>(), die.mass.back() / (10e-3 * 1.2e-3 * 10e-3 * density),
+                1e-9);
+    EXPECT_NE(r.log.find("fill ratio"), std::string::npos) << r.log;
+}
+
+// Under the sanitizers (~20x slower) these runs would take minutes each: the ci build runs them.
+#ifdef GRANAIR_SANITIZED
+#define SKIP_WHEN_SANITIZED() GTEST_SKIP() << "too slow under the sanitizers; run in the ci build"
+#else
+#define SKIP_WHEN_SANITIZED() (void)0
+#endif
+
+TEST(DieFilling, VacuumSceneFillsTheDieFromTheShoe) {
+    SKIP_WHEN_SANITIZED();
+    TempDir dir;
+    expect_die_filling(dir, run(dir, "configs/die_filling_vacuum.yaml"), 1);
+}
+
+TEST(DieFilling, AirSceneFillsTheDieAndWritesTheGasInIt) {
+    SKIP_WHEN_SANITIZED();
+    TempDir dir;
+    const SceneRun r = run(dir, "configs/die_filling.yaml");
+    expect_die_filling(dir, r, 2);
+    io::ResultsReader results(dir / "out/results.h5");
+    ASSERT_GE(results.field_frame_count(), 2u);
+    const auto fields = results.field_frame(results.field_frame_count() - 1);
+    bool solid = false;
+    for (const auto& name : fields.names)
+        solid = solid || name == "solid_fraction";
+    EXPECT_TRUE(solid);  // the table and the shoe are immersed in the gas
+}
+
+}  // namespace
+}  // namespace granair::testing
