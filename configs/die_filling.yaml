@@ -79,6 +79,8 @@ output:
     - {name: die, kind: count_in_box, min: [0, 0, -0.01], max: [0.01, 0.0012, 0]}
     # Inside the settled powder in the shoe at tick 0 (its top is at ~10.5 mm): the bulk density.
     - {name: bulk, kind: count_in_box, min: [-0.012, 0, 0.001], max: [-0.002, 0.0012, 0.008]}
+    # The air in the die: its mean pressure (the cells whose centres lie in the die).
+    - {name: die_air, kind: gas_pressure_in_box, min: [0, 0, -0.01], max: [0.01, 0.0012, 0]}
   fill_ratio: {die: die, bulk: bulk}   # printed at the end and written to summary.json
 
 nodes:

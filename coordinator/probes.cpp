@@ -89,7 +89,32 @@ ProbeValue evaluate_probe(const config::ProbeScene& probe, const ParticleArrays&
             v.velocity = p.velocity;
             break;
         }
+        case config::ProbeKind::gas_pressure_in_box:
+            throw core::Error("probe '" + probe.name + "' is sampled from the gas fields");
     }
+    return v;
+}
+
+ProbeValue evaluate_gas_probe(const config::ProbeScene& probe, const core::GridShape& grid,
+                              std::span<const double> pressure) {
+    core::check(pressure.size() == static_cast<std::size_t>(grid.count()), "probe '", probe.name,
+                "': ", pressure.size(), " pressures for ", grid.count(), " gas cells");
+    ProbeValue v;
+    v.kind = probe.kind;
+    double sum = 0;
+    for (std::int64_t k = 0; k < grid.cells[2]; ++k)
+        for (std::int64_t j = 0; j < grid.cells[1]; ++j)
+            for (std::int64_t i = 0; i < grid.cells[0]; ++i) {
+                const Vec3 c = grid.centre(i, j, k);
+                if ((c.array() < probe.region.min.array()).any() ||
+                    (c.array() > probe.region.max.array()).any())
+                    continue;
+                sum +=
+                    pressure[static_cast<std::size_t>(i + grid.cells[0] * (j + grid.cells[1] * k))];
+                ++v.count;
+            }
+    core::check(v.count > 0, "probe '", probe.name, "': no gas cell centre lies in its box");
+    v.pressure = sum / static_cast<double>(v.count);
     return v;
 }
 
@@ -101,6 +126,8 @@ const char* probe_kind_name(config::ProbeKind kind) {
             return "mean_velocity_in_box";
         case config::ProbeKind::particle:
             return "particle";
+        case config::ProbeKind::gas_pressure_in_box:
+            return "gas_pressure_in_box";
     }
     return "unknown";
 }

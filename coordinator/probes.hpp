@@ -19,12 +19,16 @@
 //   particle              position (m) and velocity (m/s) of the particle with the probe's
 //                         particle_id; a state without that id throws core::Error naming the
 //                         probe and the id.
+//   gas_pressure_in_box   from the gas fields instead (evaluate_gas_probe): count = gas cells
+//                         whose centres are inside; pressure = the mean of their pressure (Pa);
+//                         a box holding no cell centre throws core::Error naming the probe.
 // Cost: O(N) per probe per sample.
 #include <cstdint>
 #include <span>
 #include <string>
 
 #include "common/config/scene.hpp"
+#include "common/core/grid.hpp"
 #include "common/core/types.hpp"
 
 namespace granair::coordinator {
@@ -67,8 +71,9 @@ ParticleSample particle_probe(const ParticleArrays& state, std::uint64_t id,
 // One sample of any probe: the fields of its kind are set, the others stay zero.
 struct ProbeValue {
     config::ProbeKind kind = config::ProbeKind::count_in_box;
-    std::int64_t count = 0;             // count_in_box, mean_velocity_in_box
-    double mass = 0;                    // count_in_box, kg
+    std::int64_t count = 0;  // count_in_box, mean_velocity_in_box; gas_pressure_in_box: cells
+    double mass = 0;         // count_in_box, kg
+    double pressure = 0;     // gas_pressure_in_box, Pa
     Vec3 mean_velocity = Vec3::Zero();  // mean_velocity_in_box, m/s
     Vec3 position = Vec3::Zero();       // particle, m
     Vec3 velocity = Vec3::Zero();       // particle, m/s
@@ -79,5 +84,9 @@ ProbeValue evaluate_probe(const config::ProbeScene& probe, const ParticleArrays&
 
 // "count_in_box", "mean_velocity_in_box", "particle".
 const char* probe_kind_name(config::ProbeKind kind);
+
+// gas_pressure_in_box on a gas field frame: grid, and pressure (one value per cell, Pa).
+ProbeValue evaluate_gas_probe(const config::ProbeScene& probe, const core::GridShape& grid,
+                              std::span<const double> pressure);
 
 }  // namespace granair::coordinator

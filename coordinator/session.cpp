@@ -882,14 +882,14 @@ class Session {
         // fluid forces from them. With gas, the DEM sends its state every interval (the gas
         // maps it onto the grid) and the gas sends the fluid forces of the next interval.
         advance({{&dem, 0, true, false, false, nullptr}}, 0);
-        record(0);
         std::optional<Message> dem_state = dem.particle_state;
         std::optional<Message> forces;
         if (cfd) {
-            advance({{cfd, 0, false, field_output_due(0), true, &*dem_state}}, 0);
+            advance({{cfd, 0, false, gas_fields_due(0), true, &*dem_state}}, 0);
             forces = std::move(cfd->fluid_forces);
             record_fields(0, cfd->fields);
         }
+        record(0, cfd && cfd->fields ? &*cfd->fields : nullptr);
 
         // In vacuum nothing couples: the DEM advances in one request up to the next output or
         // probe tick (at most 1/200 of the run, so the progress line still moves), instead of
@@ -909,7 +909,7 @@ class Session {
             // The state at output and probe ticks, and at the end for the summary.
             const bool state =
                 particle_output_due(target) || probe_due(target) || target == scene_.end_tick;
-            const bool fields = field_output_due(target);
+            const bool fields = cfd && gas_fields_due(target);
             if (!cfd) {
                 advance({{&dem, target - t, state, false, false, nullptr}}, target);
             } else if (serial) {
@@ -927,15 +927,17 @@ class Session {
                 forces = std::move(cfd->fluid_forces);
             }
             clock_tick_ = target;
-            if (state) record(target);
-            if (cfd && fields) record_fields(target, cfd->fields);
+            if (state) record(target, fields ? &*cfd->fields : nullptr);
+            if (fields) record_fields(target, cfd->fields);
             progress_.update(target);
         }
         progress_.finish();
         sim_ticks_reached_ = scene_.end_tick;
     }
 
-    void record(std::int64_t tick) {
+    // The particles of `tick` (frames, probes); gas_fields: the gas's fields of the same tick
+    // when a gas probe is due (else null).
+    void record(std::int64_t tick, const Message* gas_fields = nullptr) {
         Node& dem = node(v1::ROLE_DEM);
         if (!dem.particle_state) return;
         const Message& m = *dem.particle_state;
@@ -958,8 +960,18 @@ class Session {
                                        m.array("position", v1::FLOAT64, 3, count).as_f64(),
                                        m.array("velocity", v1::FLOAT64, 3, count).as_f64(),
                                        m.array("radius", v1::FLOAT64, 1, count).as_f64()};
-            record_probes(tick, f.time, state);
+            record_probes(tick, f.time, state, gas_fields);
         }
+    }
+
+    bool has_gas_probes() const {
+        return std::any_of(
+            scene_.output.probes.begin(), scene_.output.probes.end(),
+            [](const auto& p) { return p.kind == config::ProbeKind::gas_pressure_in_box; });
+    }
+    // Whether the gas must send its fields at t: a field frame or a gas probe is due.
+    bool gas_fields_due(std::int64_t t) const {
+        return field_output_due(t) || (probe_due(t) && has_gas_probes());
     }
 
     static io::ProbeSeriesKind series_kind(config::ProbeKind kind) {
@@ -968,6 +980,8 @@ class Session {
                 return io::ProbeSeriesKind::mean_velocity_in_box;
             case config::ProbeKind::particle:
                 return io::ProbeSeriesKind::particle;
+            case config::ProbeKind::gas_pressure_in_box:
+                return io::ProbeSeriesKind::gas_pressure_in_box;
             default:
                 return io::ProbeSeriesKind::count_in_box;
         }
@@ -975,11 +989,21 @@ class Session {
 
     // Evaluates every probe on the state of `tick`, appends the samples to results.h5 (flushed,
     // so a run that fails later keeps them) and keeps the latest values for summary.json.
-    void record_probes(std::int64_t tick, double time, const ParticleArrays& state) {
+    void record_probes(std::int64_t tick, double time, const ParticleArrays& state,
+                       const Message* gas_fields) {
         std::vector<ProbeValue> values;
         values.reserve(scene_.output.probes.size());
         for (const auto& probe : scene_.output.probes) {
             try {
+                if (probe.kind == config::ProbeKind::gas_pressure_in_box) {
+                    core::check(gas_fields != nullptr, "probe '", probe.name,
+                                "': no gas fields at tick ", tick);
+                    const auto g = gas_grid();
+                    values.push_back(evaluate_gas_probe(
+                        probe, g,
+                        gas_fields->array("pressure", v1::FLOAT64, 1, g.count()).as_f64()));
+                    continue;
+                }
                 values.push_back(evaluate_probe(probe, state, scene_.dem.particles.density));
             } catch (const core::Error& e) {
                 throw RunError(core::detail::concat(e.what(), " at tick ", tick));
@@ -999,6 +1023,7 @@ class Session {
             sample.time = time;
             sample.count = v.count;
             sample.mass = v.mass;
+            sample.pressure = v.pressure;
             sample.mean_velocity = v.mean_velocity;
             sample.position = v.position;
             sample.velocity = v.velocity;

@@ -47,6 +47,10 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
                 e["position"] = vec(p.value.position);
                 e["velocity"] = vec(p.value.velocity);
                 break;
+            case config::ProbeKind::gas_pressure_in_box:
+                e["count"] = p.value.count;
+                e["pressure"] = p.value.pressure;
+                break;
         }
         probes[p.name] = e;
     }

@@ -5,7 +5,8 @@
 //   coupling {order, interval, cfd_steps_per_interval}, particles {count, final_tick,
 //   mean_position}, results_file,
 //   probes {<probe name>: {kind, tick, time (s), and by kind: count, mass (kg) |
-//   count, mean_velocity [3] (m/s) | position [3] (m), velocity [3] (m/s)}}: each probe's
+//   count, mean_velocity [3] (m/s) | position [3] (m), velocity [3] (m/s) | count (gas cells),
+//   pressure (Pa)}}: each probe's
 //   latest sample (coordinator/probes.hpp); a probe never sampled is left out; {} without
 //   probes,
 //   fill_ratio {value, die_mass_kg, die_volume_m3, bulk_density_kg_m3} (with output.fill_ratio),

@@ -96,7 +96,7 @@ struct DemScene {
 };
 
 // A probe: a time series computed from the particle state (coordinator/probes.hpp).
-enum class ProbeKind { count_in_box, mean_velocity_in_box, particle };
+enum class ProbeKind { count_in_box, mean_velocity_in_box, particle, gas_pressure_in_box };
 struct ProbeScene {
     std::string name;
     ProbeKind kind = ProbeKind::count_in_box;

@@ -878,7 +878,11 @@ std::vector<ProbeScene> build_probes(const Tree& tree, const Values& values,
         const std::string kind = text(item + ".kind");
         probe.kind = kind == "count_in_box"           ? ProbeKind::count_in_box
                      : kind == "mean_velocity_in_box" ? ProbeKind::mean_velocity_in_box
+                     : kind == "gas_pressure_in_box"  ? ProbeKind::gas_pressure_in_box
                                                       : ProbeKind::particle;
+        if (probe.kind == ProbeKind::gas_pressure_in_box && !section_present(tree, "gas"))
+            fail(place_of(tree, item + ".kind"), item + ".kind",
+                 "gas_pressure_in_box needs a gas section (this scene is in vacuum)");
         if (has(item + ".min")) {
             probe.region = {vec(item + ".min"), vec(item + ".max")};
             check_box(tree, item, probe.region);

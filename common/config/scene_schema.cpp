@@ -237,15 +237,17 @@ std::vector<KeySpec> make_listed_keys() {
         {"output.probes[].name",    T::string,  "",       std::nullopt,    any(),                {},
          "Name of the probe's time series; unique, not empty."},
         {"output.probes[].kind",    T::choice,  "",       std::nullopt,    any(),
-         {"count_in_box", "mean_velocity_in_box", "particle"},
+         {"count_in_box", "mean_velocity_in_box", "particle", "gas_pressure_in_box"},
          "count_in_box: the number of particles whose centre is in the box; "
          "mean_velocity_in_box: their mean velocity; particle: one particle's position and "
-         "velocity."},
+         "velocity; gas_pressure_in_box: the mean gas pressure over the cells whose centres are "
+         "in the box (needs a gas section)."},
         {"output.probes[].min",     T::vec3,    "m",      std::nullopt,    any(),                {},
-         "Lower corner of the box.", "kind", {"count_in_box", "mean_velocity_in_box"}},
+         "Lower corner of the box.", "kind",
+         {"count_in_box", "mean_velocity_in_box", "gas_pressure_in_box"}},
         {"output.probes[].max",     T::vec3,    "m",      std::nullopt,    any(),                {},
          "Upper corner of the box; above min in every component.", "kind",
-         {"count_in_box", "mean_velocity_in_box"}},
+         {"count_in_box", "mean_velocity_in_box", "gas_pressure_in_box"}},
         {"output.probes[].id",      T::integer, "",       std::nullopt,    at_least(0),          {},
          "Id of the particle, below dem.particles.count.", "kind", {"particle"}},
         {"output.fill_ratio.die",   T::string,  "",       "\"\"",          any(),                {},

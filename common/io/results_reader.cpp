@@ -218,6 +218,8 @@ ProbeSeries ResultsReader::probe_series(const std::string& name) const {
         out.kind = ProbeSeriesKind::mean_velocity_in_box;
     } else if (*kind == "particle") {
         out.kind = ProbeSeriesKind::particle;
+    } else if (*kind == "gas_pressure_in_box") {
+        out.kind = ProbeSeriesKind::gas_pressure_in_box;
     } else {
         throw core::Error(
             core::detail::concat(path_, ": series ", path, " has an unknown kind '", *kind, "'"));
@@ -261,6 +263,10 @@ ProbeSeries ResultsReader::probe_series(const std::string& name) const {
         case ProbeSeriesKind::particle:
             out.position = vec("position");
             out.velocity = vec("velocity");
+            break;
+        case ProbeSeriesKind::gas_pressure_in_box:
+            out.count = read_exact<std::int64_t>(file_, path + "/count", h5::Type::i64, {t}, path_);
+            out.pressure = read_exact<double>(file_, path + "/pressure", h5::Type::f64, {t}, path_);
             break;
     }
     return out;

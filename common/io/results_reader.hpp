@@ -32,6 +32,7 @@ struct ProbeSeries {
     std::vector<double> time;                               // s
     std::vector<std::int64_t> count;                        // count_in_box, mean_velocity_in_box
     std::vector<double> mass;                               // count_in_box, kg
+    std::vector<double> pressure;                           // gas_pressure_in_box, Pa
     std::vector<double> mean_velocity, position, velocity;  // flat xyz per sample; m/s, m, m/s
     std::size_t size() const { return tick.size(); }
 };

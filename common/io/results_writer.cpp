@@ -113,6 +113,8 @@ const char* probe_series_kind_name(ProbeSeriesKind kind) {
             return "mean_velocity_in_box";
         case ProbeSeriesKind::particle:
             return "particle";
+        case ProbeSeriesKind::gas_pressure_in_box:
+            return "gas_pressure_in_box";
     }
     return "unknown";
 }
@@ -385,6 +387,10 @@ void ResultsWriter::append_probe(const ProbeSeriesSpec& spec, const ProbeSample&
                     column("position", h5::Type::f64, 3, "m");
                     column("velocity", h5::Type::f64, 3, "m/s");
                     break;
+                case ProbeSeriesKind::gas_pressure_in_box:
+                    column("count", h5::Type::i64, 1, "1");
+                    column("pressure", h5::Type::f64, 1, "Pa");
+                    break;
             }
         } catch (...) {
             probe.columns.clear();
@@ -420,6 +426,8 @@ void ResultsWriter::append_probe(const ProbeSeriesSpec& spec, const ProbeSample&
                 data = &sample.count;
             } else if (c.name == "mass") {
                 data = &sample.mass;
+            } else if (c.name == "pressure") {
+                data = &sample.pressure;
             } else if (c.name == "mean_velocity") {
                 set_row(sample.mean_velocity);
             } else if (c.name == "position") {

@@ -16,6 +16,7 @@
 //       count_in_box:          count int64 [T], mass [T] kg
 //       mean_velocity_in_box:  count int64 [T], mean_velocity [T,3] m/s (number average)
 //       particle:              position [T,3] m, velocity [T,3] m/s
+//       gas_pressure_in_box:   count int64 [T] (gas cells), pressure [T] Pa (their mean)
 //     group attributes: kind (string); region_min [3], region_max [3] (m, box kinds);
 //     particle_id (uint64, particle)
 //   /series/<name>/time [T] s, /series/<name>/value [T]   a scalar series (append_series)
@@ -50,8 +51,9 @@ struct ParticleFrameView {
     const double* force = nullptr;             // 3*count, N; optional (null: no force dataset)
 };
 
-enum class ProbeSeriesKind { count_in_box, mean_velocity_in_box, particle };
-// "count_in_box", "mean_velocity_in_box", "particle" (the `kind` attribute).
+enum class ProbeSeriesKind { count_in_box, mean_velocity_in_box, particle, gas_pressure_in_box };
+// "count_in_box", "mean_velocity_in_box", "particle", "gas_pressure_in_box" (the `kind`
+// attribute).
 const char* probe_series_kind_name(ProbeSeriesKind kind);
 
 // What a probe series is; fixed by its first sample.
@@ -69,6 +71,7 @@ struct ProbeSample {
     double time = 0;                                // s
     std::int64_t count = 0;                         // count_in_box, mean_velocity_in_box
     double mass = 0;                                // count_in_box, kg
+    double pressure = 0;                            // gas_pressure_in_box, Pa
     core::Vec3 mean_velocity = core::Vec3::Zero();  // mean_velocity_in_box, m/s
     core::Vec3 position = core::Vec3::Zero();       // particle, m
     core::Vec3 velocity = core::Vec3::Zero();       // particle, m/s

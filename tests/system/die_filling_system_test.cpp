@@ -34,6 +34,10 @@ SceneRun run(const TempDir& dir, const std::string& scene) {
     return r;
 }
 
+std::size_t die_samples(const io::ResultsReader& results) {
+    return results.probe_series("die").size();
+}
+
 // What holds in both: the walls keep every particle in the table, die and shoe (no particle
 // below the die floor, through the table or out of the slab), the die's mass only grows while
 // the shoe feeds it (nothing leaves a die open only at the top with the powder falling in),
@@ -105,6 +109,14 @@ TEST(DieFilling, AirSceneFillsTheDieAndWritesTheGasInIt) {
     for (const auto& name : fields.names)
         solid = solid || name == "solid_fraction";
     EXPECT_TRUE(solid);  // the table and the shoe are immersed in the gas
+    // The air in the die, a sample per probe tick. At tick 0 the gas is at rest and
+    // hydrostatic from the outlet (z = 21 mm, 0 Pa): the 20 x 20 cells of the die have centres
+    // with mean z = -5 mm, so p = rho g (0.021 + 0.005) = 0.306 Pa (round-off: 1e-12).
+    const auto air = results.probe_series("die_air");
+    ASSERT_EQ(air.size(), die_samples(results));
+    EXPECT_EQ(air.count.front(), 400);
+    EXPECT_NEAR(air.pressure.front(), 1.2 * 9.81 * 0.026, 1e-12);
+    EXPECT_TRUE(r.summary["probes"]["die_air"]["pressure"].is_number());
 }
 
 }  // namespace

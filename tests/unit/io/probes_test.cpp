@@ -437,5 +437,34 @@ TEST_F(ProbeSeriesIo, ParticleForceRoundTripsAndAppearsInTheXdmfOnlyWhenPresent)
     EXPECT_FALSE(reader.contains("/particles/000000/force"));
 }
 
+// gas_pressure_in_box: the mean over the cells whose centres lie in the (closed) box, the count
+// of those cells; a box with no cell centre is an error naming the probe.
+TEST(GasPressureProbe, MeansTheCellsWhoseCentresAreInTheBox) {
+    core::GridShape g;
+    g.cells[0] = 4;
+    g.cells[1] = 1;
+    g.cells[2] = 2;
+    g.spacing = Vec3(1, 1, 1);
+    // p = 10 i + 100 k at cell (i, 0, k), centre (i + 0.5, 0.5, k + 0.5).
+    std::vector<double> p;
+    for (int k = 0; k < 2; ++k)
+        for (int i = 0; i < 4; ++i)
+            p.push_back(10.0 * i + 100.0 * k);
+    config::ProbeScene probe;
+    probe.name = "air";
+    probe.kind = config::ProbeKind::gas_pressure_in_box;
+    probe.region = {Vec3(1.5, 0, 0), Vec3(3.5, 1, 1)};  // centres x = 1.5, 2.5, 3.5 at k = 0
+    const ProbeValue v = evaluate_gas_probe(probe, g, p);
+    EXPECT_EQ(v.count, 3);
+    EXPECT_DOUBLE_EQ(v.pressure, (10.0 + 20.0 + 30.0) / 3);
+    probe.region = {Vec3(0, 0, 0.6), Vec3(4, 1, 1.4)};  // between the two layers of centres
+    try {
+        evaluate_gas_probe(probe, g, p);
+        ADD_FAILURE() << "an empty box was accepted";
+    } catch (const core::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("probe 'air'"), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace granair::coordinator
