@@ -11,8 +11,9 @@ Writes into OUT_DIR/plots (or --png-dir):
                        all of them side by side
   gas_NNNNNN.png       the gas in the mid-plane across y: pressure (colour) and the gas velocity
                        (arrows), for the same frames, when the run has gas fields
-  die_pressure.png     with gas: the mean pressure in the box of the probe named "die" against
-                       time, from the field frames
+  gas_pressure.png     the series of every gas_pressure_in_box probe (the air in the die in
+                       the die-filling scene) against time; without one, die_pressure.png: the
+                       mean pressure in the box of the probe named "die", from the field frames
 Needs Debian's python3-matplotlib and python3-h5py.
 """
 import argparse
@@ -126,8 +127,9 @@ def gas_views(f, names, out):
         # horizontal mean per row would be arbitrary, so the full pressure is shown as it is.
         im = ax.pcolormesh(xs, zs, p, shading="nearest", cmap="coolwarm")
         step = max(1, nx // 25)
-        ax.quiver(xs[::step], zs[::step], u[::step, ::step, 0], u[::step, ::step, 2],
-                  angles="xy", color="k", width=0.003)
+        if np.abs(u).max() > 0:  # the gas at rest has no arrows to draw
+            ax.quiver(xs[::step], zs[::step], u[::step, ::step, 0], u[::step, ::step, 2],
+                      angles="xy", color="k", width=0.003)
         ax.set_aspect("equal")
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("z (mm)")
@@ -167,6 +169,29 @@ def die_pressure(f, summary_scene_die, out):
     return path
 
 
+def gas_pressure_series(f, out):
+    series = f.get("series")
+    def kind(name):
+        k = series[name].attrs.get("kind", "")
+        return k.decode() if isinstance(k, bytes) else k
+
+    names = [n for n in series if kind(n) == "gas_pressure_in_box"] if series else []
+    if not names:
+        return None
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name in names:
+        ax.plot(series[name]["time"][:] * 1e3, series[name]["pressure"][:], label=name)
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("mean gas pressure in the box (Pa)")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    path = os.path.join(out, "gas_pressure.png")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out_dir", help="a run's --out directory (holding results.h5)")
@@ -190,8 +215,10 @@ def main():
             written += particle_views(f, pick(sorted(f["particles"]), a.frames), out)
         if "fields" in f and len(f["fields"]):
             written += gas_views(f, pick(sorted(f["fields"]), a.frames), out)
+            p = gas_pressure_series(f, out)
+            written += [p] if p else []
             die = f.get("series/die")
-            if die is not None and "region_min" in die.attrs:
+            if p is None and die is not None and "region_min" in die.attrs:
                 p = die_pressure(f, (die.attrs["region_min"], die.attrs["region_max"]), out)
                 written += [p] if p else []
     for w in written:
