@@ -17,14 +17,19 @@ What it runs and reports:
      minus the outlet's (0 Pa), from its gas field frames; DPMFoam's inlet minus outlet patch
      means, both including the gas's own head (~1.4 Pa); the mean over the second half of each
      window, and granair's also over a --long run (the bed needs ~0.1 s to fluidize) at both
-     intervals; granair's over DPMFoam's own window, from the long run;
+     intervals; granair's over DPMFoam's own window, from the long run. Every granair run
+     starts from DPMFoam's start positions (bench/dpmfoam/initial_positions.csv, turned z-up,
+     through dem.particles.positions_file; --own-lattice: the scene's lattice instead), so the
+     window compares the same bed; beside them, the Ergun pressure drop of that start lattice
+     (its mean voidage over its height), an independent estimate of what both codes should give
+     before the bed moves;
   6. the share of the coupled wall time that is not the DEM's compute (the gas solve, the
      coupling and the messages), in the long run.
 Writes bench/results/bubbling_bed_latest.json and .md (or --out DIR).
 
 Usage: python3 bench/run_bubbling_bed.py [--bin build/h3/bin] [--duration 0.02] [--long 0.3]
        [--interval 200] [--interval-ref 100] [--dpmfoam-end-time 0.01 | --dpmfoam-json FILE]
-       [--out DIR]
+       [--own-lattice] [--out DIR]
 Needs /usr/bin/python3 with h5py (python3-h5py) for the pressure drop.
 """
 import argparse
@@ -61,6 +66,26 @@ def vacuum_scene(path):
                 out.append(line)
     with open(path, "w") as f:
         f.writelines(out)
+
+
+def dpmfoam_start(path):
+    """DPMFoam's start positions (height = y) as a z-up CSV for dem.particles.positions_file;
+    returns the Ergun estimate of that lattice's pressure drop, Pa, and its voidage and height."""
+    rows = []
+    with open(os.path.join(ROOT, "bench", "dpmfoam", "initial_positions.csv")) as f:
+        next(f)
+        for line in f:
+            x, y, z = line.strip().split(",")
+            rows.append((x, z, y))
+    with open(path, "w") as f:
+        f.write("x,y,z\n")
+        f.writelines("%s,%s,%s\n" % r for r in rows)
+    height = max(float(r[2]) for r in rows) + D / 2
+    eps = 1 - N * math.pi / 6 * D**3 / (AREA * height)
+    mu, rho, u = 1.8e-5, 1.13, 0.66
+    per_m = (150 * mu * (1 - eps)**2 * u / (eps**3 * D**2)
+             + 1.75 * rho * (1 - eps) * u**2 / (eps**3 * D))
+    return {"ergun_dp_pa": per_m * height, "voidage": eps, "height_m": height}
 
 
 def run_granair(bindir, scene, outdir, sets):
@@ -118,25 +143,31 @@ def main():
     ap.add_argument("--interval-ref", type=int, default=100, help="the shorter interval compared")
     ap.add_argument("--dpmfoam-end-time", type=float, default=0.01)
     ap.add_argument("--dpmfoam-json", help="use this DPMFoam result instead of running it")
+    ap.add_argument("--own-lattice", action="store_true",
+                    help="start granair from the scene's lattice, not DPMFoam's positions")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     a = ap.parse_args()
 
     work = tempfile.mkdtemp(prefix="granair-bubbling-")
     coupling = lambda n: ["coupling.interval=%d" % n, "gas.dt=%g" % (n * 2.5e-6),
-                          "output.field_interval=%d" % (2 * n)]
-    sets = ["scene.duration=%g" % a.duration] + coupling(a.interval)
+                          "output.field_interval=%d" % n]
+    start = [] if a.own_lattice else ["dem.particles.positions_file=" + os.path.join(work, "start.csv")]
+    lattice = dpmfoam_start(os.path.join(work, "start.csv"))
+    sets = ["scene.duration=%g" % a.duration] + start + coupling(a.interval)
     vac = os.path.join(work, "vacuum.yaml")
     vacuum_scene(vac)
     res = {"date": datetime.date.today().isoformat(), "load_before": loadavg(),
-           "weight_per_area_pa": WEIGHT_PER_AREA, "interval": a.interval}
+           "weight_per_area_pa": WEIGHT_PER_AREA, "interval": a.interval,
+           "start": "granair's own lattice" if a.own_lattice else "DPMFoam's positions",
+           "dpmfoam_lattice": lattice}
     print("granair coupled (serial) ...", flush=True)
     res["coupled"] = run_granair(a.bin, SCENE, os.path.join(work, "coupled"), sets)
     res["coupled"]["pressure_drop"] = granair_pressure_drop(os.path.join(work, "coupled", "results.h5"))
     print("granair DEM only ...", flush=True)
-    res["dem_only"] = run_granair(a.bin, vac, os.path.join(work, "dem"), sets[:1])
+    res["dem_only"] = run_granair(a.bin, vac, os.path.join(work, "dem"), sets[:1] + start)
     print("granair coupled (serial), interval %d ..." % a.interval_ref, flush=True)
     res["coupled_ref"] = run_granair(a.bin, SCENE, os.path.join(work, "coupled_ref"),
-                                     sets[:1] + coupling(a.interval_ref))
+                                     sets[:1] + start + coupling(a.interval_ref))
     print("granair coupled (parallel) ...", flush=True)
     res["parallel"] = run_granair(a.bin, SCENE, os.path.join(work, "parallel"),
                                   sets + ["coupling.order=parallel"])
@@ -144,7 +175,7 @@ def main():
         print("granair coupled, %g s for the pressure drop ..." % a.long, flush=True)
         for key, n in (("long", a.interval), ("long_ref", a.interval_ref)):
             res[key] = run_granair(a.bin, SCENE, os.path.join(work, key),
-                                   ["scene.duration=%g" % a.long] + coupling(n))
+                                   ["scene.duration=%g" % a.long] + start + coupling(n))
             res[key]["pressure_drop"] = granair_pressure_drop(os.path.join(work, key, "results.h5"))
     if a.dpmfoam_json:
         with open(a.dpmfoam_json) as f:
@@ -174,6 +205,7 @@ def main():
         "parallel_over_dem_only": per_s(par) / per_s(v),
         "granair_dp_over_weight": second_half_mean(c["pressure_drop"]) / WEIGHT_PER_AREA,
         "dpmfoam_dp_over_weight": dpm_dp(dpm) / WEIGHT_PER_AREA,
+        "ergun_start_lattice_dp_over_weight": lattice["ergun_dp_pa"] / WEIGHT_PER_AREA,
     }
     summary["coupled_ref_over_dem_only"] = per_s(res["coupled_ref"]) / per_s(v)
     if "long" in res:
@@ -195,7 +227,11 @@ def main():
         "`python3 bench/run_bubbling_bed.py %s` on this machine (load %s before, %s after)."
         % (" ".join(sys.argv[1:]), res["load_before"], res["load_after"]), "",
         "9,240 spheres of 1.2 mm, 12 x 35 x 3 gas cells, DEM step 2.5e-6 s, granair coupling "
-        "interval %d DEM steps; W/A = %.1f Pa." % (a.interval, WEIGHT_PER_AREA), "",
+        "interval %d DEM steps; W/A = %.1f Pa. granair starts from %s; DPMFoam's start lattice "
+        "has voidage %.3f over %.1f mm, whose Ergun pressure drop at 0.66 m/s is %.1f Pa = %.3f W/A."
+        % (a.interval, WEIGHT_PER_AREA, res["start"], lattice["voidage"],
+           1e3 * lattice["height_m"], lattice["ergun_dp_pa"],
+           lattice["ergun_dp_pa"] / WEIGHT_PER_AREA), "",
         "| Run | simulated s | wall s | wall s per simulated s | nodes' compute s |",
         "|---|---|---|---|---|",
     ]

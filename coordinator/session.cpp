@@ -472,6 +472,17 @@ class Session {
             reject(reason);
             throw RunError(reason);
         }
+        // Protocol 1.2 added ParticleSet.positions (a positions file): a 1.1 DEM node would
+        // ignore them and start from its lattice.
+        if (hello.role() == v1::ROLE_DEM && hello.protocol_minor() < 2 &&
+            !scene_.dem.particles.positions.empty()) {
+            const std::string reason = core::detail::concat(
+                "node '", hello.node_name(), "' speaks protocol ", hello.protocol_major(), ".",
+                hello.protocol_minor(),
+                "; this scene's dem.particles.positions_file needs a DEM node of 1.2 or later");
+            reject(reason);
+            throw RunError(reason);
+        }
         if (const std::string missing = missing_capability(hello); !missing.empty()) {
             const std::string reason =
                 "node '" + hello.node_name() + "' cannot take part in this scene: " + missing;
@@ -641,6 +652,10 @@ class Session {
                 ps->set_seed(p.seed);
                 ps->set_radius_max(p.radius_max);
                 ps->set_settle_time_s(p.settle_time);
+                ps->mutable_positions()->Reserve(static_cast<int>(3 * p.positions.size()));
+                for (const core::Vec3& x : p.positions)
+                    for (int a = 0; a < 3; ++a)
+                        ps->add_positions(x[a]);
                 if (needs_gas()) *d->mutable_coupling_grid() = messaging::to_proto(gas_grid());
                 const auto pairing = [](const config::ContactPairing& c, v1::ContactPairing* out) {
                     out->set_stiffness(c.stiffness);

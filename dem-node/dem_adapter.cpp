@@ -68,7 +68,18 @@ v1::Ready DemSolver::setup(const v1::Setup& setup) {
         node::SceneWall sw = node::wall_from_proto(w);
         walls.push_back({std::move(sw.name), std::move(sw.shape), std::move(sw.motion)});
     }
-    model_ = std::make_unique<DemModel>(params, fill(fill_spec), std::move(walls));
+    FilledParticles start;
+    if (ps.positions_size() > 0) {
+        core::check(static_cast<std::uint64_t>(ps.positions_size()) == 3 * ps.count(),
+                    "the setup gives ", ps.positions_size(), " position values for ", ps.count(),
+                    " particles; it needs 3 per particle");
+        const Eigen::Matrix3Xd centres =
+            Eigen::Map<const Eigen::Matrix3Xd>(ps.positions().data(), 3, fill_spec.count);
+        start = place(centres, fill_spec.sizes, fill_spec.seed);
+    } else {
+        start = fill(fill_spec);
+    }
+    model_ = std::make_unique<DemModel>(params, std::move(start), std::move(walls));
     if (ps.settle_time_s() > 0) {
         const double spent = model_->settle(ps.settle_time_s());
         const double v_max = model_->velocity().colwise().norm().maxCoeff();

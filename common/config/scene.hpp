@@ -36,6 +36,10 @@ struct ParticleSet {
     double radius_max = 0;  // m: > radius for radii uniform in [radius, radius_max]; 0: mono
     double density = 0;     // kg/m^3
     Box region;             // initial positions: a jittered lattice inside this box
+    // dem.particles.positions_file, read by the loader: count positions inside region (empty:
+    // the lattice). The path as written, resolved against the scene file's directory.
+    std::string positions_file;
+    std::vector<Vec3> positions;
     std::uint64_t seed = 1;
     double settle_time = 0;  // s the DEM runs alone (walls at their t = 0 place) before tick 0
     double min_radius() const { return radius; }

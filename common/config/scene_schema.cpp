@@ -146,9 +146,14 @@ std::vector<KeySpec> make_listed_keys() {
         {"dem.particles.density",   T::number,  "kg/m^3", std::nullopt,    open_closed(0, 1e5),  {},
          "Particle material density."},
         {"dem.particles.region.min",T::vec3,    "m",      std::nullopt,    any(),                {},
-         "Lower corner of the box the particles start in (a jittered lattice)."},
+         "Lower corner of the box the particles start in (a jittered lattice, or the positions "
+         "of positions_file, which must lie in it)."},
         {"dem.particles.region.max",T::vec3,    "m",      std::nullopt,    any(),                {},
          "Upper corner of that box; above min in every component."},
+        {"dem.particles.positions_file", T::string, "",   "\"\"",          any(),                {},
+         "A CSV file of start positions (header x,y,z, then one particle a line, metres; relative "
+         "to the scene file): dem.particles.count rows, every centre inside region, no two "
+         "spheres overlapping. \"\": the jittered lattice in region."},
         {"dem.particles.seed",      T::integer, "",       "1",             at_least(0),          {},
          "Seed of the initial-position jitter and the radii; equal seeds give equal runs."},
         {"dem.particles.settle_time", T::number, "s",     "0",             at_least(0),          {},

@@ -16,7 +16,8 @@ namespace granair::messaging {
 
 // The protocol version this build speaks.
 inline constexpr std::uint32_t kProtocolMajor = v1::PROTOCOL_MAJOR;
-inline constexpr std::uint32_t kProtocolMinor = 1;  // 1.1: CFD ParticleFluidForces, CfdScene 5-11
+// 1.1: CFD ParticleFluidForces, CfdScene 5-11; 1.2: ParticleSet.positions
+inline constexpr std::uint32_t kProtocolMinor = 2;
 
 // Printable names ("ADVANCE") for logs and errors.
 std::string type_name(v1::MessageType type);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <csignal>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 
 #include "common/io/results_reader.hpp"
@@ -158,6 +159,53 @@ TEST_F(ProtocolTest, NodeOfAnotherMajorVersionIsRefusedNamingBothVersions) {
     ASSERT_EQ(r.code, 3) << r.log;
     EXPECT_NE(r.log.find("speaks protocol 2.0"), std::string::npos) << r.log;
     EXPECT_EQ(r.summary["status"], "failed");
+}
+
+// dem.particles.positions_file (protocol 1.2): the coordinator reads the file and sends the
+// positions in Setup; the DEM node starts from them, so tick 0's frame holds them exactly.
+TEST_F(ProtocolTest, PositionsFileReachesTheDemNode) {
+    std::ostringstream csv;
+    csv << "x,y,z\n";
+    std::vector<core::Vec3> start;
+    for (int k = 0; k < 4; ++k)  // a 4 x 4 x 4 lattice of 0.45 mm, its rows shuffled
+        for (int j = 0; j < 4; ++j)
+            for (int i = 0; i < 4; ++i)
+                start.emplace_back(2.5e-4 + 4.5e-4 * i, 2.5e-4 + 4.5e-4 * j, 2.25e-3 + 4.5e-4 * k);
+    std::shuffle(start.begin(), start.end(), std::mt19937(1));
+    csv.precision(17);  // round-trips each double exactly
+    for (const auto& x : start)
+        csv << x.x() << "," << x.y() << "," << x.z() << "\n";
+    write_file(dir_ / "start.csv", csv.str());
+    std::string text = scene_text(false);
+    text.replace(text.find("    region:"), 0, "    positions_file: start.csv\n");
+    const auto r = run(write_scene(text));
+    ASSERT_EQ(r.code, 0) << r.log;
+    io::ResultsReader results(dir_ / "out/results.h5");
+    const auto frame = results.particle_frame(0);
+    ASSERT_EQ(frame.tick, 0);
+    ASSERT_EQ(frame.id.size(), start.size());
+    for (std::size_t p = 0; p < frame.id.size(); ++p) {
+        const auto& x = start[static_cast<std::size_t>(frame.id[p])];
+        for (int a = 0; a < 3; ++a)
+            EXPECT_EQ(frame.position[3 * p + static_cast<std::size_t>(a)], x[a])
+                << "particle " << frame.id[p] << " axis " << a;
+    }
+}
+
+// A DEM node older than 1.2 would ignore the positions: it is refused by name.
+TEST_F(ProtocolTest, DemNodeOlderThanOnePointTwoIsRefusedForAPositionsFile) {
+    write_file(dir_ / "start.csv", "x,y,z\n0.001,0.001,0.003\n");
+    std::string text = scene_text(false);
+    text.replace(text.find("count: 64"), 9, "count: 1");
+    text.replace(text.find("    region:"), 0, "    positions_file: start.csv\n");
+    const auto r = run(write_scene(text),
+                       {"--dem-node", bin("fault_node") + " --role dem --protocol-minor 1"}, 30s);
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("speaks protocol 1.1; this scene's dem.particles.positions_file needs a "
+                         "DEM node of 1.2 or later"),
+              std::string::npos)
+        << r.log;
+    expect_no_node_left(r);
 }
 
 TEST_F(ProtocolTest, NodeLackingACapabilityTheSceneNeedsIsRefusedNamingIt) {

@@ -11,6 +11,8 @@
 //   --fault exit@T          exits with code 7 when asked to advance to tick T
 //   --fault no-capabilities says Hello without capabilities
 //   --protocol-major K      says Hello with protocol major version K
+//   --protocol-minor K      ... and minor version K (default: this build's, or 0 for another
+//                           major)
 // Exit codes: 0 after Shutdown, 3 if rejected, 4 if the coordinator went silent, 7 (exit@).
 #include <unistd.h>
 
@@ -20,6 +22,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -36,6 +39,7 @@ namespace {
 struct Options {
     std::string endpoint, name = "fault", role = "dem", fault = "none";
     std::uint32_t major = messaging::kProtocolMajor;
+    std::optional<std::uint32_t> minor;
     double wait_s = 20;
 };
 
@@ -85,6 +89,7 @@ int main(int argc, char** argv) {
     app.add_option("--role", o.role)->check(CLI::IsMember({"dem", "cfd"}));
     app.add_option("--fault", o.fault);
     app.add_option("--protocol-major", o.major);
+    app.add_option("--protocol-minor", o.minor);
     app.add_option("--wait", o.wait_s);
     std::string trace;
     app.add_option("--trace", trace);  // accepted for command-line compatibility; unused
@@ -107,7 +112,9 @@ int main(int argc, char** argv) {
     hello.set_node_name(o.name);
     hello.set_protocol_major(o.major);
     // Another major version's minor is 0 (the tests name "2.0").
-    hello.set_protocol_minor(o.major == messaging::kProtocolMajor ? messaging::kProtocolMinor : 0);
+    hello.set_protocol_minor(o.minor                                ? *o.minor
+                             : o.major == messaging::kProtocolMajor ? messaging::kProtocolMinor
+                                                                    : 0);
     hello.set_pid(::getpid());
     hello.set_software("granair fault_node");
     // What it sends (see below); --fault no-capabilities declares nothing.

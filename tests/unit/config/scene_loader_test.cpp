@@ -464,6 +464,65 @@ TEST(SceneLoader, ReadsAFileAndNamesItInErrors) {
     std::filesystem::remove(path);
 }
 
+// dem.particles.positions_file: read relative to the scene file; its errors name the CSV's line
+// (a bad number, a position outside the region) or the key's line (a missing file, the count).
+TEST(SceneLoader, PositionsFileIsReadRelativeToTheSceneAndItsErrorsNameTheLine) {
+    const auto dir = std::filesystem::path(::testing::TempDir()) / "granair_positions_test";
+    std::filesystem::create_directories(dir);
+    const auto scene_path = dir / "scene.yaml";
+    auto write = [](const std::filesystem::path& p, const std::string& text) {
+        std::ofstream file(p);
+        file << text;
+    };
+    const std::string scene_text =
+        replace(replace(kVacuum, "count: 100", "count: 3"),
+                "    region:", "    positions_file: start.csv\n    region:");
+    write(scene_path, scene_text);
+    write(dir / "start.csv", "x,y,z\n0.001,0.002,0.003\n0.005, 0.005, 0.005\n0.009,0.008,0.007\n");
+    const Scene scene = load_scene(scene_path.string());
+    ASSERT_EQ(scene.dem.particles.positions.size(), 3u);
+    EXPECT_EQ(scene.dem.particles.positions[0], Vec3(0.001, 0.002, 0.003));
+    EXPECT_EQ(scene.dem.particles.positions[2], Vec3(0.009, 0.008, 0.007));
+
+    auto error_of = [&](const std::string& csv) {
+        write(dir / "start.csv", csv);
+        try {
+            load_scene(scene_path.string());
+        } catch (const core::InputError& e) {
+            return std::string(e.what());
+        }
+        ADD_FAILURE() << "the scene loaded, but an InputError was expected";
+        return std::string();
+    };
+    const std::string csv = (dir / "start.csv").string();
+    EXPECT_THAT(error_of("x,y,z\n0.001,0.002,0.003\n0.005,oops,0.005\n0.009,0.008,0.007\n"),
+                StartsWith(csv + ":3: y is not a finite number: 'oops'"));
+    EXPECT_THAT(error_of("x,y,z\n0.001,0.002,0.003\n0.005,0.005\n0.009,0.008,0.007\n"),
+                StartsWith(csv + ":3: expected three numbers"));
+    EXPECT_THAT(error_of("x,y,z\n0.001,0.002,0.003\n0.005,0.005,0.005\n0.009,0.008,0.017\n"),
+                StartsWith(csv + ":4: position [0.009, 0.008, 0.017] lies outside"));
+    EXPECT_THAT(error_of("a,b,c\n"), StartsWith(csv + ":1: the header must be x,y,z"));
+    const std::string key_line =
+        scene_path.string() + ":" +
+        std::to_string(1 + std::count(scene_text.begin(),
+                                      scene_text.begin() + scene_text.find("positions_file"),
+                                      '\n'));
+    EXPECT_THAT(error_of("x,y,z\n0.001,0.002,0.003\n"),
+                StartsWith(key_line + ": dem.particles.positions_file: '" + csv +
+                           "' holds 1 positions; dem.particles.count is 3"));
+    std::filesystem::remove(dir / "start.csv");
+    try {
+        load_scene(scene_path.string());
+        ADD_FAILURE() << "a missing positions file loaded";
+    } catch (const core::InputError& e) {
+        EXPECT_THAT(e.what(), StartsWith(key_line +
+                                         ": dem.particles.positions_file: cannot read "
+                                         "the positions file '" +
+                                         csv + "'"));
+    }
+    std::filesystem::remove_all(dir);
+}
+
 TEST(SceneLoader, MissingFileIsAnInputError) {
     try {
         load_scene("/nonexistent/granair/scene.yaml");
