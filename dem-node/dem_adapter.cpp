@@ -76,6 +76,7 @@ v1::Ready DemSolver::setup(const v1::Setup& setup) {
         const Eigen::Matrix3Xd centres =
             Eigen::Map<const Eigen::Matrix3Xd>(ps.positions().data(), 3, fill_spec.count);
         start = place(centres, fill_spec.sizes, fill_spec.seed);
+        params.start_overlap = kStartOverlap;  // a settled packing restarts with its contacts
     } else {
         start = fill(fill_spec);
     }

@@ -153,7 +153,8 @@ std::vector<KeySpec> make_listed_keys() {
         {"dem.particles.positions_file", T::string, "",   "\"\"",          any(),                {},
          "A CSV file of start positions (header x,y,z, then one particle a line, metres; relative "
          "to the scene file): dem.particles.count rows, every centre inside region, no two "
-         "spheres overlapping. \"\": the jittered lattice in region."},
+         "spheres overlapping by more than 10 % of the smaller radius (a settled packing "
+         "restarts: its contacts overlap by ~1 %). \"\": the jittered lattice in region."},
         {"dem.particles.seed",      T::integer, "",       "1",             at_least(0),          {},
          "Seed of the initial-position jitter and the radii; equal seeds give equal runs."},
         {"dem.particles.settle_time", T::number, "s",     "0",             at_least(0),          {},

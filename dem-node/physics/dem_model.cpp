@@ -16,10 +16,6 @@ namespace granair::dem {
 namespace {
 
 constexpr double kSolidSphereInertia = 0.4;  // I = 2/5 m r^2
-// Overlap tolerated at the start (relative to the smaller radius): round-off of hand-placed
-// particles that touch exactly, far below any real overlap.
-constexpr double kInitialOverlapTolerance = 1e-9;
-
 bool is_at_rest(const geometry::Motion& motion) {
     return std::all_of(motion.knots().begin(), motion.knots().end(),
                        [](const geometry::VelocityKnot& k) { return k.velocity.isZero(0.0); });
@@ -262,20 +258,22 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
 
     rebuild_neighbors(0.0);
 
-    // Nothing may overlap at the start: the springs would release energy that no one put in.
+    // Nothing may overlap at the start beyond params.start_overlap: the springs would release
+    // energy that no one put in (a settled packing's overlaps hold its weight).
     for (std::int32_t i = 0; i < n; ++i) {
         for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
             const std::int32_t j = neighbor_[k];
             const double gap =
                 (position_.col(i) - position_.col(j)).norm() - radius_[i] - radius_[j];
-            core::check_input(gap >= -kInitialOverlapTolerance * std::min(radius_[i], radius_[j]),
+            core::check_input(gap >= -params.start_overlap * std::min(radius_[i], radius_[j]),
                               "particles ", id_[i], " and ", id_[j], " overlap by ", -gap,
-                              " m at the start");
+                              " m at the start (allowed: ", params.start_overlap,
+                              " of the smaller radius)");
         }
         for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
             const std::int32_t w = wall_candidate_[k];
             const double gap = wall_sdf_[w].distance(position_.col(i), 0.0) - radius_[i];
-            core::check_input(gap >= -kInitialOverlapTolerance * radius_[i], "particle ", id_[i],
+            core::check_input(gap >= -params.start_overlap * radius_[i], "particle ", id_[i],
                               " overlaps wall '", walls_[w].name, "' by ", -gap,
                               " m at the start (centre at ", position_(0, i), ", ", position_(1, i),
                               ", ", position_(2, i), ")");

@@ -54,6 +54,10 @@ enum class FluidForceMode {
     fixed,        // a fixed force per particle over the interval
 };
 
+// DemParameters::start_overlap for a restart from a settled packing (a positions file): its
+// contacts overlap by about 1 % of r; deeper ones mean a wrong file.
+inline constexpr double kStartOverlap = 0.1;
+
 struct DemParameters {
     double dt = 0;                     // s
     Vec3 gravity = Vec3(0, 0, -9.81);  // m/s^2
@@ -67,6 +71,10 @@ struct DemParameters {
     // deferred depends on the timing); false: ranges by work alone, reproducible bit for bit.
     bool balance_by_speed = true;
     FluidForceMode fluid_force = FluidForceMode::per_substep;
+    // The deepest overlap (particle-particle or particle-wall) allowed at the start, relative to
+    // the smaller radius. 1e-9: none but round-off (a fill() lattice, hand-placed particles);
+    // a restart from a settled packing (kStartOverlap) carries its weight on overlaps of ~1 %.
+    double start_overlap = 1e-9;
 };
 
 // The largest safe step: the shortest contact duration (contact_duration(), eq. 4-5) over the

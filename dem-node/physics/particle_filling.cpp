@@ -1,8 +1,6 @@
 #include "dem-node/physics/particle_filling.hpp"
 
-#include <array>
 #include <cmath>
-#include <map>
 #include <random>
 
 #include "common/core/check.hpp"
@@ -89,35 +87,6 @@ FilledParticles place(const Eigen::Matrix3Xd& centres, const SizeDistribution& s
     for (std::int64_t p = 0; p < n; ++p) {
         core::check(centres.col(p).allFinite(), "start position ", p, " is not finite");
         out.radius[p] = sizes.kind == SizeDistribution::Kind::mono ? sizes.radius : size(rng);
-    }
-    // Bin by cells of the largest diameter; a sphere can overlap only those in the 27 cells
-    // around its own.
-    const double cell = 2 * sizes.largest();
-    auto key = [&](const core::Vec3& x) {
-        return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(x.x() / cell)),
-                                           static_cast<std::int64_t>(std::floor(x.y() / cell)),
-                                           static_cast<std::int64_t>(std::floor(x.z() / cell))};
-    };
-    std::map<std::array<std::int64_t, 3>, std::vector<std::int64_t>> bins;
-    for (std::int64_t p = 0; p < n; ++p)
-        bins[key(centres.col(p))].push_back(p);
-    for (std::int64_t p = 0; p < n; ++p) {
-        const auto k = key(centres.col(p));
-        for (std::int64_t dx = -1; dx <= 1; ++dx)
-            for (std::int64_t dy = -1; dy <= 1; ++dy)
-                for (std::int64_t dz = -1; dz <= 1; ++dz) {
-                    const auto it = bins.find({k[0] + dx, k[1] + dy, k[2] + dz});
-                    if (it == bins.end()) continue;
-                    for (const std::int64_t q : it->second) {
-                        if (q <= p) continue;
-                        const double d = (centres.col(p) - centres.col(q)).norm();
-                        core::check(d >= out.radius[p] + out.radius[q], "start positions ", p,
-                                    " and ", q, " (rows ", p + 2, " and ", q + 2,
-                                    " of a positions file) are ", d,
-                                    " m apart, closer than their radii's sum ",
-                                    out.radius[p] + out.radius[q], " m: the spheres overlap");
-                    }
-                }
     }
     return out;
 }

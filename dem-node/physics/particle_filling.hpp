@@ -45,9 +45,8 @@ std::int64_t fill_capacity(const FillSpec& spec);
 FilledParticles fill(const FillSpec& spec);
 
 // Particles at given centres (3 x count, m; a positions file), their radii drawn from `sizes`
-// with `seed` (reproducible; not the same draws as fill()'s, which also jitters). Throws
-// core::Error naming the first pair of spheres that overlap (found with a cell grid of the largest
-// diameter: O(count)).
+// with `seed` (reproducible; not the same draws as fill()'s, which also jitters). Overlaps are
+// DemModel's to check (DemParameters::start_overlap).
 FilledParticles place(const Eigen::Matrix3Xd& centres, const SizeDistribution& sizes,
                       std::uint64_t seed);
 

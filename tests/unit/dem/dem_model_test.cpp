@@ -276,6 +276,27 @@ TEST(DemModel, OverlapAtTheStartIsRefusedNamingParticlesAndWall) {
     }
 }
 
+// A restart from a settled packing (DemParameters::start_overlap = kStartOverlap) keeps its
+// shallow contacts, particle-particle and particle-wall; deeper ones are still refused.
+TEST(DemModel, StartOverlapAllowsASettledPackingsContactsOnly) {
+    DemParameters p = params(1e-6);
+    p.start_overlap = kStartOverlap;
+    const double d = 2 * kRadius;
+    const std::vector<Wall> floor = {
+        {"floor", geometry::plane(Vec3::Zero(), Vec3::UnitZ()), geometry::Motion()}};
+    auto model = [&](double pair_overlap, double wall_overlap) {
+        const double z = kRadius * (1 - wall_overlap);
+        return DemModel(p, particles({Vec3(0, 0, z), Vec3(d * (1 - 0.5 * pair_overlap), 0, z)}),
+                        floor);
+    };
+    EXPECT_NO_THROW(model(0.5 * kStartOverlap, 0.5 * kStartOverlap));
+    EXPECT_THROW(model(1.5 * kStartOverlap, 0), core::InputError);
+    EXPECT_THROW(model(0, 1.5 * kStartOverlap), core::InputError);
+    // The default refuses even the shallow ones (a lattice start has none).
+    p.start_overlap = DemParameters{}.start_overlap;
+    EXPECT_THROW(model(0.5 * kStartOverlap, 0), core::InputError);
+}
+
 // Per-substep drag: m dv/dt = m g + beta (u - v). For m / beta >> dt the velocity follows the
 // exact exponential relaxation; for m / beta << dt it stays stable and settles on u + m g / beta.
 TEST(DemModel, PerSubstepDragRelaxesExactlyAndStaysStableWhenStiff) {

@@ -3,8 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
-#include <string>
 
 #include "common/core/check.hpp"
 #include "dem-node/physics/particle_filling.hpp"
@@ -107,44 +105,12 @@ TEST(ParticleFilling, BadSpecsAreNamed) {
     EXPECT_THROW(fill(flat), core::Error);
 }
 
-// place(): the given centres are kept; overlap is found exactly when a brute-force pair search
-// (independent of place()'s cell grid) finds one, and the message names the pair.
-TEST(ParticlePlacing, KeepsTheCentresAndFindsOverlapsAsBruteForceDoes) {
+// place(): the given centres are kept, the radii are the distribution's.
+TEST(ParticlePlacing, KeepsTheCentres) {
     const FilledParticles lattice = fill(spec(500, mono(1e-3)));
     const FilledParticles placed = place(lattice.position, mono(1e-3), 7);
     EXPECT_EQ((placed.position - lattice.position).norm(), 0.0);
     EXPECT_TRUE((placed.radius.array() == 1e-3).all());
-
-    // 120 random centres in a 5 cm box: a pair overlaps with probability (4/3 pi (1.2 mm)^3) /
-    // (50 mm)^3 = 5.8e-5, so about a third of the draws hold an overlap somewhere.
-    std::mt19937_64 rng(3);
-    std::uniform_real_distribution<double> u(0.0, 0.05);
-    int overlapping = 0, clear = 0;
-    for (int trial = 0; trial < 40; ++trial) {
-        Eigen::Matrix3Xd c(3, 120);
-        for (int p = 0; p < 120; ++p)
-            c.col(p) = core::Vec3(u(rng), u(rng), u(rng));
-        const double r = 0.6e-3;
-        bool brute = false;
-        for (int i = 0; i < 120 && !brute; ++i)
-            for (int j = i + 1; j < 120; ++j)
-                if ((c.col(i) - c.col(j)).norm() < 2 * r) {
-                    brute = true;
-                    break;
-                }
-        bool threw = false;
-        try {
-            place(c, mono(r), 1);
-        } catch (const core::Error& e) {
-            threw = true;
-            EXPECT_NE(std::string(e.what()).find("overlap"), std::string::npos) << e.what();
-        }
-        EXPECT_EQ(threw, brute) << "trial " << trial;
-        (brute ? overlapping : clear)++;
-    }
-    // Both outcomes occurred, so the comparison tested both branches.
-    EXPECT_GT(overlapping, 0);
-    EXPECT_GT(clear, 0);
 }
 
 TEST(ParticlePlacing, PolydisperseRadiiComeFromTheSeed) {
