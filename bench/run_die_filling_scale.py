@@ -84,6 +84,9 @@ def main():
         thickness = variants.slab_thickness("fine", size)
         csv = os.path.join(a.work, "start_%d.csv" % size)
         count = tiled_positions(settled, thickness, radius, csv)
+        while count < size:  # the cut loses the layer at the new back wall: thicken a little
+            thickness *= 1.02
+            count = tiled_positions(settled, thickness, radius, csv)
         sets = variants.overrides(particles=count, positions=csv, end=a.window,
                                   thickness=thickness)
         out = os.path.join(a.work, "run_%d" % size)

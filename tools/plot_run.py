@@ -72,11 +72,17 @@ def fill_curve(f, summary, out):
 
 def particle_views(f, names, out):
     frames = f["particles"]
-    vmax = max(np.linalg.norm(frames[n]["velocity"][:], axis=1).max() for n in names) or 1.0
+    # The view and the colour scale hold the bulk of the particles (0.1-99.9 percentiles, with a
+    # margin): a few thrown far out (squeezed between a fast wall and the table) would
+    # otherwise shrink the powder to a dot. How many lie outside is printed in the title.
+    vmax = max(np.percentile(np.linalg.norm(frames[n]["velocity"][:], axis=1), 99.9)
+               for n in names) or 1.0
     paths = []
     fig_all, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 3.6), squeeze=False)
-    lo = np.min([frames[n]["position"][:].min(axis=0) for n in names], axis=0)
-    hi = np.max([frames[n]["position"][:].max(axis=0) for n in names], axis=0)
+    lo = np.min([np.percentile(frames[n]["position"][:], 0.1, axis=0) for n in names], axis=0)
+    hi = np.max([np.percentile(frames[n]["position"][:], 99.9, axis=0) for n in names], axis=0)
+    margin = 0.05 * (hi - lo)
+    lo, hi = lo - margin, hi + margin
     for ax_all, name in zip(axes[0], names):
         fr = frames[name]
         x, v, r = fr["position"][:], fr["velocity"][:], fr["radius"][:]
@@ -90,7 +96,9 @@ def particle_views(f, names, out):
             ax.set_aspect("equal")
             ax.set_xlim(lo[0] * 1e3, hi[0] * 1e3)
             ax.set_ylim(lo[2] * 1e3, hi[2] * 1e3)
-            ax.set_title("t = %.1f ms" % (fr.attrs["time"] * 1e3))
+            outside = int(np.sum(np.any((x < lo) | (x > hi), axis=1)))
+            ax.set_title("t = %.1f ms" % (fr.attrs["time"] * 1e3) +
+                         ("\n%d off the view" % outside if outside else ""), fontsize=8)
             ax.set_xlabel("x (mm)")
             ax.set_ylabel("z (mm)")
             if single:
