@@ -8,8 +8,7 @@
 namespace granair::dem {
 namespace {
 
-void validate(const FillSpec& s) {
-    const auto& d = s.sizes;
+void validate_sizes(const SizeDistribution& d) {
     if (d.kind == SizeDistribution::Kind::mono) {
         core::check(d.radius > 0 && std::isfinite(d.radius),
                     "particle radius must be positive, got ", d.radius, " m");
@@ -18,6 +17,10 @@ void validate(const FillSpec& s) {
                     "particle radii must satisfy 0 < radius_min <= radius_max, got [", d.radius_min,
                     ", ", d.radius_max, "] m");
     }
+}
+
+void validate(const FillSpec& s) {
+    validate_sizes(s.sizes);
     core::check(s.gap >= 0 && s.gap < 10, "lattice gap must be in [0, 10), got ", s.gap);
     core::check(s.count >= 0, "particle count must not be negative, got ", s.count);
     for (int a = 0; a < 3; ++a)
@@ -75,11 +78,7 @@ FilledParticles fill(const FillSpec& spec) {
 
 FilledParticles place(const Eigen::Matrix3Xd& centres, const SizeDistribution& sizes,
                       std::uint64_t seed) {
-    FillSpec spec;
-    spec.sizes = sizes;
-    spec.min = core::Vec3::Zero();
-    spec.max = core::Vec3::Ones();
-    validate(spec);
+    validate_sizes(sizes);
     const auto n = static_cast<std::int64_t>(centres.cols());
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> size(sizes.radius_min, sizes.radius_max);
