@@ -462,27 +462,25 @@ class Session {
                 return reject(std::string("a ") + role_label(hello.role()) +
                               " node has already joined ('" + n->name + "')");
         }
-        // Protocol 1.1 added the CFD's ParticleFluidForces (Advance.send_fluid_forces): a 1.0
-        // gas node would ignore the request and the run would stop at its first interval.
-        if (hello.role() == v1::ROLE_CFD && hello.protocol_minor() < 1) {
+        // Minor versions add optional fields, which an older node would silently ignore: a node
+        // below the minor a feature of this scene needs is refused, naming what needs it.
+        const auto require_minor = [&](std::uint32_t minor, const char* why) {
+            if (hello.protocol_minor() >= minor) return;
             const std::string reason = core::detail::concat(
                 "node '", hello.node_name(), "' speaks protocol ", hello.protocol_major(), ".",
-                hello.protocol_minor(),
-                "; a gas node must speak 1.1 or later (it sends ParticleFluidForces)");
+                hello.protocol_minor(), "; ", why);
             reject(reason);
             throw RunError(reason);
-        }
-        // Protocol 1.2 added ParticleSet.positions (a positions file): a 1.1 DEM node would
-        // ignore them and start from its lattice.
-        if (hello.role() == v1::ROLE_DEM && hello.protocol_minor() < 2 &&
-            !scene_.dem.particles.positions.empty()) {
-            const std::string reason = core::detail::concat(
-                "node '", hello.node_name(), "' speaks protocol ", hello.protocol_major(), ".",
-                hello.protocol_minor(),
-                "; this scene's dem.particles.positions_file needs a DEM node of 1.2 or later");
-            reject(reason);
-            throw RunError(reason);
-        }
+        };
+        // 1.1 added the CFD's ParticleFluidForces (Advance.send_fluid_forces): a 1.0 gas node
+        // would ignore the request and the run would stop at its first interval.
+        if (hello.role() == v1::ROLE_CFD)
+            require_minor(1, "a gas node must speak 1.1 or later (it sends ParticleFluidForces)");
+        // 1.2 added ParticleSet.positions: a 1.1 DEM node would start from its lattice instead.
+        if (hello.role() == v1::ROLE_DEM && !scene_.dem.particles.positions.empty())
+            require_minor(2,
+                          "this scene's dem.particles.positions_file needs a DEM node of 1.2 "
+                          "or later");
         if (const std::string missing = missing_capability(hello); !missing.empty()) {
             const std::string reason =
                 "node '" + hello.node_name() + "' cannot take part in this scene: " + missing;
