@@ -37,6 +37,14 @@ def pick(names, n):
     return [names[i] for i in sorted(set(idx))]
 
 
+def save(fig, path, dpi=120):
+    """Writes the figure to path and closes it; returns path."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def fill_curve(f, summary, out):
     series = f.get("series")
     if series is None:
@@ -63,11 +71,7 @@ def fill_curve(f, summary, out):
     ax.set_title(title)
     ax.legend()
     ax.grid(alpha=0.3)
-    path = os.path.join(out, "fill_curve.png")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, os.path.join(out, "fill_curve.png"))
 
 
 def particle_views(f, names, out):
@@ -103,11 +107,7 @@ def particle_views(f, names, out):
             ax.set_ylabel("z (mm)")
             if single:
                 fig.colorbar(sc, ax=ax, label="speed (m/s)")
-                path = os.path.join(out, "particles_%s.png" % name)
-                fig.tight_layout()
-                fig.savefig(path, dpi=120)
-                plt.close(fig)
-                paths.append(path)
+                paths.append(save(fig, os.path.join(out, "particles_%s.png" % name)))
     fig_all.colorbar(sc, ax=axes[0].tolist(), label="speed (m/s)")
     path = os.path.join(out, "particles.png")
     fig_all.savefig(path, dpi=110)
@@ -143,11 +143,7 @@ def gas_views(f, names, out):
         ax.set_ylabel("z (mm)")
         ax.set_title("gas, mid-plane y, t = %.1f ms" % (fr.attrs["time"] * 1e3))
         fig.colorbar(im, ax=ax, label="pressure (Pa)")
-        path = os.path.join(out, "gas_%s.png" % name)
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save(fig, os.path.join(out, "gas_%s.png" % name)))
     return paths
 
 
@@ -170,11 +166,7 @@ def die_pressure(f, summary_scene_die, out):
     ax.set_xlabel("time (ms)")
     ax.set_ylabel("mean gas pressure in the die (Pa)")
     ax.grid(alpha=0.3)
-    path = os.path.join(out, "die_pressure.png")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, os.path.join(out, "die_pressure.png"))
 
 
 def gas_pressure_series(f, out):
@@ -193,11 +185,7 @@ def gas_pressure_series(f, out):
     ax.set_ylabel("mean gas pressure in the box (Pa)")
     ax.legend()
     ax.grid(alpha=0.3)
-    path = os.path.join(out, "gas_pressure.png")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, os.path.join(out, "gas_pressure.png"))
 
 
 def main():
