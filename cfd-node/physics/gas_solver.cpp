@@ -419,6 +419,23 @@ void GasSolver::update_faces(double dt) {
                 }
             }
     matrix_.finalize();
+    // A face an immersed wall covers, between a cell with an open face and one inside the wall:
+    // its flux eps_f u_wall is the gas the moving wall displaces from (or leaves behind in) the
+    // open cell, so eps_f is that cell's gas fraction. The mean with the wall's inside (eps 1,
+    // no particles there) would make a wall moving through a packed bed push or draw
+    // (1 - eps) / 2 times too much gas there, which the bed can only pass at a large pressure.
+    for (int a = 0; a < 3; ++a) {
+        for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
+            if (kind_[a][f] != FaceKind::fixed || alpha_[a][f] <= 0) return;
+            if (!periodic_[a] && (idx[a] == 0 || idx[a] == n_[a])) return;
+            std::int64_t lo[3] = {idx[0], idx[1], idx[2]};
+            lo[a] = periodic_[a] ? wrap(lo[a] - 1, n_[a]) : lo[a] - 1;
+            const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
+            const std::int64_t cr = cell_index(idx[0], idx[1], idx[2]);
+            if (open_[cl] && !open_[cr]) eps_f_[a][f] = eps_next_[cl];
+            if (open_[cr] && !open_[cl]) eps_f_[a][f] = eps_next_[cr];
+        });
+    }
     if (opt_.pressure_preconditioner == PressurePreconditioner::multigrid) {
         cg_mg_.compute(matrix_);
         core::check(cg_mg_.info() == Eigen::Success,

@@ -15,6 +15,21 @@ double sphere_volume(double r) {
     return 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }
 
+// Each particle's weights times the open fraction (1 - alpha_c) of their cells, renormalised to
+// sum 1 (header, step 1); a particle whose cells are all covered keeps its weights.
+void exclude_walls(ParticleCellWeights& w, const std::vector<double>& alpha) {
+    for (std::int64_t p = 0; p < w.particle_count(); ++p) {
+        const auto begin = static_cast<std::size_t>(w.offset[static_cast<std::size_t>(p)]);
+        const auto end = static_cast<std::size_t>(w.offset[static_cast<std::size_t>(p) + 1]);
+        double sum = 0;
+        for (std::size_t e = begin; e < end; ++e)
+            sum += w.weight[e] * (1 - alpha[static_cast<std::size_t>(w.cell[e])]);
+        if (sum <= 0) continue;
+        for (std::size_t e = begin; e < end; ++e)
+            w.weight[e] *= (1 - alpha[static_cast<std::size_t>(w.cell[e])]) / sum;
+    }
+}
+
 }  // namespace
 
 Eigen::Matrix3Xd ParticleFluidTerms::force(const Eigen::Matrix3Xd& velocity,
@@ -54,6 +69,7 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
     core::check(gas_velocity.size() == 3 * cells, "coupling: gas velocity of ", gas_velocity.size(),
                 " values for ", cells, " cells");
     weights_ = cell_weights(grid_, settings_.void_fraction_model, p.position, p.radius);
+    if (!alpha_.empty()) exclude_walls(weights_, alpha_);
 
     // eps per cell (header, step 1).
     Eigen::RowVectorXd volume(n);
@@ -65,6 +81,33 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
         const double open = alpha_.empty() ? 1.0 : 1.0 - alpha_[c];
         eps_[c] =
             open > 0 ? std::max(settings_.void_fraction_floor, 1 - solid[c] / (vc * open)) : 1.0;
+    }
+    // Cells the walls cover in part or whole: eps is the open part's, blended by volume with
+    // that of the open neighbours (header, step 1).
+    if (!alpha_.empty()) {
+        const std::int64_t n0 = grid_.cells[0], n1 = grid_.cells[1], n2 = grid_.cells[2];
+        const std::vector<double> open_eps = eps_;
+        for (std::int64_t k = 0; k < n2; ++k)
+            for (std::int64_t j = 0; j < n1; ++j)
+                for (std::int64_t i = 0; i < n0; ++i) {
+                    const auto c = static_cast<std::size_t>(i + n0 * (j + n1 * k));
+                    if (alpha_[c] <= 0) continue;
+                    double sum = 0, weight = 0;
+                    const std::int64_t at[3] = {i, j, k}, size[3] = {n0, n1, n2};
+                    for (int a = 0; a < 3; ++a)
+                        for (int s : {-1, 1}) {
+                            std::int64_t q[3] = {at[0], at[1], at[2]};
+                            q[a] += s;
+                            if (q[a] < 0 || q[a] >= size[a]) continue;
+                            const auto nb =
+                                static_cast<std::size_t>(q[0] + n0 * (q[1] + n1 * q[2]));
+                            const double w = 1 - alpha_[nb];
+                            sum += w * open_eps[nb];
+                            weight += w;
+                        }
+                    if (weight > 0)
+                        eps_[c] = (1 - alpha_[c]) * open_eps[c] + alpha_[c] * sum / weight;
+                }
     }
 
     // gamma per particle, from the slip against the gas velocity at the particle.

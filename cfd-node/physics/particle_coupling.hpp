@@ -2,10 +2,16 @@
 // ParticleCoupling: the CFD side of the two-way gas-particle coupling (paper eq. 7-13), between
 // a particle state (from the DEM) and the GasSolver. Once per coupling interval:
 //
-//  1. map_particles(particles, u): with the particle-cell weights of void_fraction.hpp (one set
-//     for everything below, so that deposit and interpolation are exact transposes):
-//       eps_c    = max(floor, 1 - (sum_p w_pc V_p) / (V_c (1 - alpha_c)))  for alpha_c < 1,
-//                  1 in cells the immersed walls cover whole (alpha_c = 1);
+//  1. map_particles(particles, u): with the particle-cell weights w_pc of void_fraction.hpp,
+//     times the cells' open fraction (1 - alpha_c) and renormalised to sum 1 per particle where
+//     walls are set, so a particle beside a wall puts its volume into the part of the cells
+//     outside it (one set for everything below, so that deposit and interpolation are exact
+//     transposes):
+//       e_c      = max(floor, 1 - (sum_p w_pc V_p) / (V_c (1 - alpha_c))): the gas fraction of
+//                  the part of the cell outside the walls (1 where alpha_c = 1);
+//       eps_c    = (1 - alpha_c) e_c + alpha_c e_n, with e_n the mean e of the face neighbours
+//                  weighted by their open fraction (1 - alpha) (e_n = e_c where all are
+//                  covered): the covered part counts as gas at the packing beside the wall;
 //       gamma_p  = beta(eps_c(p), |u_p - v_p|) V_p / (1 - eps_c(p))  (drag.hpp, kg/s), with
 //                  eps_c(p) the eps of the cell holding the particle's centre (eq. 7-8 use the
 //                  particle's cell) and u_p = sum_c w_pc u_c the gas velocity interpolated to
@@ -16,7 +22,13 @@
 //     cell_solid_fraction below): eps is the gas fraction of the cell's part outside the walls,
 //     which is what the drag law's packing sees and what the gas equations use there (the walls
 //     themselves act on the gas through the GasSolver's immersed forcing, not through eps, so
-//     their motion is not counted twice in the continuity equation).
+//     their motion is not counted twice in the continuity equation). The GasSolver lets the gas
+//     inside a moving wall move with it (its covered faces hold the wall's velocity and carry
+//     the open cell's eps), so the covered part of a cell holds gas at that eps, and the blend
+//     keeps eps continuous in time as a wall moves through a packed bed. Without it a cell
+//     nearly covered has a sliver of open volume whose e goes to the floor or towards 1 (the
+//     loose packing right at a wall), and the whole cell's d(eps)/dt is a gas source or sink
+//     the bed can only feed at a large pressure (10^3-10^4 Pa in the die-filling scene).
 //  2. The caller hands eps, beta_c and v_s,c to the GasSolver and advances it.
 //  3. particle_terms(gas): per particle what the DEM needs to recompute the drag at every one
 //     of its steps with its current velocity v (eq. 1, 7): F = gamma_p (u_p - v) - V_p grad p_p,

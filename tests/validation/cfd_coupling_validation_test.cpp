@@ -20,11 +20,13 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <numbers>
 #include <random>
 #include <vector>
 
 #include "cfd-node/physics/drag.hpp"
 #include "cfd-node/physics/gas_solver.hpp"
+#include "cfd-node/physics/particle_coupling.hpp"
 #include "cfd-node/physics/void_fraction.hpp"
 #include "common/geometry/primitives.hpp"
 #include "dem-node/physics/dem_model.hpp"
@@ -556,6 +558,97 @@ TEST(CouplingMomentumExchange, GasSolverMomentumSourceAgainstParticleSum) {
             << "the plain face mean should not conserve here (the test would not see a "
                "regression to it)";
     }
+}
+
+// A piston (an immersed plane, solid x < x_p(t)) pushing a packed bed at V = 0.2 m/s along a
+// duct open at x+ (outlet, p = 0), periodic across: bed, piston and gas translate together, so
+// the exact solution is u = V everywhere with no slip, hence no drag and p = 0 (no gravity). The
+// piston sweeps 4 cells through the bed's first layers, which is what the shoe's back wall does
+// to the powder in the die-filling scene. It guards the moving wall's consistency with the
+// bed's void fraction: the covered faces carry the open cell's eps (GasSolver), a particle
+// beside the wall puts its volume into the open part of the cells, and a cell the wall covers
+// counts its covered part at its open neighbours' packing (ParticleCoupling). Before those, the
+// cell the piston was closing went from the bed's eps to the floor and then to 1, and the bed had
+// to pass that d(eps)/dt: measured max |p| 2,386 Pa and a slip of 19 V; with them 68 Pa and
+// 0.66 V, which is still not the exact solution (the cell-crossing of the wall and of the
+// kernel-smoothed bed do not balance exactly; docs/architecture.md, known limits).
+// Bounds, from the physics of the case, not from the measurement: the slip stays below V (the
+// gas is carried forward, never left behind or blown ahead at more than the wall's speed), and
+// |p| stays below the Ergun pressure drop of pushing gas through the whole 6 mm bed at a slip
+// of V (superficial eps V): a pressure the wall's motion itself could cause.
+TEST(CoupledMovingWall, PistonPushingAPackedBedMovesTheGasWithIt) {
+    GridShape grid;
+    grid.cells[0] = 40;
+    grid.cells[1] = 2;
+    grid.cells[2] = 2;
+    grid.spacing = Vec3::Constant(0.5e-3);
+    cfd::GasSolverOptions o;
+    o.density = 1.2;
+    o.viscosity = 1.8e-5;
+    o.boundaries[1] = cfd::BoundaryCondition::outlet(0.0);
+    o.boundaries[2] = o.boundaries[3] = cfd::BoundaryCondition::periodic();
+    o.boundaries[4] = o.boundaries[5] = cfd::BoundaryCondition::periodic();
+    cfd::GasSolver gas(grid, o);
+    const double speed = 0.2, x0 = 2.1e-3, dt = 1e-4;
+    auto piston = [&] {
+        std::vector<cfd::ImmersedWall> walls;
+        walls.emplace_back(
+            geometry::moving(geometry::plane(Vec3(x0, 0, 0), Vec3::UnitX()),
+                             geometry::Motion::constant_velocity(Vec3(speed, 0, 0))));
+        return walls;
+    };
+    gas.set_immersed_walls(piston());
+    const std::vector<cfd::ImmersedWall> walls = piston();
+    // Simple cubic lattice of 0.2 mm spheres touching (eps = 1 - pi/6 = 0.48), 5 x 5 across the
+    // 1 mm duct, 30 layers (6 mm) in front of the piston.
+    const double r = 0.1e-3;
+    cfd::ParticleSample bed;
+    const int layers = 30, across = 5, n = layers * across * across;
+    bed.position.resize(3, n);
+    bed.velocity = Eigen::Matrix3Xd::Zero(3, n);
+    bed.velocity.row(0).setConstant(speed);
+    bed.radius = Eigen::VectorXd::Constant(n, r);
+    for (int q = 0; q < n; ++q)
+        bed.position.col(q) = Vec3(x0 + r + 2 * r * (q / (across * across)),
+                                   r + 2 * r * (q % across), r + 2 * r * ((q / across) % across));
+    cfd::CouplingSettings settings;
+    cfd::ParticleCoupling coupling(grid, settings);
+    double worst_p = 0, worst_slip = 0;
+    const int intervals = 100;  // 2 mm: the piston face crosses 4 cells
+    for (int s = 0; s <= intervals; ++s) {
+        const double t = s * dt;
+        Eigen::Matrix3Xd at = bed.position;
+        at.row(0).array() += speed * t;
+        const cfd::ParticleSample now{at, bed.velocity, bed.radius};
+        coupling.set_solid_fraction(cfd::cell_solid_fraction(grid, walls, t));
+        coupling.map_particles(now, gas.velocity());
+        gas.set_exchange(coupling.exchange_beta(), coupling.exchange_velocity());
+        if (s == 0) {
+            gas.reset_void_fraction(coupling.void_fraction());
+            continue;
+        }
+        gas.set_void_fraction(coupling.void_fraction());
+        gas.advance(dt);  // from t - dt: the walls where they were then, eps reaching t's
+        for (double p : gas.pressure())
+            worst_p = std::max(worst_p, std::abs(p));
+        // Slip in the bed's cells that are open (x from the piston's face + 1 cell to the
+        // bed's front - 1 cell).
+        const std::vector<double> u = gas.velocity();
+        const double lo = x0 + speed * t + 0.5e-3, hi = x0 + speed * t + 2 * r * layers - 0.5e-3;
+        for (std::int64_t c = 0; c < grid.count(); ++c) {
+            const double x = (static_cast<double>(c % 40) + 0.5) * 0.5e-3;
+            if (x > lo && x < hi)
+                worst_slip =
+                    std::max(worst_slip, std::abs(u[3 * static_cast<std::size_t>(c)] - speed));
+        }
+    }
+    std::cout << "piston through a bed: max |p| " << worst_p << " Pa, max slip in the bed "
+              << worst_slip / speed << " V over " << intervals * dt * speed * 1e3 << " mm\n";
+    const double eps = 1 - std::numbers::pi / 6, d = 2 * r;
+    const double ergun = ergun_gradient(eps, eps * speed, d, 1.2, 1.8e-5) * 2 * r * layers;
+    std::cout << "  bound: Ergun pressure drop of the bed at a slip of V " << ergun << " Pa\n";
+    EXPECT_LE(worst_p, ergun);
+    EXPECT_LE(worst_slip, speed);
 }
 
 #else  // GRANAIR_COUPLING_FLUIDIZATION: test 4 only (a separate executable, see CMakeLists)
