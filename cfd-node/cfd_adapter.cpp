@@ -29,6 +29,12 @@ ImmersedForcing parse_forcing(const std::string& name) {
     throw core::InputError("unknown immersed forcing '" + name + "' (sharp, blended)");
 }
 
+ContinuityForm parse_continuity(const std::string& name) {
+    if (name.empty() || name == "void_fraction") return ContinuityForm::void_fraction_rate;
+    if (name == "solids_flux") return ContinuityForm::solids_flux;
+    throw core::InputError("unknown continuity form '" + name + "' (void_fraction, solids_flux)");
+}
+
 // Face `face` (0..5) of the scene's gas domain; periodic: which axes are periodic.
 BoundaryCondition boundary(const v1::GasBoundary& b, const GridShape& grid, int face,
                            const std::array<bool, 3>& periodic) {
@@ -57,8 +63,9 @@ v1::Capabilities CfdSolver::capabilities() const {
         c.add_provides(a);
     for (const char* a : {"id", "position", "velocity", "radius"})
         c.add_consumes(a);
-    for (const char* m : {"drag_gidaspow", "drag_di_felice", "void_fraction_kernel",
-                          "void_fraction_centre", "immersed_walls_sdf", "moving_walls"})
+    for (const char* m :
+         {"drag_gidaspow", "drag_di_felice", "void_fraction_kernel", "void_fraction_centre",
+          "immersed_walls_sdf", "moving_walls", "continuity_solids_flux"})
         c.add_models(m);
     return c;
 }
@@ -72,6 +79,7 @@ v1::Ready CfdSolver::setup(const v1::Setup& setup) {
     o.viscosity = c.viscosity();
     o.gravity = from_proto(c.gravity());
     o.immersed_forcing = parse_forcing(c.immersed_forcing());
+    o.continuity = parse_continuity(c.continuity());
     if (c.boundaries_size() > 0) {
         core::check_input(c.boundaries_size() == 6, "the gas needs 6 boundaries (",
                           "x-, x+, y-, y+, z-, z+), got ", c.boundaries_size());
@@ -135,6 +143,7 @@ void CfdSolver::advance(const v1::Advance& request, node::Progress& progress) {
     const std::int64_t ticks = request.target_tick() - tick_;
     map_particles();
     gas_->set_exchange(coupling_->exchange_beta(), coupling_->exchange_velocity());
+    gas_->set_solids_velocity(coupling_->solids_velocity());
     if (ticks == 0) {
         // The initial state: eps of the first particles, no d(eps)/dt.
         gas_->reset_void_fraction(coupling_->void_fraction());

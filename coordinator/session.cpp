@@ -537,6 +537,9 @@ class Session {
             consumes = {"id", "position", "velocity", "radius"};
             models = {"drag_" + scene_.gas->drag_law,
                       "void_fraction_" + scene_.gas->void_fraction_model};
+            // The default continuity form is every gas node's; another must be named.
+            if (scene_.gas->continuity != config::GasScene{}.continuity)
+                models.push_back("continuity_" + scene_.gas->continuity);
         }
         const auto& caps = hello.capabilities();
         auto has = [](const auto& list, const std::string& name) {
@@ -682,6 +685,7 @@ class Session {
                 c->set_void_fraction_model(gas.void_fraction_model);
                 c->set_void_fraction_floor(gas.void_fraction_floor);
                 c->set_immersed_forcing(gas.immersed_forcing);
+                c->set_continuity(gas.continuity);
                 c->set_fluid_force(scene_.dem.fluid_force == config::FluidForce::fixed
                                        ? v1::FIXED
                                        : v1::PER_SUBSTEP);

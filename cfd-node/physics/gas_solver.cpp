@@ -122,8 +122,10 @@ GasSolver::GasSolver(const GridShape& grid, const GasSolverOptions& options)
     eps_next_ = eps_;
     beta_.assign(n, 0.0);
     vs_.assign(3 * n, 0.0);
+    vsolid_.assign(3 * n, 0.0);
     for (int a = 0; a < 3; ++a) {
         const std::int64_t nf = face_count(a);
+        solids_flux_[a].assign(nf, 0.0);
         u_[a].assign(nf, 0.0);
         ustar_[a].assign(nf, 0.0);
         eps_f_[a].assign(nf, 1.0);
@@ -229,6 +231,16 @@ void GasSolver::set_exchange(const std::vector<double>& beta,
         core::check(std::isfinite(v), "gas solver: particle velocity must be finite, got ", v);
     beta_ = beta;
     vs_ = particle_velocity;
+    dirty_ = true;
+}
+
+void GasSolver::set_solids_velocity(const std::vector<double>& velocity) {
+    core::check(static_cast<std::int64_t>(velocity.size()) == 3 * grid_.count(),
+                "gas solver: solids velocity needs 3 values per cell (", 3 * grid_.count(),
+                "), got ", velocity.size());
+    for (double v : velocity)
+        core::check(std::isfinite(v), "gas solver: solids velocity must be finite, got ", v);
+    vsolid_ = velocity;
     dirty_ = true;
 }
 
@@ -436,6 +448,38 @@ void GasSolver::update_faces(double dt) {
             if (open_[cr] && !open_[cl]) eps_f_[a][f] = eps_next_[cr];
         });
     }
+    if (opt_.continuity == ContinuityForm::solids_flux) {
+        for (int a = 0; a < 3; ++a) {
+            for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
+                double flux = 0;
+                const bool boundary = !periodic_[a] && (idx[a] == 0 || idx[a] == n_[a]);
+                std::int64_t lo[3] = {idx[0], idx[1], idx[2]}, hi[3] = {idx[0], idx[1], idx[2]};
+                lo[a] =
+                    periodic_[a] ? wrap(lo[a] - 1, n_[a]) : std::max<std::int64_t>(lo[a] - 1, 0);
+                if (!periodic_[a]) hi[a] = std::min(hi[a], n_[a] - 1);
+                const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
+                const std::int64_t cr = cell_index(hi[0], hi[1], hi[2]);
+                const auto ax = static_cast<std::size_t>(a);
+                if (kind_[a][f] == FaceKind::alias) return;
+                if (kind_[a][f] == FaceKind::fixed && !boundary) {
+                    flux = (1 - eps_f_[a][f]) * uwall_[a][f];
+                } else if (kind_[a][f] == FaceKind::interior) {
+                    flux = 0.5 * ((1 - eps_next_[cl]) * vsolid_[3 * cl + ax] +
+                                  (1 - eps_next_[cr]) * vsolid_[3 * cr + ax]);
+                } else if (kind_[a][f] == FaceKind::outlet) {
+                    flux = (1 - eps_next_[cl]) * vsolid_[3 * cl + ax];
+                }
+                solids_flux_[a][f] = flux;
+            });
+        }
+        for (int a = 0; a < 3; ++a) {
+            if (!periodic_[a]) continue;
+            for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
+                if (kind_[a][f] == FaceKind::alias)
+                    solids_flux_[a][f] = solids_flux_[a][face_index(a, idx[0], idx[1], idx[2])];
+            });
+        }
+    }
     if (opt_.pressure_preconditioner == PressurePreconditioner::multigrid) {
         cg_mg_.compute(matrix_);
         core::check(cg_mg_.info() == Eigen::Success,
@@ -469,6 +513,26 @@ double GasSolver::divergence(std::int64_t cell, const std::array<std::vector<dou
         div += (eps_f_[a][fp] * u[a][fp] - eps_f_[a][fm] * u[a][fm]) / h_[a];
     }
     return div;
+}
+
+double GasSolver::divergence_of(std::int64_t cell,
+                                const std::array<std::vector<double>, 3>& flux) const {
+    const std::int64_t i = cell % n_[0], j = (cell / n_[0]) % n_[1], k = cell / (n_[0] * n_[1]);
+    double div = 0;
+    for (int a = 0; a < 3; ++a) {
+        std::int64_t hi[3] = {i, j, k};
+        hi[a] += 1;
+        const std::int64_t fm = face_index(a, i, j, k), fp = face_index(a, hi[0], hi[1], hi[2]);
+        div += (flux[a][fp] - flux[a][fm]) / h_[a];
+    }
+    return div;
+}
+
+double GasSolver::eps_rate(std::int64_t cell, double dt, const std::vector<double>& eps_old,
+                           const std::vector<double>& eps_new) const {
+    if (opt_.continuity == ContinuityForm::void_fraction_rate)
+        return (eps_new[cell] - eps_old[cell]) / dt;
+    return divergence_of(cell, solids_flux_);  // d(1 - eps)/dt = -div(s)
 }
 
 int GasSolver::advance(double interval) {
@@ -573,7 +637,7 @@ void GasSolver::step(double dt, const std::vector<double>& eps_old,
     Eigen::VectorXd b(nc), p(nc);
     for (std::int64_t c = 0; c < nc; ++c) {
         p[c] = p_[c];
-        b[c] = -(divergence(c, ustar_) + (eps_new[c] - eps_old[c]) / dt) + pin_rhs_[c];
+        b[c] = -(divergence(c, ustar_) + eps_rate(c, dt, eps_old, eps_new)) + pin_rhs_[c];
     }
     // Cells without an open face keep p = 0 (their row is the identity).
     for (std::int64_t c = 0; c < nc; ++c)
@@ -639,7 +703,7 @@ void GasSolver::step(double dt, const std::vector<double>& eps_old,
     continuity_residual_ = 0;
     for (std::int64_t c = 0; c < nc; ++c) {
         if (!open_[c]) continue;
-        const double r = divergence(c, u_) + (eps_new[c] - eps_old[c]) / dt;
+        const double r = divergence(c, u_) + eps_rate(c, dt, eps_old, eps_new);
         continuity_residual_ = std::max(continuity_residual_, std::abs(r));
     }
 }

@@ -38,6 +38,17 @@
 //     or dt changed); bench/results/gas_solver_latest.md has the cost of both.
 //  3. correction u = u* - (eps_f/A) grad p, so div(eps_f u) + (eps^{n+1} - eps^n)/dt = 0 to the
 //     solver tolerance (continuity_residual()).
+// Continuity (options.continuity): the d(eps)/dt above is
+//  void_fraction_rate (default): (eps^{n+1} - eps^n)/dt from the particles' eps fields, so
+//    div(eps_f u) + d(eps)/dt = 0 holds to the solver tolerance against those fields;
+//  solids_flux: div(s_f) (the particles' continuity, d(1 - eps)/dt = -div(s)), s_f the
+//    particles' volume flux through the face, the mean of (1 - eps) v_solid of the two cells
+//    (set_solids_velocity; a covered face: (1 - eps_f) u_wall, as the gas inside a wall moves
+//    with it; a domain face: its cell's at an outlet, 0 elsewhere). Then gas and particle
+//    volume are conserved together, div(eps_f u + s_f) = 0: a bed moving rigidly with a wall
+//    carries the gas along exactly (u = v, p = 0), which the kernel eps fields, translating
+//    against the central eps_f, do not give near a moving wall. The particles' eps then
+//    follows the solids flux only to the discretisation error.
 // Void fraction: set_void_fraction() gives eps at the end of the next advance(); over its
 // substeps eps moves linearly, and eps_f uses the end value throughout (so the matrix is built
 // once per advance and the continuity holds per substep and over the whole interval).
@@ -104,6 +115,9 @@ enum class BoundaryType { wall, inlet, outlet, periodic };
 // How immersed walls act on the gas (header comment, "Immersed walls").
 enum class ImmersedForcing { sharp, blended };
 
+// The d(eps)/dt of the continuity equation (header comment, "Continuity").
+enum class ContinuityForm { void_fraction_rate, solids_flux };
+
 // The preconditioner of the pressure CG (header comment, step 2). Both give the same p to the
 // tolerance; multigrid is the faster from about 10^3 cells on (bench, per step: 3.5x at 12^3,
 // 7x at 32^3, 15x at 64^3, 89x at 128^3), and as fast below (where it is a direct solve).
@@ -141,6 +155,7 @@ struct GasSolverOptions {
     PressurePreconditioner pressure_preconditioner = PressurePreconditioner::multigrid;
     std::array<BoundaryCondition, 6> boundaries{};  // x-, x+, y-, y+, z-, z+ (default: walls)
     ImmersedForcing immersed_forcing = ImmersedForcing::sharp;
+    ContinuityForm continuity = ContinuityForm::void_fraction_rate;
 };
 
 // A wall inside the grid. velocity(x, t) (m/s); empty: the SDF's own velocity_at(x, t).
@@ -175,6 +190,9 @@ class GasSolver {
     void set_exchange(const std::vector<double>& beta,
                       const std::vector<double>& particle_velocity);
     void set_immersed_walls(std::vector<ImmersedWall> walls);
+    // The particles' volume-weighted velocity per cell (3 per cell, m/s; 0 where none), for
+    // ContinuityForm::solids_flux; constant over advance().
+    void set_solids_velocity(const std::vector<double>& velocity);
 
     double max_dt() const;
     // Advances by `interval` (s) in substeps() equal steps; returns their number.
@@ -213,6 +231,10 @@ class GasSolver {
     void update_faces(double dt);  // face kinds, eps_f, beta_f, v_s,f, alpha, A, matrix
     void step(double dt, const std::vector<double>& eps_old, const std::vector<double>& eps_new);
     double divergence(std::int64_t cell, const std::array<std::vector<double>, 3>& u) const;
+    double divergence_of(std::int64_t cell, const std::array<std::vector<double>, 3>& flux) const;
+    // d(eps)/dt of cell c over a step dt (header, "Continuity").
+    double eps_rate(std::int64_t cell, double dt, const std::vector<double>& eps_old,
+                    const std::vector<double>& eps_new) const;
     void sync_periodic();
     // Calls fn(idx, f) for every face normal to axis a (idx = its (i, j, k), i fastest; f = its
     // index in the face arrays of axis a).
@@ -236,9 +258,9 @@ class GasSolver {
     double time_ = 0;
     int substeps_ = 0;
 
-    std::vector<double> p_, eps_, eps_next_, beta_, vs_;
+    std::vector<double> p_, eps_, eps_next_, beta_, vs_, vsolid_;
     std::array<std::vector<double>, 3> u_, ustar_, eps_f_, beta_f_, vs_f_, alpha_, phi_, uwall_,
-        a_f_;
+        a_f_, solids_flux_;
     std::array<std::vector<FaceKind>, 3> kind_;
     std::vector<ImmersedWall> walls_;
 

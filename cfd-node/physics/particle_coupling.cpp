@@ -76,6 +76,16 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
     for (Eigen::Index q = 0; q < n; ++q)
         volume[q] = sphere_volume(p.radius[q]);
     const std::vector<double> solid = deposit(weights_, volume);
+    // The particles' volume-weighted velocity per cell (the solids flux form of the continuity).
+    {
+        Eigen::Matrix3Xd vv(3, n);
+        for (Eigen::Index q = 0; q < n; ++q)
+            vv.col(q) = volume[q] * p.velocity.col(q);
+        vsolid_ = deposit(weights_, vv);
+        for (std::size_t c = 0; c < cells; ++c)
+            for (std::size_t a = 0; a < 3; ++a)
+                vsolid_[3 * c + a] = solid[c] > 0 ? vsolid_[3 * c + a] / solid[c] : 0.0;
+    }
     const double vc = grid_.cell_volume();
     for (std::size_t c = 0; c < cells; ++c) {
         const double open = alpha_.empty() ? 1.0 : 1.0 - alpha_[c];
@@ -93,6 +103,7 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
                     const auto c = static_cast<std::size_t>(i + n0 * (j + n1 * k));
                     if (alpha_[c] <= 0) continue;
                     double sum = 0, weight = 0;
+                    double v_sum[3] = {0, 0, 0}, v_weight = 0;
                     const std::int64_t at[3] = {i, j, k}, size[3] = {n0, n1, n2};
                     for (int a = 0; a < 3; ++a)
                         for (int s : {-1, 1}) {
@@ -104,9 +115,17 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
                             const double w = 1 - alpha_[nb];
                             sum += w * open_eps[nb];
                             weight += w;
+                            const double wv = solid[nb] > 0 ? w * solid[nb] : 0.0;
+                            for (std::size_t b = 0; b < 3; ++b)
+                                v_sum[b] += wv * vsolid_[3 * nb + b];
+                            v_weight += wv;
                         }
                     if (weight > 0)
                         eps_[c] = (1 - alpha_[c]) * open_eps[c] + alpha_[c] * sum / weight;
+                    // A covered cell holds no particles: its solids move as those beside it.
+                    if (alpha_[c] >= 1 && v_weight > 0)
+                        for (std::size_t b = 0; b < 3; ++b)
+                            vsolid_[3 * c + b] = v_sum[b] / v_weight;
                 }
     }
 

@@ -85,6 +85,9 @@ class ParticleCoupling {
     const std::vector<double>& solid_fraction() const { return alpha_; }
     const std::vector<double>& exchange_beta() const { return beta_; }
     const std::vector<double>& exchange_velocity() const { return v_s_; }
+    // v_solid,c = sum_p w_pc V_p v_p / sum_p w_pc V_p (3 per cell, m/s; 0 where no particles):
+    // for GasSolver::set_solids_velocity (ContinuityForm::solids_flux).
+    const std::vector<double>& solids_velocity() const { return vsolid_; }
     const Eigen::VectorXd& drag_coefficient() const { return gamma_; }
     std::int64_t particles_outside() const { return outside_; }
 
@@ -96,7 +99,7 @@ class ParticleCoupling {
     CouplingSettings settings_;
     std::vector<double> alpha_;
     ParticleCellWeights weights_;
-    std::vector<double> eps_, beta_, v_s_;
+    std::vector<double> eps_, beta_, v_s_, vsolid_;
     Eigen::VectorXd gamma_;
     std::int64_t outside_ = 0;
 };

@@ -126,7 +126,8 @@ struct GasScene {
     std::string void_fraction_model = "kernel";  // gas.void_fraction.model
     double void_fraction_floor = 0.1;
     std::string immersed_forcing = "sharp";
-    std::array<GasBoundary, 6> boundaries{};  // x_min, x_max, y_min, y_max, z_min, z_max
+    std::string continuity = "void_fraction";  // gas.continuity
+    std::array<GasBoundary, 6> boundaries{};   // x_min, x_max, y_min, y_max, z_min, z_max
 };
 
 enum class CouplingOrder { serial, parallel };

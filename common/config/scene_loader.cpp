@@ -1068,6 +1068,7 @@ Scene build_scene(const Tree& tree) {
         gas.void_fraction_model = text("gas.void_fraction.model");
         gas.void_fraction_floor = number("gas.void_fraction.floor");
         gas.immersed_forcing = text("gas.immersed_forcing");
+        gas.continuity = text("gas.continuity");
         gas.boundaries = gas_boundaries(tree, values);
         scene.gas = gas;
     }

@@ -226,6 +226,13 @@ std::vector<KeySpec> make_listed_keys() {
          "How the walls act on the gas (they are immersed in the grid as signed distance "
          "functions): sharp (faces inside a wall take its velocity, ghost values put it at "
          "the wall) or blended (a penalty weighted by each face's solid fraction)."},
+        {"gas.continuity",          T::choice,  "",       "void_fraction", any(),
+         {"void_fraction", "solids_flux"},
+         "The d(eps)/dt of the gas continuity equation: void_fraction (from the particles' "
+         "void fraction at the ends of each step; gas volume conserved against it to the "
+         "solver tolerance) or solids_flux (the divergence of the particles' volume flux: "
+         "gas and particle volume conserved together, so a bed moving with a wall "
+         "carries its gas along exactly; the shoe's walls in the die-filling scenes)."},
 
         {"coupling.interval",       T::integer, "ticks",  "1",             closed(1, 1e6),       {},
          "DEM steps between exchanges with the gas."},

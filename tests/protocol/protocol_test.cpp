@@ -219,6 +219,19 @@ TEST_F(ProtocolTest, NodeLackingACapabilityTheSceneNeedsIsRefusedNamingIt) {
     expect_no_node_left(r);
 }
 
+// gas.continuity: solids_flux is a model a gas node must name (Capabilities.models); the fault
+// node names only the drag and void-fraction models, as a node written before it would.
+TEST_F(ProtocolTest, GasNodeWithoutTheSolidsFluxContinuityIsRefusedNamingTheModel) {
+    std::string text = scene_text(true);
+    text.replace(text.find("gas:\n"), 5, "gas:\n  continuity: solids_flux\n");
+    const auto r = run(write_scene(text), {"--cfd-node", bin("fault_node") + " --role cfd"}, 30s);
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("it does not implement the model 'continuity_solids_flux'"),
+              std::string::npos)
+        << r.log;
+    expect_no_node_left(r);
+}
+
 TEST_F(ProtocolTest, MissingNodeEndsTheRunAtTheHandshakeDeadline) {
     const std::string ep = "ipc://" + (dir_ / "c.sock");
     const auto r = run(write_scene(scene_text(false, "nodes: {launch: external, endpoint: " + ep +

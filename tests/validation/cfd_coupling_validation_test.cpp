@@ -561,22 +561,21 @@ TEST(CouplingMomentumExchange, GasSolverMomentumSourceAgainstParticleSum) {
 }
 
 // A piston (an immersed plane, solid x < x_p(t)) pushing a packed bed at V = 0.2 m/s along a
-// duct open at x+ (outlet, p = 0), periodic across: bed, piston and gas translate together, so
-// the exact solution is u = V everywhere with no slip, hence no drag and p = 0 (no gravity). The
-// piston sweeps 4 cells through the bed's first layers, which is what the shoe's back wall does
-// to the powder in the die-filling scene. It guards the moving wall's consistency with the
-// bed's void fraction: the covered faces carry the open cell's eps (GasSolver), a particle
-// beside the wall puts its volume into the open part of the cells, and a cell the wall covers
-// counts its covered part at its open neighbours' packing (ParticleCoupling). Before those, the
-// cell the piston was closing went from the bed's eps to the floor and then to 1, and the bed had
-// to pass that d(eps)/dt: measured max |p| 2,386 Pa and a slip of 19 V; with them 68 Pa and
-// 0.66 V, which is still not the exact solution (the cell-crossing of the wall and of the
-// kernel-smoothed bed do not balance exactly; docs/architecture.md, known limits).
-// Bounds, from the physics of the case, not from the measurement: the slip stays below V (the
-// gas is carried forward, never left behind or blown ahead at more than the wall's speed), and
-// |p| stays below the Ergun pressure drop of pushing gas through the whole 6 mm bed at a slip
-// of V (superficial eps V): a pressure the wall's motion itself could cause.
-TEST(CoupledMovingWall, PistonPushingAPackedBedMovesTheGasWithIt) {
+// duct open at x+ (outlet, p = 0), periodic across, no gravity: bed, piston and gas translate
+// together, so the exact solution is u = V everywhere with no slip, hence no drag and p = 0.
+// The piston sweeps 4 cells through the bed's first layers, as the shoe's back wall does to the
+// powder in the die-filling scene. The gas starts at rest; the first interval (accelerating it
+// to V) is left out of the measures.
+struct PistonRun {
+    double max_p = 0;     // Pa, over the intervals after the first
+    double max_slip = 0;  // m/s, |u_x - V| in the bed's open cells
+};
+
+constexpr double kPistonSpeed = 0.2;  // m/s
+constexpr double kBedRadius = 0.1e-3;
+constexpr int kBedLayers = 30;
+
+PistonRun piston_through_bed(cfd::ContinuityForm form) {
     GridShape grid;
     grid.cells[0] = 40;
     grid.cells[1] = 2;
@@ -585,11 +584,13 @@ TEST(CoupledMovingWall, PistonPushingAPackedBedMovesTheGasWithIt) {
     cfd::GasSolverOptions o;
     o.density = 1.2;
     o.viscosity = 1.8e-5;
+    o.gravity = Vec3::Zero();
+    o.continuity = form;
     o.boundaries[1] = cfd::BoundaryCondition::outlet(0.0);
     o.boundaries[2] = o.boundaries[3] = cfd::BoundaryCondition::periodic();
     o.boundaries[4] = o.boundaries[5] = cfd::BoundaryCondition::periodic();
     cfd::GasSolver gas(grid, o);
-    const double speed = 0.2, x0 = 2.1e-3, dt = 1e-4;
+    const double speed = kPistonSpeed, x0 = 2.1e-3, dt = 1e-4;
     auto piston = [&] {
         std::vector<cfd::ImmersedWall> walls;
         walls.emplace_back(
@@ -601,9 +602,9 @@ TEST(CoupledMovingWall, PistonPushingAPackedBedMovesTheGasWithIt) {
     const std::vector<cfd::ImmersedWall> walls = piston();
     // Simple cubic lattice of 0.2 mm spheres touching (eps = 1 - pi/6 = 0.48), 5 x 5 across the
     // 1 mm duct, 30 layers (6 mm) in front of the piston.
-    const double r = 0.1e-3;
+    const double r = kBedRadius;
     cfd::ParticleSample bed;
-    const int layers = 30, across = 5, n = layers * across * across;
+    const int across = 5, n = kBedLayers * across * across;
     bed.position.resize(3, n);
     bed.velocity = Eigen::Matrix3Xd::Zero(3, n);
     bed.velocity.row(0).setConstant(speed);
@@ -611,9 +612,8 @@ TEST(CoupledMovingWall, PistonPushingAPackedBedMovesTheGasWithIt) {
     for (int q = 0; q < n; ++q)
         bed.position.col(q) = Vec3(x0 + r + 2 * r * (q / (across * across)),
                                    r + 2 * r * (q % across), r + 2 * r * ((q / across) % across));
-    cfd::CouplingSettings settings;
-    cfd::ParticleCoupling coupling(grid, settings);
-    double worst_p = 0, worst_slip = 0;
+    cfd::ParticleCoupling coupling(grid, cfd::CouplingSettings{});
+    PistonRun run;
     const int intervals = 100;  // 2 mm: the piston face crosses 4 cells
     for (int s = 0; s <= intervals; ++s) {
         const double t = s * dt;
@@ -623,32 +623,63 @@ TEST(CoupledMovingWall, PistonPushingAPackedBedMovesTheGasWithIt) {
         coupling.set_solid_fraction(cfd::cell_solid_fraction(grid, walls, t));
         coupling.map_particles(now, gas.velocity());
         gas.set_exchange(coupling.exchange_beta(), coupling.exchange_velocity());
+        gas.set_solids_velocity(coupling.solids_velocity());
         if (s == 0) {
             gas.reset_void_fraction(coupling.void_fraction());
             continue;
         }
         gas.set_void_fraction(coupling.void_fraction());
         gas.advance(dt);  // from t - dt: the walls where they were then, eps reaching t's
+        if (s == 1) continue;
         for (double p : gas.pressure())
-            worst_p = std::max(worst_p, std::abs(p));
-        // Slip in the bed's cells that are open (x from the piston's face + 1 cell to the
-        // bed's front - 1 cell).
+            run.max_p = std::max(run.max_p, std::abs(p));
+        // The bed's open cells: x from the piston's face + 1 cell to the bed's front - 1 cell.
         const std::vector<double> u = gas.velocity();
-        const double lo = x0 + speed * t + 0.5e-3, hi = x0 + speed * t + 2 * r * layers - 0.5e-3;
+        const double lo = x0 + speed * t + 0.5e-3;
+        const double hi = x0 + speed * t + 2 * r * kBedLayers - 0.5e-3;
         for (std::int64_t c = 0; c < grid.count(); ++c) {
             const double x = (static_cast<double>(c % 40) + 0.5) * 0.5e-3;
             if (x > lo && x < hi)
-                worst_slip =
-                    std::max(worst_slip, std::abs(u[3 * static_cast<std::size_t>(c)] - speed));
+                run.max_slip =
+                    std::max(run.max_slip, std::abs(u[3 * static_cast<std::size_t>(c)] - speed));
         }
     }
-    std::cout << "piston through a bed: max |p| " << worst_p << " Pa, max slip in the bed "
-              << worst_slip / speed << " V over " << intervals * dt * speed * 1e3 << " mm\n";
-    const double eps = 1 - std::numbers::pi / 6, d = 2 * r;
-    const double ergun = ergun_gradient(eps, eps * speed, d, 1.2, 1.8e-5) * 2 * r * layers;
+    std::cout << (form == cfd::ContinuityForm::solids_flux ? "solids_flux" : "void_fraction")
+              << " continuity, piston through a bed: max |p| " << run.max_p
+              << " Pa, max slip in the bed " << run.max_slip / speed << " V over "
+              << intervals * dt * speed * 1e3 << " mm\n";
+    return run;
+}
+
+// gas.continuity = void_fraction (the default): d(eps)/dt from the particles' eps fields. This
+// guards the moving wall's consistency with the bed's void fraction: the covered faces carry the
+// open cell's eps (GasSolver), a particle beside the wall puts its volume into the open part of
+// the cells, and a cell the wall covers counts its covered part at its open neighbours' packing
+// (ParticleCoupling). Before those, the cell the piston was closing went from the bed's eps to
+// the floor and then to 1, and the bed had to pass that d(eps)/dt: 2,386 Pa and a slip of 19 V
+// (measured). It is still not exact: the kernel eps of the layered bed beside the wall,
+// translating, does not match the solver's central eps_f fluxes (docs/architecture.md).
+// Bounds, from the physics of the case: the slip stays below V (the gas is carried forward,
+// never left behind or blown ahead faster than the wall), and |p| below the Ergun pressure drop
+// of pushing gas through the whole 6 mm bed at a slip of V (superficial eps V).
+TEST(CoupledMovingWall, PistonPushingAPackedBedMovesTheGasWithIt) {
+    const PistonRun run = piston_through_bed(cfd::ContinuityForm::void_fraction_rate);
+    const double eps = 1 - std::numbers::pi / 6, d = 2 * kBedRadius;
+    const double ergun = ergun_gradient(eps, eps * kPistonSpeed, d, 1.2, 1.8e-5) * d * kBedLayers;
     std::cout << "  bound: Ergun pressure drop of the bed at a slip of V " << ergun << " Pa\n";
-    EXPECT_LE(worst_p, ergun);
-    EXPECT_LE(worst_slip, speed);
+    EXPECT_LE(run.max_p, ergun);
+    EXPECT_LE(run.max_slip, kPistonSpeed);
+}
+
+// gas.continuity = solids_flux: d(eps)/dt = -div of the particles' volume flux, so the solve
+// conserves gas and particle volume together and the rigid translation is its exact solution:
+// u = V and p = 0 to the pressure solver's tolerance (1e-10 relative; the bounds, 1e-6 Pa
+// against the void_fraction form's tens of Pa and 1e-9 V, leave margin for the per-step
+// re-evaluation of the walls, as in GasSolverImmersedWalls.MovingPistonPushesTheGasOut).
+TEST(CoupledMovingWall, SolidsFluxContinuityMovesTheGasWithTheBedExactly) {
+    const PistonRun run = piston_through_bed(cfd::ContinuityForm::solids_flux);
+    EXPECT_LE(run.max_p, 1e-6);
+    EXPECT_LE(run.max_slip, 1e-9 * kPistonSpeed);
 }
 
 #else  // GRANAIR_COUPLING_FLUIDIZATION: test 4 only (a separate executable, see CMakeLists)

@@ -259,6 +259,7 @@ TEST(SceneLoader, SchemaDefaultsAgreeWithSceneStructDefaults) {
     EXPECT_EQ(with_gas.gas->void_fraction_model, GasScene{}.void_fraction_model);
     EXPECT_EQ(with_gas.gas->void_fraction_floor, GasScene{}.void_fraction_floor);
     EXPECT_EQ(with_gas.gas->immersed_forcing, GasScene{}.immersed_forcing);
+    EXPECT_EQ(with_gas.gas->continuity, "void_fraction");
     for (const GasBoundary& b : with_gas.gas->boundaries) {
         EXPECT_EQ(b.type, GasBoundary{}.type);
         EXPECT_EQ(b.speed, GasBoundary{}.speed);
@@ -273,6 +274,7 @@ TEST(SceneLoader, GasModelsAndBoundariesLoad) {
                                      "  dt: 5.0e-5\n  drag: di_felice\n"
                                      "  void_fraction: {model: centre, floor: 0.3}\n"
                                      "  immersed_forcing: blended\n"
+                                     "  continuity: solids_flux\n"
                                      "  boundaries:\n"
                                      "    x_min: {type: periodic}\n    x_max: {type: periodic}\n"
                                      "    z_min: {type: inlet, speed: 0.66, profile: parabolic}\n"
@@ -283,6 +285,7 @@ TEST(SceneLoader, GasModelsAndBoundariesLoad) {
     EXPECT_EQ(gas.void_fraction_model, "centre");
     EXPECT_DOUBLE_EQ(gas.void_fraction_floor, 0.3);
     EXPECT_EQ(gas.immersed_forcing, "blended");
+    EXPECT_EQ(gas.continuity, "solids_flux");
     EXPECT_EQ(gas.boundaries[0].type, GasBoundaryType::periodic);
     EXPECT_EQ(gas.boundaries[1].type, GasBoundaryType::periodic);
     EXPECT_EQ(gas.boundaries[2].type, GasBoundaryType::wall);
