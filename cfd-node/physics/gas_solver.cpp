@@ -504,28 +504,12 @@ void GasSolver::sync_periodic() {
 }
 
 double GasSolver::divergence(std::int64_t cell, const std::array<std::vector<double>, 3>& u) const {
-    const std::int64_t i = cell % n_[0], j = (cell / n_[0]) % n_[1], k = cell / (n_[0] * n_[1]);
-    double div = 0;
-    for (int a = 0; a < 3; ++a) {
-        std::int64_t hi[3] = {i, j, k};
-        hi[a] += 1;
-        const std::int64_t fm = face_index(a, i, j, k), fp = face_index(a, hi[0], hi[1], hi[2]);
-        div += (eps_f_[a][fp] * u[a][fp] - eps_f_[a][fm] * u[a][fm]) / h_[a];
-    }
-    return div;
+    return face_divergence(cell, [&](int a, std::int64_t f) { return eps_f_[a][f] * u[a][f]; });
 }
 
 double GasSolver::divergence_of(std::int64_t cell,
                                 const std::array<std::vector<double>, 3>& flux) const {
-    const std::int64_t i = cell % n_[0], j = (cell / n_[0]) % n_[1], k = cell / (n_[0] * n_[1]);
-    double div = 0;
-    for (int a = 0; a < 3; ++a) {
-        std::int64_t hi[3] = {i, j, k};
-        hi[a] += 1;
-        const std::int64_t fm = face_index(a, i, j, k), fp = face_index(a, hi[0], hi[1], hi[2]);
-        div += (flux[a][fp] - flux[a][fm]) / h_[a];
-    }
-    return div;
+    return face_divergence(cell, [&](int a, std::int64_t f) { return flux[a][f]; });
 }
 
 double GasSolver::eps_rate(std::int64_t cell, double dt, const std::vector<double>& eps_old,

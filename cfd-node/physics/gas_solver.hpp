@@ -232,6 +232,19 @@ class GasSolver {
     void step(double dt, const std::vector<double>& eps_old, const std::vector<double>& eps_new);
     double divergence(std::int64_t cell, const std::array<std::vector<double>, 3>& u) const;
     double divergence_of(std::int64_t cell, const std::array<std::vector<double>, 3>& flux) const;
+    // sum over the cell's faces of flux(axis, face) out of it, over h: the divergence.
+    template <class Flux>
+    double face_divergence(std::int64_t cell, Flux&& flux) const {
+        const std::int64_t i = cell % n_[0], j = (cell / n_[0]) % n_[1], k = cell / (n_[0] * n_[1]);
+        double div = 0;
+        for (int a = 0; a < 3; ++a) {
+            std::int64_t hi[3] = {i, j, k};
+            hi[a] += 1;
+            div += (flux(a, face_index(a, hi[0], hi[1], hi[2])) - flux(a, face_index(a, i, j, k))) /
+                   h_[a];
+        }
+        return div;
+    }
     // d(eps)/dt of cell c over a step dt (header, "Continuity").
     double eps_rate(std::int64_t cell, double dt, const std::vector<double>& eps_old,
                     const std::vector<double>& eps_new) const;
