@@ -104,6 +104,7 @@ v1::Ready CfdSolver::setup(const v1::Setup& setup) {
     if (c.void_fraction_floor() > 0) s.void_fraction_floor = c.void_fraction_floor();
     s.gas_density = c.density();
     s.gas_viscosity = c.viscosity();
+    s.solids_velocity = o.continuity == ContinuityForm::solids_flux;
     coupling_ = std::make_unique<ParticleCoupling>(grid, s);
     fixed_force_ = c.fluid_force() == v1::FIXED;
     dem_dt_ = setup.schedule().dem_dt_s();
@@ -143,7 +144,8 @@ void CfdSolver::advance(const v1::Advance& request, node::Progress& progress) {
     const std::int64_t ticks = request.target_tick() - tick_;
     map_particles();
     gas_->set_exchange(coupling_->exchange_beta(), coupling_->exchange_velocity());
-    gas_->set_solids_velocity(coupling_->solids_velocity());
+    if (!coupling_->solids_velocity().empty())
+        gas_->set_solids_velocity(coupling_->solids_velocity());
     if (ticks == 0) {
         // The initial state: eps of the first particles, no d(eps)/dt.
         gas_->reset_void_fraction(coupling_->void_fraction());

@@ -286,7 +286,6 @@ void GasSolver::update_faces(double dt) {
     const double t = time_;
     for (int a = 0; a < 3; ++a) {
         for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
-            const std::int64_t i = idx[0], j = idx[1], k = idx[2];
             FaceKind kind = FaceKind::interior;
             double fixed = 0;  // the normal velocity of a fixed boundary face (an inlet's flux)
             if (periodic_[a] && idx[a] == n_[a]) {
@@ -304,18 +303,7 @@ void GasSolver::update_faces(double dt) {
                     }
                 }
             }
-            // The two cells beside the face (one for a boundary face).
-            std::int64_t lo[3] = {i, j, k}, hi[3] = {i, j, k};
-            lo[a] -= 1;
-            if (periodic_[a]) {
-                lo[a] = wrap(lo[a], n_[a]);
-                hi[a] = wrap(hi[a], n_[a]);
-            } else {
-                if (lo[a] < 0) lo[a] = hi[a];
-                if (hi[a] >= n_[a]) hi[a] = lo[a];
-            }
-            const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
-            const std::int64_t cr = cell_index(hi[0], hi[1], hi[2]);
+            const auto [cl, cr] = cells_beside(a, idx);
             eps_f_[a][f] = 0.5 * (eps_next_[cl] + eps_next_[cr]);
             beta_f_[a][f] = 0.5 * (beta_[cl] + beta_[cr]);
             // beta-weighted, so that beta_f v_s,f is the mean of beta v_s: the force
@@ -436,49 +424,30 @@ void GasSolver::update_faces(double dt) {
     // open cell, so eps_f is that cell's gas fraction. The mean with the wall's inside (eps 1,
     // no particles there) would make a wall moving through a packed bed push or draw
     // (1 - eps) / 2 times too much gas there, which the bed can only pass at a large pressure.
+    // Then the solids flux of ContinuityForm::solids_flux (header, "Continuity"); an alias
+    // face takes its periodic twin's (face_index maps it there).
+    const bool solids_flux = opt_.continuity == ContinuityForm::solids_flux;
     for (int a = 0; a < 3; ++a) {
         for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
-            if (kind_[a][f] != FaceKind::fixed || alpha_[a][f] <= 0) return;
-            if (!periodic_[a] && (idx[a] == 0 || idx[a] == n_[a])) return;
-            std::int64_t lo[3] = {idx[0], idx[1], idx[2]};
-            lo[a] = periodic_[a] ? wrap(lo[a] - 1, n_[a]) : lo[a] - 1;
-            const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
-            const std::int64_t cr = cell_index(idx[0], idx[1], idx[2]);
-            if (open_[cl] && !open_[cr]) eps_f_[a][f] = eps_next_[cl];
-            if (open_[cr] && !open_[cl]) eps_f_[a][f] = eps_next_[cr];
+            const bool boundary = !periodic_[a] && (idx[a] == 0 || idx[a] == n_[a]);
+            const auto [cl, cr] = cells_beside(a, idx);
+            if (kind_[a][f] == FaceKind::fixed && alpha_[a][f] > 0 && !boundary) {
+                if (open_[cl] && !open_[cr]) eps_f_[a][f] = eps_next_[cl];
+                if (open_[cr] && !open_[cl]) eps_f_[a][f] = eps_next_[cr];
+            }
+            if (!solids_flux) return;
+            const std::int64_t g = face_index(a, idx[0], idx[1], idx[2]);
+            const auto ax = static_cast<std::size_t>(a);
+            double flux = 0;
+            if (kind_[a][g] == FaceKind::fixed && !boundary)
+                flux = (1 - eps_f_[a][g]) * uwall_[a][g];
+            else if (kind_[a][g] == FaceKind::interior)
+                flux = 0.5 * ((1 - eps_next_[cl]) * vsolid_[3 * cl + ax] +
+                              (1 - eps_next_[cr]) * vsolid_[3 * cr + ax]);
+            else if (kind_[a][g] == FaceKind::outlet)
+                flux = (1 - eps_next_[cl]) * vsolid_[3 * cl + ax];
+            solids_flux_[a][f] = flux;
         });
-    }
-    if (opt_.continuity == ContinuityForm::solids_flux) {
-        for (int a = 0; a < 3; ++a) {
-            for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
-                double flux = 0;
-                const bool boundary = !periodic_[a] && (idx[a] == 0 || idx[a] == n_[a]);
-                std::int64_t lo[3] = {idx[0], idx[1], idx[2]}, hi[3] = {idx[0], idx[1], idx[2]};
-                lo[a] =
-                    periodic_[a] ? wrap(lo[a] - 1, n_[a]) : std::max<std::int64_t>(lo[a] - 1, 0);
-                if (!periodic_[a]) hi[a] = std::min(hi[a], n_[a] - 1);
-                const std::int64_t cl = cell_index(lo[0], lo[1], lo[2]);
-                const std::int64_t cr = cell_index(hi[0], hi[1], hi[2]);
-                const auto ax = static_cast<std::size_t>(a);
-                if (kind_[a][f] == FaceKind::alias) return;
-                if (kind_[a][f] == FaceKind::fixed && !boundary) {
-                    flux = (1 - eps_f_[a][f]) * uwall_[a][f];
-                } else if (kind_[a][f] == FaceKind::interior) {
-                    flux = 0.5 * ((1 - eps_next_[cl]) * vsolid_[3 * cl + ax] +
-                                  (1 - eps_next_[cr]) * vsolid_[3 * cr + ax]);
-                } else if (kind_[a][f] == FaceKind::outlet) {
-                    flux = (1 - eps_next_[cl]) * vsolid_[3 * cl + ax];
-                }
-                solids_flux_[a][f] = flux;
-            });
-        }
-        for (int a = 0; a < 3; ++a) {
-            if (!periodic_[a]) continue;
-            for_each_face(a, [&](const std::int64_t* idx, std::int64_t f) {
-                if (kind_[a][f] == FaceKind::alias)
-                    solids_flux_[a][f] = solids_flux_[a][face_index(a, idx[0], idx[1], idx[2])];
-            });
-        }
     }
     if (opt_.pressure_preconditioner == PressurePreconditioner::multigrid) {
         cg_mg_.compute(matrix_);
@@ -491,6 +460,19 @@ void GasSolver::update_faces(double dt) {
     }
     matrix_dt_ = dt;
     dirty_ = !walls_.empty();  // walls may move: re-evaluate their SDF every advance
+}
+
+std::array<std::int64_t, 2> GasSolver::cells_beside(int a, const std::int64_t* idx) const {
+    std::int64_t lo[3] = {idx[0], idx[1], idx[2]}, hi[3] = {idx[0], idx[1], idx[2]};
+    lo[a] -= 1;
+    if (periodic_[a]) {
+        lo[a] = wrap(lo[a], n_[a]);
+        hi[a] = wrap(hi[a], n_[a]);
+    } else {
+        if (lo[a] < 0) lo[a] = hi[a];
+        if (hi[a] >= n_[a]) hi[a] = lo[a];
+    }
+    return {cell_index(lo[0], lo[1], lo[2]), cell_index(hi[0], hi[1], hi[2])};
 }
 
 void GasSolver::sync_periodic() {

@@ -248,6 +248,9 @@ class GasSolver {
     // d(eps)/dt of cell c over a step dt (header, "Continuity").
     double eps_rate(std::int64_t cell, double dt, const std::vector<double>& eps_old,
                     const std::vector<double>& eps_new) const;
+    // The two cells beside face idx of axis a (the same cell twice for a boundary face; across
+    // the wrap on a periodic axis).
+    std::array<std::int64_t, 2> cells_beside(int a, const std::int64_t* idx) const;
     void sync_periodic();
     // Calls fn(idx, f) for every face normal to axis a (idx = its (i, j, k), i fastest; f = its
     // index in the face arrays of axis a).

@@ -77,7 +77,8 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
         volume[q] = sphere_volume(p.radius[q]);
     const std::vector<double> solid = deposit(weights_, volume);
     // The particles' volume-weighted velocity per cell (the solids flux form of the continuity).
-    {
+    vsolid_.clear();
+    if (settings_.solids_velocity) {
         Eigen::Matrix3Xd vv(3, n);
         for (Eigen::Index q = 0; q < n; ++q)
             vv.col(q) = volume[q] * p.velocity.col(q);
@@ -115,6 +116,7 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
                             const double w = 1 - alpha_[nb];
                             sum += w * open_eps[nb];
                             weight += w;
+                            if (vsolid_.empty()) continue;
                             const double wv = solid[nb] > 0 ? w * solid[nb] : 0.0;
                             for (std::size_t b = 0; b < 3; ++b)
                                 v_sum[b] += wv * vsolid_[3 * nb + b];

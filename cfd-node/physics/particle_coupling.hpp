@@ -55,6 +55,7 @@ struct CouplingSettings {
     double void_fraction_floor = 0.1;  // in (0, 1): eps never below it (overfilled cells)
     double gas_density = 1.2;          // kg/m^3
     double gas_viscosity = 1.8e-5;     // Pa s
+    bool solids_velocity = false;      // compute solids_velocity() (ContinuityForm::solids_flux)
 };
 
 // The particles as the coupling needs them (3 x N positions in m, velocities in m/s; N radii).
@@ -85,8 +86,9 @@ class ParticleCoupling {
     const std::vector<double>& solid_fraction() const { return alpha_; }
     const std::vector<double>& exchange_beta() const { return beta_; }
     const std::vector<double>& exchange_velocity() const { return v_s_; }
-    // v_solid,c = sum_p w_pc V_p v_p / sum_p w_pc V_p (3 per cell, m/s; 0 where no particles):
-    // for GasSolver::set_solids_velocity (ContinuityForm::solids_flux).
+    // v_solid,c = sum_p w_pc V_p v_p / sum_p w_pc V_p (3 per cell, m/s; 0 where no particles;
+    // in a covered cell that of its open neighbours): for GasSolver::set_solids_velocity
+    // (ContinuityForm::solids_flux). Empty unless settings.solids_velocity.
     const std::vector<double>& solids_velocity() const { return vsolid_; }
     const Eigen::VectorXd& drag_coefficient() const { return gamma_; }
     std::int64_t particles_outside() const { return outside_; }

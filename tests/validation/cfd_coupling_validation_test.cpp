@@ -612,7 +612,9 @@ PistonRun piston_through_bed(cfd::ContinuityForm form) {
     for (int q = 0; q < n; ++q)
         bed.position.col(q) = Vec3(x0 + r + 2 * r * (q / (across * across)),
                                    r + 2 * r * (q % across), r + 2 * r * ((q / across) % across));
-    cfd::ParticleCoupling coupling(grid, cfd::CouplingSettings{});
+    cfd::CouplingSettings settings;
+    settings.solids_velocity = form == cfd::ContinuityForm::solids_flux;
+    cfd::ParticleCoupling coupling(grid, settings);
     PistonRun run;
     const int intervals = 100;  // 2 mm: the piston face crosses 4 cells
     for (int s = 0; s <= intervals; ++s) {
@@ -623,7 +625,8 @@ PistonRun piston_through_bed(cfd::ContinuityForm form) {
         coupling.set_solid_fraction(cfd::cell_solid_fraction(grid, walls, t));
         coupling.map_particles(now, gas.velocity());
         gas.set_exchange(coupling.exchange_beta(), coupling.exchange_velocity());
-        gas.set_solids_velocity(coupling.solids_velocity());
+        if (form == cfd::ContinuityForm::solids_flux)
+            gas.set_solids_velocity(coupling.solids_velocity());
         if (s == 0) {
             gas.reset_void_fraction(coupling.void_fraction());
             continue;
