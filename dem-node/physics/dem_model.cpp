@@ -21,24 +21,10 @@ bool is_at_rest(const geometry::Motion& motion) {
                        [](const geometry::VelocityKnot& k) { return k.velocity.isZero(0.0); });
 }
 
-// Interleaves the low 21 bits of x, y and z: x0 y0 z0 x1 y1 z1 ... (the Morton code).
-std::uint64_t spread_bits(std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-}
-std::uint64_t morton3(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
-    return spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
-}
-
 // Ranges of slots per thread in the force and kick passes (see the constructor). More ranges,
 // claimed dynamically, would let a fast thread take more of them, but on the 20k pour 4 per
-// thread ran 1.3x slower than 1: the forces deferred across the extra range boundaries (in
-// Morton order many neighbours sit in another range) and the kick of ranges whose forces
+// thread ran 1.3x slower than 1: the forces deferred across the extra range boundaries (then in
+// Morton order, many neighbours sat in another range) and the kick of ranges whose forces
 // another core summed cost more than the balance saved.
 constexpr int kRangesPerThread = 1;
 
@@ -180,8 +166,7 @@ struct DemModel::Impl {
     // the work it held, and its share of the work.
     std::vector<double> busy, range_work, share;
     std::vector<std::int64_t> cell_of;
-    std::vector<std::uint64_t> key;
-    std::vector<std::int32_t> order, order_tmp;
+    std::vector<std::int32_t> order;
     std::vector<std::uint64_t> ids;
     Eigen::Matrix3Xd scratch3;
     Eigen::VectorXd scratch1;
@@ -316,8 +301,6 @@ void DemModel::rebuild_neighbors(double wall_time) {
     const double cells_wanted =
         (extent.x() / cell + 1) * (extent.y() / cell + 1) * (extent.z() / cell + 1);
     if (cells_wanted > budget) cell *= std::cbrt(cells_wanted / budget);
-    // Morton codes hold 21 bits per axis.
-    cell = std::max(cell, extent.maxCoeff() / static_cast<double>((1 << 21) - 2));
     std::int64_t dims[3];
     for (int a = 0; a < 3; ++a)
         dims[a] = static_cast<std::int64_t>(extent[a] / cell) + 1;
@@ -328,53 +311,46 @@ void DemModel::rebuild_neighbors(double wall_time) {
         return std::clamp<std::int64_t>(c, 0, dims[a] - 1);
     };
 
-    // The new slot order: particles sorted by the Morton (Z-order) code of their cell, so that
-    // the particles of a cell are contiguous and nearby cells are near in memory at every scale.
-    // (Row-major cell order would put the cells above a particle a whole layer away: at 1e6
-    // particles, megabytes, out of cache.) LSD radix sort, 11 bits per pass: O(N).
+    // The new slot order: particles sorted by cell, the cells in row-major order with the axis
+    // of the fewest cells varying fastest and that of the most slowest. The pair loop then sweeps
+    // the domain along its longest axis, and the partners of a particle lie within one layer of
+    // cells across the two shorter axes ahead of it, a window of slots that moves forward with
+    // the sweep (hardware prefetch follows it). For the 1e6 pour (300 x 300 x 10 cells) that is
+    // ~4,500 particles, under 1 MB of particle data. A Morton (Z-order) curve, used before, put
+    // some partners N/2 slots away across its coarse block boundaries: at 1e6 those pairs
+    // missed every cache (10-15 % slower at 1e5-1e6).
     Impl& w = *impl_;
-    int bits = 1;
-    while ((std::int64_t{1} << bits) < std::max({dims[0], dims[1], dims[2]}))
-        ++bits;
+    std::int64_t stride[3];
+    {
+        int axes[3] = {0, 1, 2};
+        std::stable_sort(axes, axes + 3, [&](int a, int b) { return dims[a] < dims[b]; });
+        stride[axes[0]] = 1;
+        stride[axes[1]] = dims[axes[0]];
+        stride[axes[2]] = dims[axes[0]] * dims[axes[1]];
+    }
     w.cell_of.resize(static_cast<std::size_t>(n));
-    w.key.resize(static_cast<std::size_t>(n));
     w.order.resize(static_cast<std::size_t>(n));
-    w.order_tmp.resize(static_cast<std::size_t>(n));
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (std::int32_t s = 0; s < n; ++s) {
         const std::int64_t cx = cell_coord(position_(0, s), 0), cy = cell_coord(position_(1, s), 1),
                            cz = cell_coord(position_(2, s), 2);
-        w.cell_of[s] = cx + dims[0] * (cy + dims[1] * cz);
-        w.key[s] = morton3(static_cast<std::uint64_t>(cx), static_cast<std::uint64_t>(cy),
-                           static_cast<std::uint64_t>(cz));
-        w.order[s] = s;
+        w.cell_of[s] = cx * stride[0] + cy * stride[1] + cz * stride[2];
     }
-    constexpr int kDigit = 11;
-    for (int shift = 0; shift < 3 * bits; shift += kDigit) {
-        std::array<std::int32_t, (1 << kDigit) + 1> count{};
-        for (std::int32_t s = 0; s < n; ++s)
-            ++count[((w.key[w.order[s]] >> shift) & ((1 << kDigit) - 1)) + 1];
-        for (std::size_t d = 1; d < count.size(); ++d)
-            count[d] += count[d - 1];
-        for (std::int32_t s = 0; s < n; ++s) {
-            const std::int32_t o = w.order[s];
-            w.order_tmp[count[(w.key[o] >> shift) & ((1 << kDigit) - 1)]++] = o;
-        }
-        w.order.swap(w.order_tmp);
-    }
-    std::vector<std::int32_t>& order = w.order;  // new slot -> old slot
-    // Each cell's slots [cell_begin, cell_end).
     cell_begin_.assign(static_cast<std::size_t>(cell_count), 0);
     cell_end_.assign(static_cast<std::size_t>(cell_count), 0);
-    for (std::int32_t s = 0; s < n;) {
-        const std::int64_t c = w.cell_of[order[s]];
-        std::int32_t e = s + 1;
-        while (e < n && w.cell_of[order[e]] == c)
-            ++e;
-        cell_begin_[c] = s;
-        cell_end_[c] = e;
-        s = e;
+    // Counting sort by cell (stable: within a cell the old order stays), O(N + cells);
+    // [cell_begin, cell_end) are each cell's slots.
+    for (std::int32_t s = 0; s < n; ++s)
+        ++cell_end_[w.cell_of[s]];
+    std::int32_t filled = 0;
+    for (std::int64_t c = 0; c < cell_count; ++c) {
+        cell_begin_[c] = filled;
+        filled += cell_end_[c];
+        cell_end_[c] = cell_begin_[c];
     }
+    for (std::int32_t s = 0; s < n; ++s)
+        w.order[cell_end_[w.cell_of[s]]++] = s;
+    std::vector<std::int32_t>& order = w.order;  // new slot -> old slot
 
     // Permute every per-slot array (into the scratch, which then holds the old storage).
     auto permute3 = [&](Eigen::Matrix3Xd& m) {
@@ -462,7 +438,8 @@ void DemModel::rebuild_neighbors(double wall_time) {
                     for (std::int64_t dx = -1; dx <= 1; ++dx) {
                         const std::int64_t x = c[0] + dx;
                         if (x < 0 || x >= dims[0]) continue;
-                        const std::int64_t cell_index = x + dims[0] * (y + dims[1] * z);
+                        const std::int64_t cell_index =
+                            x * stride[0] + y * stride[1] + z * stride[2];
                         const std::int32_t end = cell_end_[cell_index];
                         for (std::int32_t j = std::max(cell_begin_[cell_index], i + 1); j < end;
                              ++j) {
@@ -704,8 +681,20 @@ void DemModel::compute_forces(double wall_time, bool init) {
             TangentialHistory* __restrict hist = pair_history_.data();
             const double mono_sqrt_m = mono_sqrt_m_eff_;
             // Gathers the batch's inputs, runs the law, scatters forces, torques and histories.
+            // The partner's velocity, spin, force, torque and the pair's history are read only
+            // for touching pairs, too sparsely for the hardware prefetcher: fetch them
+            // kPrefetchAhead contacts ahead (at 1e5 particles 12 % faster; no cost in cache).
+            constexpr int kPrefetchAhead = 8;
             const auto flush = [&](int m) {
                 for (int c = 0; c < m; ++c) {
+                    if (c + kPrefetchAhead < m) {
+                        const std::int32_t jp = b.j[c + kPrefetchAhead];
+                        __builtin_prefetch(hist + b.k[c + kPrefetchAhead]);
+                        __builtin_prefetch(vel + 3 * jp);
+                        __builtin_prefetch(omega + 3 * jp);
+                        __builtin_prefetch(frc + 3 * jp, 1);
+                        __builtin_prefetch(trq + 3 * jp, 1);
+                    }
                     const std::int32_t i = b.i[c], j = b.j[c];
                     const double ri = rad[i], rj = rad[j];
                     const TangentialHistory& h = hist[b.k[c]];
@@ -746,8 +735,38 @@ void DemModel::compute_forces(double wall_time, bool init) {
                     }
                 }
             };
+            // Particle-wall contacts of slot i against its candidate walls.
+            const std::int32_t* __restrict wall_rows = wall_row_start_.data();
+            const auto walls_of = [&](std::int32_t i) {
+                const Vec3 xi(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+                const double ri = rad[i];
+                for (std::int32_t k = wall_rows[i]; k < wall_rows[i + 1]; ++k) {
+                    const std::int32_t w = wall_candidate_[k];
+                    // Cheap test first: only a touching particle needs the normal and velocity.
+                    const double phi = wall_sdf_[w].distance(xi, wall_time);
+                    if (phi >= ri) {
+                        if (!wall_history_[k].displacement.isZero(0.0))
+                            wall_history_[k].displacement.setZero();
+                        continue;
+                    }
+                    ++wall_contacts;
+                    const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
+                    const ContactGeometry geo =
+                        sphere_wall_geometry(ri, sample.distance, sample.gradient);
+                    const RelativeMotion motion = RelativeMotion::against_wall(
+                        Vec3(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]),
+                        Vec3(omega[3 * i], omega[3 * i + 1], omega[3 * i + 2]), sample.velocity);
+                    const ContactForce c =
+                        compute_contact(pw, geo, motion, mass_[i], dt, wall_history_[k]);
+                    for (int a = 0; a < 3; ++a) {
+                        frc[3 * i + a] += c.force_i[a];
+                        trq[3 * i + a] += c.torque_i[a];
+                    }
+                }
+            };
             // Particle-particle pairs, eq. (3)-(6): the distance test, branch-free, appends the
-            // touching pairs to the batch.
+            // touching pairs to the batch. A particle's wall contacts follow its row, while its
+            // data is in cache (a separate pass over the slots would fetch it again at 1e6).
             int m = 0;
             for (std::int32_t i = lo; i < hi; ++i) {
                 const double xi0 = pos[3 * i], xi1 = pos[3 * i + 1], xi2 = pos[3 * i + 2];
@@ -771,35 +790,11 @@ void DemModel::compute_forces(double wall_time, bool init) {
                         m = 0;
                     }
                 }
+                if (wall_rows[i] != wall_rows[i + 1]) walls_of(i);
             }
             flush(m);
             contacts += m;
 
-            // Particle-wall contacts: each of the thread's particles against its candidate walls.
-            for (std::int32_t i = lo; i < hi; ++i) {
-                for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
-                    const std::int32_t w = wall_candidate_[k];
-                    const Vec3 xi = position_.col(i);
-                    const double ri = radius_[i];
-                    // Cheap test first: only a touching particle needs the normal and velocity.
-                    const double phi = wall_sdf_[w].distance(xi, wall_time);
-                    if (phi >= ri) {
-                        if (!wall_history_[k].displacement.isZero(0.0))
-                            wall_history_[k].displacement.setZero();
-                        continue;
-                    }
-                    ++wall_contacts;
-                    const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
-                    const ContactGeometry geo =
-                        sphere_wall_geometry(ri, sample.distance, sample.gradient);
-                    const RelativeMotion motion = RelativeMotion::against_wall(
-                        velocity_.col(i), angular_velocity_.col(i), sample.velocity);
-                    const ContactForce c =
-                        compute_contact(pw, geo, motion, mass_[i], dt, wall_history_[k]);
-                    force_.col(i) += c.force_i;
-                    torque_.col(i) += c.torque_i;
-                }
-            }
             impl_->busy[r] += omp_get_wtime() - started;
         }  // ranges
 #pragma omp barrier

@@ -18,9 +18,10 @@
 // of oscillating).
 //
 // Storage is structure-of-arrays, 3 x N column-major matrices: particle s's position is
-// position().col(s). Slots are reordered at each neighbour-list rebuild, in the Morton order of
-// their cells (cache locality at every scale); id()[s] is the stable id of slot s (ids are 0..N-1,
-// assigned at creation). Use by_id() for arrays in id order.
+// position().col(s). Slots are reordered at each neighbour-list rebuild, sorted by cell with the
+// domain's longest axis slowest (the pair loop sweeps along it, its partners in a window of slots
+// that moves with it); id()[s] is the stable id of slot s (ids are 0..N-1, assigned at creation).
+// Use by_id() for arrays in id order.
 //
 // Threads: the pair loop, wall contacts and integration run on `threads` OpenMP threads. Results
 // with different thread counts agree to round-off (the force sums are added in another order).
