@@ -166,7 +166,7 @@ struct DemModel::Impl {
     // the work it held, and its share of the work.
     std::vector<double> busy, range_work, share;
     std::vector<std::int64_t> cell_of;
-    std::vector<std::int32_t> order;
+    std::vector<std::int32_t> order, new_slot;
     std::vector<std::uint64_t> ids;
     Eigen::Matrix3Xd scratch3;
     Eigen::VectorXd scratch1;
@@ -174,9 +174,14 @@ struct DemModel::Impl {
     std::vector<std::int32_t> old_row_start, old_neighbor, old_wall_row_start, old_wall_candidate;
     std::vector<TangentialHistory> old_history, old_wall_history;
     std::vector<std::uint8_t> old_touching;
-    std::vector<std::vector<std::int32_t>> rows_of_thread, count_of_thread;
-    std::vector<std::vector<std::int32_t>> walls_of_thread;
-    std::vector<std::vector<TangentialHistory>> wall_history_of_thread;
+    // Each thread's part of the new lists. One cache line apart: a push_back writes the vector's
+    // end pointer, and two threads' vectors side by side shared a line (the neighbour search ran
+    // 1.25x faster on 2 threads than on 1 until they were padded).
+    struct alignas(64) ThreadLists {
+        std::vector<std::int32_t> rows, counts, walls;
+        std::vector<TangentialHistory> wall_history;
+    };
+    std::vector<ThreadLists> of_thread;
     std::vector<std::int64_t> work;  // prefix sums of the pair loop's work per row
 };
 
@@ -403,88 +408,109 @@ void DemModel::rebuild_neighbors(double wall_time) {
     const std::vector<TangentialHistory>& old_wall_history = w.old_wall_history;
     const bool have_old = !old_row_start.empty();
 
-    std::vector<std::vector<std::int32_t>>& rows_of_thread = w.rows_of_thread;
-    std::vector<std::vector<std::int32_t>>& count_of_thread = w.count_of_thread;
-    rows_of_thread.resize(static_cast<std::size_t>(threads_));
-    count_of_thread.resize(static_cast<std::size_t>(threads_));
+    std::vector<Impl::ThreadLists>& of_thread = w.of_thread;
+    of_thread.resize(static_cast<std::size_t>(threads_));
     std::vector<std::int32_t> first(static_cast<std::size_t>(threads_ + 1));
     for (int t = 0; t <= threads_; ++t)
         first[t] = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / threads_);
 
-    auto cell_xyz = [&](std::int32_t s, std::int64_t xyz[3]) {
-        for (int a = 0; a < 3; ++a)
-            xyz[a] = cell_coord(position_(a, s), a);
+    // The stencil: a particle's partners j > i lie in its own cell or in the 13 neighbouring
+    // cells of higher index (slots ascend with the cell index), visited in ascending index so
+    // that each row comes out sorted.
+    struct StencilCell {
+        std::int64_t d[3];
+        std::int64_t offset;
     };
+    std::array<StencilCell, 14> stencil{};
+    {
+        int cells = 0;
+        for (std::int64_t dz = -1; dz <= 1; ++dz)
+            for (std::int64_t dy = -1; dy <= 1; ++dy)
+                for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                    const std::int64_t offset = dx * stride[0] + dy * stride[1] + dz * stride[2];
+                    if (offset >= 0) stencil[cells++] = {{dx, dy, dz}, offset};
+                }
+        std::sort(stencil.begin(), stencil.end(),
+                  [](const StencilCell& p, const StencilCell& q) { return p.offset < q.offset; });
+    }
     std::int64_t checks = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : checks)
     {
         const int t = omp_get_thread_num();
-        std::vector<std::int32_t>& list = rows_of_thread[t];
-        std::vector<std::int32_t>& counts = count_of_thread[t];
+        std::vector<std::int32_t>& list = of_thread[t].rows;
+        std::vector<std::int32_t>& counts = of_thread[t].counts;
         list.clear();
         counts.assign(static_cast<std::size_t>(first[t + 1] - first[t]), 0);
         for (std::int32_t i = first[t]; i < first[t + 1]; ++i) {
             std::int64_t c[3];
-            cell_xyz(i, c);
+            for (int a = 0; a < 3; ++a)
+                c[a] = cell_coord(position_(a, i), a);
+            const std::int64_t own = c[0] * stride[0] + c[1] * stride[1] + c[2] * stride[2];
             const Vec3 xi = position_.col(i);
             const double reach = radius_[i] + skin_;
             const auto before = list.size();
-            for (std::int64_t dz = -1; dz <= 1; ++dz) {
-                const std::int64_t z = c[2] + dz;
-                if (z < 0 || z >= dims[2]) continue;
-                for (std::int64_t dy = -1; dy <= 1; ++dy) {
-                    const std::int64_t y = c[1] + dy;
-                    if (y < 0 || y >= dims[1]) continue;
-                    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-                        const std::int64_t x = c[0] + dx;
-                        if (x < 0 || x >= dims[0]) continue;
-                        const std::int64_t cell_index =
-                            x * stride[0] + y * stride[1] + z * stride[2];
-                        const std::int32_t end = cell_end_[cell_index];
-                        for (std::int32_t j = std::max(cell_begin_[cell_index], i + 1); j < end;
-                             ++j) {
-                            ++checks;
-                            const double cut = reach + radius_[j];
-                            if ((position_.col(j) - xi).squaredNorm() < cut * cut)
-                                list.push_back(j);
-                        }
-                    }
+            for (const StencilCell& near : stencil) {
+                bool inside = true;
+                for (int a = 0; a < 3; ++a) {
+                    const std::int64_t x = c[a] + near.d[a];
+                    inside = inside && x >= 0 && x < dims[a];
+                }
+                if (!inside) continue;
+                const std::int64_t cell_index = own + near.offset;
+                const std::int32_t end = cell_end_[cell_index];
+                for (std::int32_t j = std::max(cell_begin_[cell_index], i + 1); j < end; ++j) {
+                    ++checks;
+                    const double cut = reach + radius_[j];
+                    if ((position_.col(j) - xi).squaredNorm() < cut * cut) list.push_back(j);
                 }
             }
             counts[i - first[t]] = static_cast<std::int32_t>(list.size() - before);
-            // Within a row, keep ascending j (the stencil visits cells out of slot order).
-            std::sort(list.begin() + static_cast<std::ptrdiff_t>(before), list.end());
         }
     }
     row_start_.assign(static_cast<std::size_t>(n + 1), 0);
     for (int t = 0; t < threads_; ++t)
         for (std::int32_t i = first[t]; i < first[t + 1]; ++i)
-            row_start_[i + 1] = row_start_[i] + count_of_thread[t][i - first[t]];
+            row_start_[i + 1] = row_start_[i] + of_thread[t].counts[i - first[t]];
     neighbor_.resize(static_cast<std::size_t>(row_start_[n]));
     for (int t = 0; t < threads_; ++t)
-        std::copy(rows_of_thread[t].begin(), rows_of_thread[t].end(),
+        std::copy(of_thread[t].rows.begin(), of_thread[t].rows.end(),
                   neighbor_.begin() + row_start_[first[t]]);
 
-    // Tangential histories survive the rebuild: a pair (a, b) with a < b in old slots sat in old
-    // row a.
-    pair_history_.assign(neighbor_.size(), TangentialHistory{});
-    pair_touching_.assign(neighbor_.size(), 0);
-    if (have_old) {
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t i = 0; i < n; ++i) {
-            for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
-                std::int32_t a = order[i], b = order[neighbor_[k]];
-                if (a > b) std::swap(a, b);
+    // Tangential histories survive the rebuild. Only a touching pair's history is live (a
+    // separated pair leaves a stale one behind: see compute_forces), so each pair that touched
+    // at the last step looks up its new row (rows ascend: binary search); a few per particle,
+    // where scanning the old row for every new pair cost ~50 compares per particle. Each old
+    // pair is one new pair, so no two writes meet.
+    const auto pairs = static_cast<std::int64_t>(neighbor_.size());
+    pair_history_.resize(neighbor_.size());
+    pair_touching_.resize(neighbor_.size());
+    std::vector<std::int32_t>& new_slot = w.new_slot;  // old slot -> new slot
+    new_slot.resize(static_cast<std::size_t>(n));
+#pragma omp parallel num_threads(threads_)
+    {
+#pragma omp for schedule(static) nowait
+        for (std::int64_t k = 0; k < pairs; ++k) {
+            pair_history_[k] = TangentialHistory{};
+            pair_touching_[k] = 0;
+        }
+#pragma omp for schedule(static)
+        for (std::int32_t s = 0; s < n; ++s)
+            new_slot[order[s]] = s;
+        if (have_old) {
+#pragma omp for schedule(static)
+            for (std::int32_t a = 0; a < n; ++a) {
                 for (std::int32_t q = old_row_start[a]; q < old_row_start[a + 1]; ++q) {
-                    if (old_neighbor[q] == b) {
-                        // Only a touching pair's history is live (a separated pair leaves a
-                        // stale one behind: see compute_forces).
-                        if (old_touching[q]) {
-                            pair_history_[k] = old_history[q];
-                            pair_touching_[k] = 1;
-                        }
-                        break;
-                    }
+                    if (!old_touching[q]) continue;
+                    std::int32_t i = new_slot[a], j = new_slot[old_neighbor[q]];
+                    if (i > j) std::swap(i, j);
+                    const auto row_begin = neighbor_.begin() + row_start_[i];
+                    const auto row_end = neighbor_.begin() + row_start_[i + 1];
+                    const auto found = std::lower_bound(row_begin, row_end, j);
+                    // A touching pair is within the skin, so it is in the new list.
+                    if (found == row_end || *found != j) continue;
+                    const auto k = found - neighbor_.begin();
+                    pair_history_[k] = old_history[q];
+                    pair_touching_[k] = 1;
                 }
             }
         }
@@ -497,13 +523,11 @@ void DemModel::rebuild_neighbors(double wall_time) {
     wall_candidate_.clear();
     wall_history_.clear();
     if (walls > 0) {
-        w.walls_of_thread.resize(static_cast<std::size_t>(threads_));
-        w.wall_history_of_thread.resize(static_cast<std::size_t>(threads_));
 #pragma omp parallel num_threads(threads_)
         {
             const int t = omp_get_thread_num();
-            auto& list = w.walls_of_thread[t];
-            auto& histories = w.wall_history_of_thread[t];
+            auto& list = of_thread[t].walls;
+            auto& histories = of_thread[t].wall_history;
             list.clear();
             histories.clear();
             for (std::int32_t i = first[t]; i < first[t + 1]; ++i) {
@@ -528,11 +552,11 @@ void DemModel::rebuild_neighbors(double wall_time) {
         for (int t = 0; t < threads_; ++t) {
             for (std::int32_t i = first[t]; i < first[t + 1]; ++i)
                 wall_row_start_[i + 1] += offset;
-            offset += static_cast<std::int32_t>(w.walls_of_thread[t].size());
-            wall_candidate_.insert(wall_candidate_.end(), w.walls_of_thread[t].begin(),
-                                   w.walls_of_thread[t].end());
-            wall_history_.insert(wall_history_.end(), w.wall_history_of_thread[t].begin(),
-                                 w.wall_history_of_thread[t].end());
+            offset += static_cast<std::int32_t>(of_thread[t].walls.size());
+            wall_candidate_.insert(wall_candidate_.end(), of_thread[t].walls.begin(),
+                                   of_thread[t].walls.end());
+            wall_history_.insert(wall_history_.end(), of_thread[t].wall_history.begin(),
+                                 of_thread[t].wall_history.end());
         }
     }
 
@@ -555,14 +579,18 @@ void DemModel::rebuild_neighbors(double wall_time) {
     const std::int64_t total = row_start_[n];
     if (ranges > 1) {
         std::vector<std::int64_t>& work = impl_->work;
-        work.assign(static_cast<std::size_t>(n + 1), 0);
+        work.resize(static_cast<std::size_t>(n + 1));
+        work[0] = 0;
+#pragma omp parallel for num_threads(threads_) schedule(static)
         for (std::int32_t i = 0; i < n; ++i) {
             std::int64_t row = kParticleWeight + (row_start_[i + 1] - row_start_[i]) +
                                kContactWeight * (wall_row_start_[i + 1] - wall_row_start_[i]);
             for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
                 row += kContactWeight * pair_touching_[k];
-            work[i + 1] = work[i] + row;
+            work[i + 1] = row;
         }
+        for (std::int32_t i = 0; i < n; ++i)
+            work[i + 1] += work[i];
         // Each range's share of the work: equal, or (balance_by_speed) in proportion to the
         // speed its thread showed since the last build (work done per second), half-way from
         // the old share to damp the noise of one interval.
