@@ -67,6 +67,7 @@ struct Options {
     std::int64_t warmup = 0;
     std::int64_t sample_every = 100;
     int threads = 1;
+    bool separate_kick = false;  // DemParameters::fuse_kick = false
     int reps = 1;
     std::uint64_t seed = 1;
     std::string json_path, liggghts_path;
@@ -131,6 +132,7 @@ dem::DemParameters make_parameters(const Options& o, const Setup& s) {
                   dem::ContactParams(o.k_n, s.e_wall, o.mu, s.k_t)};
     p.skin = o.skin;
     p.threads = o.threads;
+    p.fuse_kick = !o.separate_kick;
     return p;
 }
 
@@ -259,6 +261,8 @@ int main(int argc, char** argv) {
     app.add_option("--restitution", o.e, "coefficient of restitution (default 0.5)");
     app.add_option("--friction", o.mu, "friction coefficient (default 0.5)");
     app.add_option("--skin", o.skin, "neighbour skin, m (default 1e-4)");
+    app.add_flag("--separate-kick", o.separate_kick,
+                 "kick in a pass of its own instead of inside the force pass (the same numbers)");
     app.add_option("--sample-every", o.sample_every, "steps between contact samples (default 100)");
     app.add_option("--json", o.json_path, "also write the result as JSON");
     app.add_option("--write-liggghts", o.liggghts_path,
@@ -325,6 +329,7 @@ int main(int argc, char** argv) {
               {"mu", o.mu},
               {"dt", o.dt},
               {"skin", o.skin},
+              {"separate_kick", o.separate_kick},
               {"gamma_n", s.gamma_n},
               {"gamma_t", s.gamma_t},
               {"seed", o.seed}}},

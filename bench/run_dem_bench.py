@@ -133,11 +133,42 @@ class Bench:
                      % self.bench)
         self.work = args.work
         os.makedirs(self.work, exist_ok=True)
+        self.cpu, self.cpu_probe = None, {}
 
     def common(self):
         a = self.args
         return ["--layers", str(a.layers), "--gap", str(a.gap), "--v0", str(a.v0),
                 "--sample-every", str(a.sample_every)]
+
+    def pin(self, cores):
+        """taskset prefix for a run on `cores` cores: one-core runs of both codes on the same CPU."""
+        if cores == 1 and self.cpu is not None:
+            return ["taskset", "-c", str(self.cpu)]
+        return []
+
+    def choose_cpu(self):
+        """--pin-cpu: none, a CPU number, or auto (the fastest CPU of a short dem-node probe).
+
+        The cores of a shared VM differ: here one ran the same DEM 1.2-1.4x slower than the
+        other. Unpinned, a one-core run lands on either, and a point timed once (1e6) can be 30 %
+        off the others. Pinned to the faster one, every one-core figure of both codes is on the
+        same core, and the two-thread speed-up is over the faster core alone (conservative)."""
+        self.cpu, self.cpu_probe = None, {}
+        choice = self.args.pin_cpu
+        if choice == "none" or not shutil.which("taskset"):
+            return
+        if choice != "auto":
+            self.cpu = int(choice)
+            return
+        for cpu in sorted(os.sched_getaffinity(0)):
+            cmd = ["taskset", "-c", str(cpu), self.bench, "--particles", "10000", "--steps", "500",
+                   "--reps", "3"] + self.common()
+            out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+            m = re.search(r"\(([0-9.]+) ns each\)", out)
+            if m:
+                self.cpu_probe[cpu] = float(m.group(1))
+        if self.cpu_probe:
+            self.cpu = min(self.cpu_probe, key=self.cpu_probe.get)
 
     def quiet(self):
         if self.args.wait_quiet > 0:
@@ -146,8 +177,9 @@ class Bench:
     def dem(self, n, steps, threads, reps=1, warmup=0):
         self.quiet()
         js = os.path.join(self.work, "dem_%d_t%d.json" % (n, threads))
-        cmd = [self.bench, "--particles", str(n), "--steps", str(steps), "--warmup", str(warmup),
-               "--threads", str(threads), "--reps", str(reps), "--json", js] + self.common()
+        cmd = self.pin(threads) + [
+            self.bench, "--particles", str(n), "--steps", str(steps), "--warmup", str(warmup),
+            "--threads", str(threads), "--reps", str(reps), "--json", js] + self.common()
         env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="false")
         out, rss, wall, la = run_measured(cmd, os.path.join(self.work, "dem_%d_t%d.log" % (n, threads)), env)
         with open(js) as f:
@@ -169,7 +201,8 @@ class Bench:
         runs = []
         for rep in range(reps):
             self.quiet()
-            cmd = [self.args.liggghts, "-in", os.path.join(ROOT, "bench", "liggghts", "pour.in"),
+            cmd = self.pin(1) + [
+                self.args.liggghts, "-in", os.path.join(ROOT, "bench", "liggghts", "pour.in"),
                    "-log", "none", "-echo", "none"]
             for k, val in v.items():
                 cmd += ["-var", k, str(val)]
@@ -224,7 +257,7 @@ def parse_liggghts(out, n, steps, rss, wall, la):
 
 
 def curve_reps(n, steps, target):
-    return max(1, min(15, round(target / (n * steps))))
+    return max(2, min(15, round(target / (n * steps))))  # twice at least: one sample is noise
 
 
 def fmt_rate(x):
@@ -253,6 +286,9 @@ def main():
                     help="before each run wait (up to --wait-limit s) for the 1-min load average "
                          "to fall below this (0: don't wait)")
     ap.add_argument("--wait-limit", type=float, default=60)
+    ap.add_argument("--pin-cpu", default="auto",
+                    help="CPU for the one-core runs of both codes (taskset): auto (the fastest "
+                         "of a short probe), none, or a number")
     ap.add_argument("--note", default="", help="a line for the report (e.g. what the binary was built from)")
     ap.add_argument("--quick", action="store_true", help="small run to check the script")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
@@ -277,6 +313,13 @@ def main():
            "bench_binary_built": datetime.datetime.fromtimestamp(
                os.path.getmtime(b.bench)).astimezone().isoformat(timespec="seconds"),
            "sources_newer_than_binary": stale_sources(b.bench), "note": args.note}
+    b.choose_cpu()
+    env["pinned_cpu"] = b.cpu
+    env["cpu_probe_ns"] = {str(k): v for k, v in b.cpu_probe.items()}
+    if b.cpu is not None:
+        print("run_dem_bench: one-core runs pinned to CPU %d (probe, ns per particle-step: %s)"
+              % (b.cpu, ", ".join("cpu%s %.1f" % kv for kv in sorted(b.cpu_probe.items()))
+                 or "given"), flush=True)
     if env["sources_newer_than_binary"]:
         print("run_dem_bench: warning: sources newer than %s (rebuild it?): %s"
               % (b.bench, ", ".join(env["sources_newer_than_binary"])), flush=True)
@@ -368,6 +411,12 @@ def markdown(r):
     L.append("`%s` built %s.%s%s\n" % (os.path.relpath(e["bench_binary"], ROOT), e["bench_binary_built"],
              " Sources newer than it: %s." % ", ".join(e["sources_newer_than_binary"])
              if e.get("sources_newer_than_binary") else "", " " + e["note"] if e.get("note") else ""))
+    if e.get("pinned_cpu") is not None:
+        probe = e.get("cpu_probe_ns") or {}
+        L.append("One-core runs of both codes pinned to CPU %s (taskset)%s; the two-thread runs "
+                 "are not pinned.\n" % (e["pinned_cpu"], ", the faster in a probe of dem-node on "
+                 "1e4 particles (ns per particle-step: %s)" % ", ".join(
+                     "cpu%s %.1f" % (k, v) for k, v in sorted(probe.items())) if probe else ""))
     L.append("Pour: %d spheres of 1 mm, %d lattice layers (gap %g d) on the floor of a %.1f x %.1f mm "
              "box, initial velocities uniform in ±%g m/s, Hooke with tangential history, k_n = %g N/m, "
              "k_t = %.4g N/m, e = 0.5, mu = 0.5, dt = %g s, skin %g m; %d steps from the start, "

@@ -28,6 +28,42 @@ bool is_at_rest(const geometry::Motion& motion) {
 // another core summed cost more than the balance saved.
 constexpr int kRangesPerThread = 1;
 
+// What follows slot i's kick in a pass that drifts: its force restarts from gravity, it moves
+// by drift v, and its squared speed enters the pass's largest and its non-finite count.
+inline void restart_and_drift(std::int32_t i, double* x, const double* v, double* f, double* t,
+                              const double* mass, const Vec3& g, double drift, double& max_speed2,
+                              std::int64_t& non_finite) {
+    for (int a = 0; a < 3; ++a) {
+        f[3 * i + a] = mass[i] * g[a];
+        t[3 * i + a] = 0.0;
+    }
+    const double v0 = v[3 * i], v1 = v[3 * i + 1], v2 = v[3 * i + 2];
+    x[3 * i] += drift * v0;
+    x[3 * i + 1] += drift * v1;
+    x[3 * i + 2] += drift * v2;
+    const double speed2 = v0 * v0 + v1 * v1 + v2 * v2;
+    max_speed2 = std::max(max_speed2, speed2);
+    non_finite += !std::isfinite(speed2);
+}
+
+// The kick fused into the force pass (DemModel::compute_forces): slot i's kick(dt, dt) with no
+// fluid forces, the same operations in the same order as kick_all's (so the same numbers), then
+// its force restarts from gravity.
+struct FusedKick {
+    double *x, *v, *w, *f, *t;
+    const double *mass, *inv_mass, *inv_inertia;
+    Vec3 g;
+    double dt;
+    void operator()(std::int32_t i, double& max_speed2, std::int64_t& non_finite) const {
+        const double hm = dt * inv_mass[i], hi = dt * inv_inertia[i];
+        for (int a = 0; a < 3; ++a) {
+            v[3 * i + a] += hm * f[3 * i + a];
+            w[3 * i + a] += hi * t[3 * i + a];
+        }
+        restart_and_drift(i, x, v, f, t, mass, g, dt, max_speed2, non_finite);
+    }
+};
+
 // A contact force on j that a range could not write itself (j belongs to a later range).
 struct Deferred {
     std::int32_t slot;
@@ -161,7 +197,10 @@ struct DemModel::Impl {
     std::vector<std::vector<Deferred>> deferred;
     std::vector<std::unique_ptr<ContactBatch>> batch;  // per thread
     std::vector<std::int32_t> range_first;  // slot ranges of the force and kick passes, +1
-    std::vector<int> range_owner;           // the thread that ran each range's force pass
+    // Per range r, [range_first[r], fused_from[r]) holds the slots that earlier ranges' rows
+    // reach (read, and deferred forces): a fused kick moves them only after the barrier.
+    std::vector<std::int32_t> fused_from;
+    std::vector<int> range_owner;  // the thread that ran each range's force pass
     // Measured balance: seconds each range's force and kick passes took since the last build,
     // the work it held, and its share of the work.
     std::vector<double> busy, range_work, share;
@@ -236,6 +275,7 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     const int ranges = threads_ > 1 ? kRangesPerThread * threads_ : 1;
     impl_->range_first.assign(static_cast<std::size_t>(ranges + 1), 0);
     impl_->range_owner.assign(static_cast<std::size_t>(ranges), 0);
+    impl_->fused_from.assign(static_cast<std::size_t>(ranges), 0);
     impl_->busy.assign(static_cast<std::size_t>(ranges), 0.0);
     impl_->range_work.assign(static_cast<std::size_t>(ranges), 0.0);
     impl_->share.assign(static_cast<std::size_t>(ranges), 1.0 / ranges);
@@ -627,6 +667,17 @@ void DemModel::rebuild_neighbors(double wall_time) {
             impl_->busy[r] = 0;
         }
     }
+    // The slots of each range that rows of earlier ranges reach: up to the furthest partner of
+    // any earlier row (rows ascend, so a row's last entry is its furthest).
+    {
+        std::int32_t reach = -1, i = 0;
+        for (int r = 0; r < ranges; ++r) {
+            for (; i < bounds[r]; ++i)
+                if (row_start_[i + 1] > row_start_[i])
+                    reach = std::max(reach, neighbor_[row_start_[i + 1] - 1]);
+            impl_->fused_from[r] = std::clamp(reach + 1, bounds[r], bounds[r + 1]);
+        }
+    }
     ++counters_.neighbor_builds;
     counters_.pairs = total;
     counters_.distance_checks = checks;
@@ -659,15 +710,27 @@ bool DemModel::needs_rebuild(double wall_time) {
 
 // ---- Forces --------------------------------------------------------------------------------
 
-void DemModel::compute_forces(double wall_time, bool init) {
+DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused_kick) {
     const auto n = static_cast<std::int32_t>(size());
     const double dt = params_.dt;
     const ContactParams& pp = params_.contacts.particle_particle;
     const ContactParams& pw = params_.contacts.particle_wall;
     const Vec3 g = params_.gravity;
-    std::int64_t contacts = 0, wall_contacts = 0;
+    std::int64_t contacts = 0, wall_contacts = 0, non_finite = 0;
+    double max_speed2 = 0;
+    const FusedKick fused{position_.data(),
+                          velocity_.data(),
+                          angular_velocity_.data(),
+                          force_.data(),
+                          torque_.data(),
+                          mass_.data(),
+                          inv_mass_.data(),
+                          inv_inertia_.data(),
+                          g,
+                          dt};
 
-#pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts)
+#pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts, non_finite) \
+    reduction(max : max_speed2)
     {
         // Gravity (here, or already by the kick pass that used the last forces); the fluid
         // forces are added in kick() (they change between steps).
@@ -696,9 +759,9 @@ void DemModel::compute_forces(double wall_time, bool init) {
             // Raw pointers held in locals: the stores into pair_touching_ (bytes, which may alias
             // anything) would otherwise make the compiler reload every array's address from `this`
             // at each pair.
-            const double* __restrict pos = position_.data();
-            const double* __restrict vel = velocity_.data();
-            const double* __restrict omega = angular_velocity_.data();
+            double* __restrict pos = position_.data();
+            double* __restrict vel = velocity_.data();
+            double* __restrict omega = angular_velocity_.data();
             const double* __restrict rad = radius_.data();
             const double* __restrict inv_m = inv_mass_.data();
             double* __restrict frc = force_.data();
@@ -795,6 +858,16 @@ void DemModel::compute_forces(double wall_time, bool init) {
             // Particle-particle pairs, eq. (3)-(6): the distance test, branch-free, appends the
             // touching pairs to the batch. A particle's wall contacts follow its row, while its
             // data is in cache (a separate pass over the slots would fetch it again at 1e6).
+            // With fused_kick, slots below the current row whose contacts are all flushed are
+            // final: no later row reads them (a row lists only higher slots). Those of them that
+            // earlier ranges reach wait for the barrier.
+            const FusedKick kick_here{
+                pos, vel, omega, frc, trq, fused.mass, inv_m, fused.inv_inertia, g, dt};
+            std::int32_t kicked = fused_kick ? impl_->fused_from[r] : hi;
+            const auto kick_below = [&](std::int32_t end) {
+                for (; kicked < end; ++kicked)
+                    kick_here(kicked, max_speed2, non_finite);
+            };
             int m = 0;
             for (std::int32_t i = lo; i < hi; ++i) {
                 const double xi0 = pos[3 * i], xi1 = pos[3 * i + 1], xi2 = pos[3 * i + 2];
@@ -816,12 +889,14 @@ void DemModel::compute_forces(double wall_time, bool init) {
                         flush(m);
                         contacts += m;
                         m = 0;
+                        kick_below(i);
                     }
                 }
                 if (wall_rows[i] != wall_rows[i + 1]) walls_of(i);
             }
             flush(m);
             contacts += m;
+            kick_below(hi);
 
             impl_->busy[r] += omp_get_wtime() - started;
         }  // ranges
@@ -831,16 +906,21 @@ void DemModel::compute_forces(double wall_time, bool init) {
         // Range q's on the thread that ran its force pass (static, 1 as there), which kicks it
         // next: its force lines stay in that core's cache.
 #pragma omp for schedule(static, 1)
-        for (int q = 0; q < ranges; ++q)
+        for (int q = 0; q < ranges; ++q) {
             for (int r = 0; r < q; ++r)
                 for (const Deferred& d :
                      impl_->deferred[static_cast<std::size_t>(r * ranges + q)]) {
                     force_.col(d.slot) += d.force;
                     torque_.col(d.slot) += d.torque;
                 }
+            if (fused_kick)  // the slots earlier ranges reached, final now
+                for (std::int32_t i = impl_->range_first[q]; i < impl_->fused_from[q]; ++i)
+                    fused(i, max_speed2, non_finite);
+        }
     }
     counters_.contacts = contacts;
     counters_.wall_contacts = wall_contacts;
+    return {max_speed2, non_finite};
 }
 
 Vec3 DemModel::fluid_force(std::int32_t slot) const {
@@ -888,24 +968,14 @@ KickResult kick_all(const std::vector<std::int32_t>& first, const std::vector<in
         double* __restrict f = a.force;
         double* __restrict tq = a.torque;
         const double* __restrict mass = a.mass;
-        const double g0 = a.gravity[0], g1 = a.gravity[1], g2 = a.gravity[2];
+        const Vec3 g = a.gravity;
 #pragma omp parallel num_threads(threads) reduction(max : max_speed2) reduction(+ : non_finite)
         for (int r = 0; r < ranges; ++r) {
             if (owner[r] % omp_get_num_threads() != omp_get_thread_num()) continue;
             const double started = omp_get_wtime();
             for (std::int32_t i = first[r]; i < first[r + 1]; ++i) {
                 kick_one(i);
-                f[3 * i] = mass[i] * g0;
-                f[3 * i + 1] = mass[i] * g1;
-                f[3 * i + 2] = mass[i] * g2;
-                tq[3 * i] = tq[3 * i + 1] = tq[3 * i + 2] = 0.0;
-                const double v0 = v[3 * i], v1 = v[3 * i + 1], v2 = v[3 * i + 2];
-                x[3 * i] += drift * v0;
-                x[3 * i + 1] += drift * v1;
-                x[3 * i + 2] += drift * v2;
-                const double speed2 = v0 * v0 + v1 * v1 + v2 * v2;
-                max_speed2 = std::max(max_speed2, speed2);
-                non_finite += !std::isfinite(speed2);
+                restart_and_drift(i, x, v, f, tq, mass, g, drift, max_speed2, non_finite);
             }
             busy[r] += omp_get_wtime() - started;
         }
@@ -1024,19 +1094,26 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
         compute_forces(move_clock ? time_ : 0.0, true);
         first_forces_ = false;
     }
+    // With no fluid forces the kicks of dt between the steps run inside the force pass
+    // (DemParameters::fuse_kick): `fused` says the last pass did this step's kick.
+    const bool can_fuse =
+        params_.fuse_kick && !drag_ && grad_p_.empty() && fixed_force_.cols() == 0;
+    bool fused = false;
+    Drift fused_drift{0, 0};
     for (std::int64_t s = 0; s < count; ++s) {
         const double wall_next = move_clock ? time_ + dt : 0.0;
         // The first step's half kick; after it, the previous step's closing half kick and this
         // step's opening one are one kick of dt (velocity Verlet written as leapfrog: the same
         // numbers, one pass over the particles fewer), fused with the drift.
-        const Drift d = kick(s == 0 ? 0.5 * dt : dt, dt);
+        const Drift d = fused ? fused_drift : kick(s == 0 ? 0.5 * dt : dt, dt);
         if (move_clock) time_ += dt;
         // No particle moved further from its place at the last build than travel_.
         travel_ += dt * std::sqrt(d.max_speed2);
         // A non-finite velocity forces a rebuild, which names the particle (its position is
         // non-finite too by now, or will be after the next drift).
         if (d.non_finite > 0 || needs_rebuild(wall_next)) rebuild_neighbors(wall_next);
-        compute_forces(wall_next, false);
+        fused = can_fuse && s + 1 < count;
+        fused_drift = compute_forces(wall_next, false, fused);
         ++counters_.steps;
         if (after_each) after_each();
     }

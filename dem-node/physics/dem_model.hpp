@@ -76,6 +76,11 @@ struct DemParameters {
     // the smaller radius. 1e-9: none but round-off (a fill() lattice, hand-placed particles);
     // a restart from a settled packing (kStartOverlap) carries its weight on overlaps of ~1 %.
     double start_overlap = 1e-9;
+    // With no fluid forces, steps() kicks and moves each particle in the force pass, as soon as
+    // its force is complete: one pass over the particles per step instead of two (on the pour
+    // bench 0-5 % faster at 1e4 and 1e6 particles). false: a separate kick pass. Both give the
+    // same numbers bit for bit.
+    bool fuse_kick = true;
 };
 
 // The largest safe step: the shortest contact duration (contact_duration(), eq. 4-5) over the
@@ -179,13 +184,16 @@ class DemModel {
     void rebuild_neighbors(double wall_time);
     // Whether a pair or a particle and a wall may have closed the skin since the last build.
     bool needs_rebuild(double wall_time);
-    // Contacts (and gravity if init; else force_ holds it already) into force_, torque_.
-    void compute_forces(double wall_time, bool init);
-    Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     struct Drift {
         double max_speed2;        // largest squared speed of the drift
         std::int64_t non_finite;  // particles with a non-finite speed
     };
+    // Contacts (and gravity if init; else force_ holds it already) into force_, torque_.
+    // With fused_kick (no fluid forces only), each particle, once its force is complete, also
+    // gets the next step's kick of dt and drift of dt (what kick(dt, dt) does), and its force
+    // restarts from gravity; returns that kick's Drift (zero without fused_kick).
+    Drift compute_forces(double wall_time, bool init, bool fused_kick = false);
+    Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     // v += h F/m, w += h T/I (fluid forces and drag included); then x += drift v if drift > 0.
     Drift kick(double h, double drift);
 

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <utility>
 
 #include "common/core/check.hpp"
 #include "common/geometry/csg.hpp"
@@ -242,6 +244,49 @@ TEST(DemModel, TwoThreadsAgreeWithOne) {
     const Eigen::Matrix3Xd fixed_a = run(2, false), fixed_b = run(2, false);
     EXPECT_EQ((fixed_a - fixed_b).cwiseAbs().maxCoeff(), 0.0);
     EXPECT_LT((one - fixed_a).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The kick fused into the force pass (DemParameters::fuse_kick) does the separate kick pass's
+// operations on each particle, in the same order, once the particle's force is complete: the
+// same numbers bit for bit, on one and on two threads (where the slots an earlier range reaches
+// wait for the barrier), across neighbour rebuilds, with contacts and a wall.
+TEST(DemModel, FusedKickGivesTheSeparateKickPassNumbersBitForBit) {
+    // A cubic lattice whose neighbours overlap by 0.2 % of d, in the box: ~3 contacts per
+    // particle at the start, so the pair loop flushes many full batches (kicks in mid-pass).
+    std::vector<Vec3> lattice;
+    const double spacing = 0.998 * 2 * kRadius;
+    for (int x = 0; x < 12; ++x)
+        for (int y = 0; y < 12; ++y)
+            for (int z = 0; z < 12; ++z)
+                lattice.emplace_back(Vec3(x, y, z) * spacing + Vec3::Constant(1.01 * kRadius));
+    auto run = [&](int threads, bool fuse) {
+        DemParameters p = params(2e-6, 0, threads);
+        p.balance_by_speed = false;  // ranges by work alone: reproducible bit for bit
+        p.fuse_kick = fuse;
+        p.start_overlap = 0.01;
+        DemModel m(p, particles(lattice), box_walls());
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> speed(-0.3, 0.3);
+        for (std::int64_t id = 0; id < m.size(); ++id)
+            m.set_velocity(id, Vec3(speed(rng), speed(rng), speed(rng)));
+        std::int64_t contacts = 0;
+        m.steps(600, [&] { contacts += m.counters().contacts + m.counters().wall_contacts; });
+        return std::make_pair(std::move(m), contacts);
+    };
+    for (int threads : {1, 2}) {
+        SCOPED_TRACE(threads);
+        const auto [fused, fused_contacts] = run(threads, true);
+        const auto [separate, separate_contacts] = run(threads, false);
+        // The case exercises what the fusion must get right: rebuilds (slots move) and contacts.
+        EXPECT_GE(fused.counters().neighbor_builds, 4);
+        EXPECT_GT(fused_contacts, 600 * 1000);  // > 1,000 per step: batches of 256 fill
+        EXPECT_EQ(fused_contacts, separate_contacts);
+        EXPECT_EQ(fused.counters().neighbor_builds, separate.counters().neighbor_builds);
+        const ParticlesById a = fused.by_id(), b = separate.by_id();
+        EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
+        EXPECT_EQ((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 0.0);
+        EXPECT_EQ((a.angular_velocity - b.angular_velocity).cwiseAbs().maxCoeff(), 0.0);
+    }
 }
 
 TEST(DemModel, StepAboveTheContactLimitIsRefusedWithTheLimit) {
