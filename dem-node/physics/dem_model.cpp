@@ -360,10 +360,10 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // of the fewest cells varying fastest and that of the most slowest. The pair loop then sweeps
     // the domain along its longest axis, and the partners of a particle lie within one layer of
     // cells across the two shorter axes ahead of it, a window of slots that moves forward with
-    // the sweep (hardware prefetch follows it). For the 1e6 pour (300 x 300 x 10 cells) that is
-    // ~4,500 particles, under 1 MB of particle data. A Morton (Z-order) curve, used before, put
-    // some partners N/2 slots away across its coarse block boundaries: at 1e6 those pairs
-    // missed every cache (10-15 % slower at 1e5-1e6).
+    // the sweep (hardware prefetch follows it). For the 1e6 pour (303 x 303 x 11 cells) that is
+    // ~3,700 particles, ~470 KB of the arrays the pair loop reads. A Morton (Z-order) curve, used
+    // before, put some partners N/2 slots away across its coarse block boundaries: at 1e6 those
+    // pairs missed every cache (the partner's position load was 19 % of the force pass).
     Impl& w = *impl_;
     std::int64_t stride[3];
     {
