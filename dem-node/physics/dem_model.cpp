@@ -28,6 +28,12 @@ bool is_at_rest(const geometry::Motion& motion) {
 // another core summed cost more than the balance saved.
 constexpr int kRangesPerThread = 1;
 
+// From this many particles the pair loop prefetches the leading edge of its window (see
+// compute_forces): the data it reads per particle (~300 B) then outgrows a 16 MB share of L3.
+// Measured on the pour (bench/run_dem_bench.py), the cost per particle-step rises from
+// 2e4 particles on (1e4: 25 ns, 4e4: 28, 7e4: 32, 1e5: 35 without it).
+constexpr std::int32_t kLeadPrefetchFrom = 50000;
+
 // What follows slot i's kick in a pass that drifts: its force restarts from gravity, it moves
 // by drift v, and its squared speed enters the pass's largest and its non-finite count.
 inline void restart_and_drift(std::int32_t i, double* x, const double* v, double* f, double* t,
@@ -77,7 +83,7 @@ struct Deferred {
 // mispredicted "in contact?" branch each.
 struct ContactBatch {
     static constexpr int kCapacity = 256;
-    alignas(64) std::int32_t k[kCapacity], i[kCapacity], j[kCapacity];
+    alignas(64) std::int32_t old_at[kCapacity], i[kCapacity], j[kCapacity];
     alignas(64) std::uint8_t was_touching[kCapacity];
     // Inputs: x_i - x_j, r_i + r_j, v_i - v_j, r_i w_i + r_j w_j, the stored history,
     // sqrt(m_eff).
@@ -222,6 +228,16 @@ struct DemModel::Impl {
     };
     std::vector<ThreadLists> of_thread;
     std::vector<std::int64_t> work;  // prefix sums of the pair loop's work per row
+    // The tangential histories of the pairs in contact, per range, in the order the pair loop
+    // meets them, and one zero after them; written afresh each step (into `next`, then
+    // swapped). Between builds this is where the histories live: the pair loop reads and
+    // writes them as two dense streams, where one history per listed pair (pair_history_, used
+    // only while the lists are rebuilt) was read sparsely, a cache line per contact, and
+    // missed every cache at 1e6 particles.
+    struct alignas(64) LiveHistories {
+        std::vector<TangentialHistory> live, next;
+    };
+    std::vector<LiveHistories> histories;  // per range
 };
 
 DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::vector<Wall> walls)
@@ -280,6 +296,7 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     impl_->range_work.assign(static_cast<std::size_t>(ranges), 0.0);
     impl_->share.assign(static_cast<std::size_t>(ranges), 1.0 / ranges);
     impl_->deferred.resize(static_cast<std::size_t>(ranges * ranges));
+    impl_->histories.resize(static_cast<std::size_t>(ranges));
     for (int t = 0; t < threads_; ++t)
         impl_->batch.push_back(std::make_unique<ContactBatch>());
 
@@ -429,6 +446,10 @@ void DemModel::rebuild_neighbors(double wall_time) {
         slot_of_id_[w.ids[s]] = s;
     }
     id_.swap(w.ids);
+
+    // The histories of the pairs in contact back into the list's per-pair array (the old
+    // list's ranges: see Impl::histories), for the search below to carry over.
+    expand_histories();
 
     // The pairs: row s lists the slots j > s within r_s + r_j + skin. The old list and
     // histories move to the scratch (swap: both keep their storage).
@@ -678,9 +699,38 @@ void DemModel::rebuild_neighbors(double wall_time) {
             impl_->fused_from[r] = std::clamp(reach + 1, bounds[r], bounds[r + 1]);
         }
     }
+    compress_histories();
     ++counters_.neighbor_builds;
     counters_.pairs = total;
     counters_.distance_checks = checks;
+}
+
+// Impl::histories <-> pair_history_ (for the pairs that pair_touching_ marks): the pairs of
+// each range in row order, as the pair loop meets them.
+void DemModel::expand_histories() {
+    const std::vector<std::int32_t>& first = impl_->range_first;
+    const auto ranges = static_cast<int>(first.size()) - 1;
+    if (row_start_.empty()) return;
+#pragma omp parallel for num_threads(threads_) schedule(static, 1)
+    for (int r = 0; r < ranges; ++r) {
+        const std::vector<TangentialHistory>& live = impl_->histories[r].live;
+        std::size_t at = 0;
+        for (std::int32_t k = row_start_[first[r]]; k < row_start_[first[r + 1]]; ++k)
+            if (pair_touching_[k]) pair_history_[k] = live[at++];
+    }
+}
+
+void DemModel::compress_histories() {
+    const std::vector<std::int32_t>& first = impl_->range_first;
+    const auto ranges = static_cast<int>(first.size()) - 1;
+#pragma omp parallel for num_threads(threads_) schedule(static, 1)
+    for (int r = 0; r < ranges; ++r) {
+        std::vector<TangentialHistory>& live = impl_->histories[r].live;
+        live.clear();
+        for (std::int32_t k = row_start_[first[r]]; k < row_start_[first[r + 1]]; ++k)
+            if (pair_touching_[k]) live.push_back(pair_history_[k]);
+        live.push_back(TangentialHistory{});
+    }
 }
 
 bool DemModel::needs_rebuild(double wall_time) {
@@ -769,18 +819,29 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             const std::int32_t* __restrict rows = row_start_.data();
             const std::int32_t* __restrict nbr = neighbor_.data();
             std::uint8_t* __restrict touching = pair_touching_.data();
-            TangentialHistory* __restrict hist = pair_history_.data();
+            // This range's histories: those of the last step (read in order, one per pair that
+            // was in contact then) and this step's (appended in order, one per contact).
+            Impl::LiveHistories& histories = impl_->histories[r];
+            const TangentialHistory* __restrict old_hist = histories.live.data();
+            std::vector<TangentialHistory>& new_hist = histories.next;
+            new_hist.clear();
+            std::int32_t old_at = 0;
             const double mono_sqrt_m = mono_sqrt_m_eff_;
             // Gathers the batch's inputs, runs the law, scatters forces, torques and histories.
-            // The partner's velocity, spin, force, torque and the pair's history are read only
-            // for touching pairs, too sparsely for the hardware prefetcher: fetch them
-            // kPrefetchAhead contacts ahead (at 1e5 particles 12 % faster; no cost in cache).
+            // The partner's velocity, spin, force and torque are read only for touching pairs,
+            // too sparsely for the hardware prefetcher. Where the particles outgrow the caches
+            // (lead_prefetch), the pair loop fetches the leading edge of its window ahead (its
+            // rows' furthest partners, kLeadAhead slots on): at 1e6 particles 10 % faster than
+            // fetching them here, kPrefetchAhead contacts ahead, which is what smaller sets do
+            // (at 1e5 12 % faster than no prefetch; no cost in cache), and where the leading
+            // edge costs 3-6 %: its lines are in cache already.
             constexpr int kPrefetchAhead = 8;
+            constexpr std::int32_t kLeadAhead = 128;
+            const bool lead_prefetch = n >= kLeadPrefetchFrom;
             const auto flush = [&](int m) {
                 for (int c = 0; c < m; ++c) {
-                    if (c + kPrefetchAhead < m) {
+                    if (!lead_prefetch && c + kPrefetchAhead < m) {
                         const std::int32_t jp = b.j[c + kPrefetchAhead];
-                        __builtin_prefetch(hist + b.k[c + kPrefetchAhead]);
                         __builtin_prefetch(vel + 3 * jp);
                         __builtin_prefetch(omega + 3 * jp);
                         __builtin_prefetch(frc + 3 * jp, 1);
@@ -788,15 +849,14 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                     }
                     const std::int32_t i = b.i[c], j = b.j[c];
                     const double ri = rad[i], rj = rad[j];
-                    const TangentialHistory& h = hist[b.k[c]];
-                    // A pair that was apart at the last step starts a fresh history (a stale one
-                    // stays behind in hist[] when a pair separates).
-                    const double keep = b.was_touching[c] ? 1.0 : 0.0;
+                    // A pair that was apart at the last step starts a fresh history.
+                    const bool keep = b.was_touching[c];
+                    const TangentialHistory& h = old_hist[b.old_at[c]];
                     for (int a = 0; a < 3; ++a) {
                         b.d[a][c] = pos[3 * i + a] - pos[3 * j + a];
                         b.dv[a][c] = vel[3 * i + a] - vel[3 * j + a];
                         b.ws[a][c] = ri * omega[3 * i + a] + rj * omega[3 * j + a];
-                        b.xi[a][c] = keep * h.displacement[a];
+                        b.xi[a][c] = keep ? h.displacement[a] : 0.0;
                     }
                     b.rsum[c] = ri + rj;
                     b.sqrt_m[c] =
@@ -806,10 +866,9 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                 for (int c = 0; c < m; ++c) {
                     const std::int32_t i = b.i[c], j = b.j[c];
                     const double ri = rad[i], rj = rad[j];
-                    TangentialHistory& h = hist[b.k[c]];
                     const Vec3 f(b.f[0][c], b.f[1][c], b.f[2][c]);
                     const Vec3 nt(b.n_x_ft[0][c], b.n_x_ft[1][c], b.n_x_ft[2][c]);
-                    h.displacement = Vec3(b.xi[0][c], b.xi[1][c], b.xi[2][c]);
+                    new_hist.push_back(TangentialHistory{Vec3(b.xi[0][c], b.xi[1][c], b.xi[2][c])});
                     for (int a = 0; a < 3; ++a) {
                         frc[3 * i + a] += f[a];
                         trq[3 * i + a] -= ri * nt[a];
@@ -870,6 +929,16 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             };
             int m = 0;
             for (std::int32_t i = lo; i < hi; ++i) {
+                if (lead_prefetch) {
+                    const std::int32_t far = rows[i + 1] > rows[i] ? nbr[rows[i + 1] - 1] : i;
+                    const std::int32_t p = std::min(far + kLeadAhead, n - 1);
+                    __builtin_prefetch(pos + 3 * p);
+                    __builtin_prefetch(rad + p);
+                    __builtin_prefetch(vel + 3 * p);
+                    __builtin_prefetch(omega + 3 * p);
+                    __builtin_prefetch(frc + 3 * p, 1);
+                    __builtin_prefetch(trq + 3 * p, 1);
+                }
                 const double xi0 = pos[3 * i], xi1 = pos[3 * i + 1], xi2 = pos[3 * i + 2];
                 const double ri = rad[i];
                 const std::int32_t k_end = rows[i + 1];
@@ -879,10 +948,12 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                                  d2 = xi2 - pos[3 * j + 2];
                     const double rsum = ri + rad[j];
                     const bool touch = d0 * d0 + d1 * d1 + d2 * d2 < rsum * rsum;
-                    b.k[m] = k;
+                    const std::uint8_t was = touching[k];
+                    b.old_at[m] = old_at;
                     b.i[m] = i;
                     b.j[m] = j;
-                    b.was_touching[m] = touching[k];
+                    b.was_touching[m] = was;
+                    old_at += was;
                     touching[k] = touch;
                     m += touch;
                     if (m == ContactBatch::kCapacity) {
@@ -897,6 +968,8 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             flush(m);
             contacts += m;
             kick_below(hi);
+            new_hist.push_back(TangentialHistory{});  // the zero a fresh pair may point at
+            histories.live.swap(new_hist);
 
             impl_->busy[r] += omp_get_wtime() - started;
         }  // ranges
@@ -1228,15 +1301,24 @@ double DemModel::elastic_energy() const {
     const ContactParams& pw = params_.contacts.particle_wall;
     double e = 0;
     const auto n = static_cast<std::int32_t>(size());
+    // The histories of the pairs in contact at the last step, in the pair loop's order.
+    const std::vector<std::int32_t>& first = impl_->range_first;
+    int r = 0;
+    std::size_t at = 0;
     for (std::int32_t i = 0; i < n; ++i) {
+        while (i >= first[r + 1]) {
+            ++r;
+            at = 0;
+        }
         for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
             const std::int32_t j = neighbor_[k];
             const double overlap =
                 radius_[i] + radius_[j] - (position_.col(i) - position_.col(j)).norm();
-            if (overlap > 0)  // (a separated pair may keep a stale history: see compute_forces)
+            const TangentialHistory* h =
+                pair_touching_[k] ? &impl_->histories[r].live[at++] : nullptr;
+            if (overlap > 0)
                 e += 0.5 * pp.k_n * overlap * overlap +
-                     (pair_touching_[k] ? 0.5 * pp.k_t * pair_history_[k].displacement.squaredNorm()
-                                        : 0.0);
+                     (h ? 0.5 * pp.k_t * h->displacement.squaredNorm() : 0.0);
         }
         for (std::int32_t k = wall_row_start_[i]; k < wall_row_start_[i + 1]; ++k) {
             const double overlap =
