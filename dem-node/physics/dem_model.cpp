@@ -52,6 +52,15 @@ inline void restart_and_drift(std::int32_t i, double* x, const double* v, double
     non_finite += !std::isfinite(speed2);
 }
 
+// v += hm F, w += hi T for slot i: the kick with no fluid force (hm = h/m, hi = h/I).
+inline void kick_free(std::int32_t i, double* v, double* w, const double* f, const double* t,
+                      double hm, double hi) {
+    for (int a = 0; a < 3; ++a) {
+        v[3 * i + a] += hm * f[3 * i + a];
+        w[3 * i + a] += hi * t[3 * i + a];
+    }
+}
+
 // The kick fused into the force pass (DemModel::compute_forces): slot i's kick(dt, dt) with no
 // fluid forces, the same operations in the same order as kick_all's (so the same numbers), then
 // its force restarts from gravity.
@@ -61,11 +70,7 @@ struct FusedKick {
     Vec3 g;
     double dt;
     void operator()(std::int32_t i, double& max_speed2, std::int64_t& non_finite) const {
-        const double hm = dt * inv_mass[i], hi = dt * inv_inertia[i];
-        for (int a = 0; a < 3; ++a) {
-            v[3 * i + a] += hm * f[3 * i + a];
-            w[3 * i + a] += hi * t[3 * i + a];
-        }
+        kick_free(i, v, w, f, t, dt * inv_mass[i], dt * inv_inertia[i]);
         restart_and_drift(i, x, v, f, t, mass, g, dt, max_speed2, non_finite);
     }
 };
@@ -920,12 +925,10 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             // With fused_kick, slots below the current row whose contacts are all flushed are
             // final: no later row reads them (a row lists only higher slots). Those of them that
             // earlier ranges reach wait for the barrier.
-            const FusedKick kick_here{
-                pos, vel, omega, frc, trq, fused.mass, inv_m, fused.inv_inertia, g, dt};
             std::int32_t kicked = fused_kick ? impl_->fused_from[r] : hi;
             const auto kick_below = [&](std::int32_t end) {
                 for (; kicked < end; ++kicked)
-                    kick_here(kicked, max_speed2, non_finite);
+                    fused(kicked, max_speed2, non_finite);
             };
             int m = 0;
             for (std::int32_t i = lo; i < hi; ++i) {
@@ -1140,21 +1143,11 @@ DemModel::Drift DemModel::kick(double h, double drift) {
         if (mono_sqrt_m_eff_ > 0) {  // equal spheres: one mass, one moment of inertia
             const double hm = h * inv_m[0], hi = h * inv_i[0];
             r = kick_all(impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift,
-                         arrays, [=](std::int32_t i) {
-                             for (int a = 0; a < 3; ++a) {
-                                 v[3 * i + a] += hm * f[3 * i + a];
-                                 w[3 * i + a] += hi * t[3 * i + a];
-                             }
-                         });
+                         arrays, [=](std::int32_t i) { kick_free(i, v, w, f, t, hm, hi); });
         } else {
-            r = kick_all(impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift,
-                         arrays, [=](std::int32_t i) {
-                             const double hm = h * inv_m[i], hi = h * inv_i[i];
-                             for (int a = 0; a < 3; ++a) {
-                                 v[3 * i + a] += hm * f[3 * i + a];
-                                 w[3 * i + a] += hi * t[3 * i + a];
-                             }
-                         });
+            r = kick_all(
+                impl_->range_first, impl_->range_owner, impl_->busy, threads_, drift, arrays,
+                [=](std::int32_t i) { kick_free(i, v, w, f, t, h * inv_m[i], h * inv_i[i]); });
         }
     }
     return {r.max_speed2, r.non_finite};
