@@ -22,6 +22,7 @@
 // Memory: the process's resident set before anything is allocated and its peak (VmHWM) at the end.
 //
 // Usage: dem_pour_bench [--particles N] [--steps S] [--warmup W] [--threads T] [--reps R]
+// [--balance speed|work]
 //                       [--json FILE] [--write-liggghts FILE]
 #include <sys/resource.h>
 
@@ -67,7 +68,8 @@ struct Options {
     std::int64_t warmup = 0;
     std::int64_t sample_every = 100;
     int threads = 1;
-    bool separate_kick = false;  // DemParameters::fuse_kick = false
+    bool separate_kick = false;     // DemParameters::fuse_kick = false
+    std::string balance = "speed";  // dem.load_balance: speed or work
     int reps = 1;
     std::uint64_t seed = 1;
     std::string json_path, liggghts_path;
@@ -133,6 +135,7 @@ dem::DemParameters make_parameters(const Options& o, const Setup& s) {
     p.skin = o.skin;
     p.threads = o.threads;
     p.fuse_kick = !o.separate_kick;
+    p.balance_by_speed = o.balance != "work";
     return p;
 }
 
@@ -261,6 +264,10 @@ int main(int argc, char** argv) {
     app.add_option("--restitution", o.e, "coefficient of restitution (default 0.5)");
     app.add_option("--friction", o.mu, "friction coefficient (default 0.5)");
     app.add_option("--skin", o.skin, "neighbour skin, m (default 1e-4)");
+    app.add_option("--balance", o.balance,
+                   "threads' ranges by measured speed or by counted work alone (reproducible), "
+                   "as dem.load_balance (default speed)")
+        ->check(CLI::IsMember({"speed", "work"}));
     app.add_flag("--separate-kick", o.separate_kick,
                  "kick in a pass of its own instead of inside the force pass (the same numbers)");
     app.add_option("--sample-every", o.sample_every, "steps between contact samples (default 100)");
@@ -330,6 +337,7 @@ int main(int argc, char** argv) {
               {"dt", o.dt},
               {"skin", o.skin},
               {"separate_kick", o.separate_kick},
+              {"balance", o.balance},
               {"gamma_n", s.gamma_n},
               {"gamma_t", s.gamma_t},
               {"seed", o.seed}}},

@@ -481,6 +481,11 @@ class Session {
             require_minor(2,
                           "this scene's dem.particles.positions_file needs a DEM node of 1.2 "
                           "or later");
+        // 1.3 added DemScene.load_balance: a 1.2 DEM node would balance by speed, and a run the
+        // scene asks to be reproducible would not be.
+        if (hello.role() == v1::ROLE_DEM && scene_.dem.load_balance == config::LoadBalance::work)
+            require_minor(3,
+                          "this scene's dem.load_balance: work needs a DEM node of 1.3 or later");
         if (const std::string missing = missing_capability(hello); !missing.empty()) {
             const std::string reason =
                 "node '" + hello.node_name() + "' cannot take part in this scene: " + missing;
@@ -673,6 +678,9 @@ class Session {
                 d->set_fluid_force(scene_.dem.fluid_force == config::FluidForce::fixed
                                        ? v1::FIXED
                                        : v1::PER_SUBSTEP);
+                d->set_load_balance(scene_.dem.load_balance == config::LoadBalance::work
+                                        ? v1::BY_WORK
+                                        : v1::BY_SPEED);
             } else {
                 auto* c = s.mutable_cfd();
                 c->set_density(scene_.gas->density);

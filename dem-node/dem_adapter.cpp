@@ -63,6 +63,7 @@ v1::Ready DemSolver::setup(const v1::Setup& setup) {
     params.threads = static_cast<int>(d.threads());
     params.fluid_force =
         d.fluid_force() == v1::FIXED ? FluidForceMode::fixed : FluidForceMode::per_substep;
+    params.balance_by_speed = d.load_balance() != v1::BY_WORK;
     std::vector<Wall> walls;
     for (const auto& w : d.walls()) {
         node::SceneWall sw = node::wall_from_proto(w);

@@ -86,6 +86,7 @@ struct WallScene {
 };
 
 enum class FluidForce { per_substep, fixed };
+enum class LoadBalance { speed, work };  // dem.load_balance
 
 struct DemScene {
     double dt = 0;              // s, one tick (resolved when the file says auto)
@@ -94,6 +95,7 @@ struct DemScene {
     std::int64_t threads = 1;   // 0: every core
     double neighbor_skin = 0;   // m; 0: 0.1 x the largest diameter
     FluidForce fluid_force = FluidForce::per_substep;
+    LoadBalance load_balance = LoadBalance::speed;
     ContactScene contact;
     ParticleSet particles;
     std::vector<WallScene> walls;

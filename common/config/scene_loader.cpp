@@ -1032,6 +1032,7 @@ Scene build_scene(const Tree& tree) {
     dem.neighbor_skin = number("dem.neighbor_skin");
     dem.fluid_force =
         text("dem.fluid_force") == "fixed" ? FluidForce::fixed : FluidForce::per_substep;
+    dem.load_balance = text("dem.load_balance") == "work" ? LoadBalance::work : LoadBalance::speed;
     dem.contact.particle_particle = contact_pairing(values, "dem.contact.particle_particle");
     dem.contact.particle_wall = contact_pairing(values, "dem.contact.particle_wall");
     ParticleSet& particles = dem.particles;

@@ -107,8 +107,13 @@ std::vector<KeySpec> make_listed_keys() {
          "Gravitational acceleration."},
         {"dem.threads",             T::integer, "",       "1",             closed(0, 1024),      {},
          "Threads of the DEM; 0: one per core of the dem-node's host. With 1 a run is "
-         "reproducible bit for bit; with more, the particles are shared out by the measured "
-         "speed of each thread, so runs differ at round-off."},
+         "reproducible bit for bit; with more, see dem.load_balance."},
+        {"dem.load_balance",        T::choice,  "",       "speed",         any(),
+         {"speed", "work"},
+         "How a DEM on several threads shares out the particles. speed: by counted work and "
+         "the measured speed of each thread (faster where the cores differ in speed, but runs "
+         "differ at round-off); work: by counted work alone, so a run is reproducible bit for "
+         "bit at a given dem.threads."},
         {"dem.neighbor_skin",       T::number,  "m",      "0",             at_least(0),          {},
          "Skin of the neighbour list (pairs closer than the radii plus this are listed); "
          "0: 0.1 x the largest particle diameter."},

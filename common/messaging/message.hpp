@@ -16,8 +16,9 @@ namespace granair::messaging {
 
 // The protocol version this build speaks.
 inline constexpr std::uint32_t kProtocolMajor = v1::PROTOCOL_MAJOR;
-// 1.1: CFD ParticleFluidForces, CfdScene 5-11; 1.2: ParticleSet.positions
-inline constexpr std::uint32_t kProtocolMinor = 2;
+// 1.1: CFD ParticleFluidForces, CfdScene 5-11; 1.2: ParticleSet.positions;
+// 1.3: DemScene.load_balance
+inline constexpr std::uint32_t kProtocolMinor = 3;
 
 // Printable names ("ADVANCE") for logs and errors.
 std::string type_name(v1::MessageType type);

@@ -208,6 +208,21 @@ TEST_F(ProtocolTest, DemNodeOlderThanOnePointTwoIsRefusedForAPositionsFile) {
     expect_no_node_left(r);
 }
 
+// A DEM node older than 1.3 would ignore dem.load_balance (and balance by speed, so a run the
+// scene asks to be reproducible would not be): it is refused by name.
+TEST_F(ProtocolTest, DemNodeOlderThanOnePointThreeIsRefusedForLoadBalanceByWork) {
+    std::string text = scene_text(false);
+    text.replace(text.find("dem:\n"), 5, "dem:\n  load_balance: work\n");
+    const auto r = run(write_scene(text),
+                       {"--dem-node", bin("fault_node") + " --role dem --protocol-minor 2"}, 30s);
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("speaks protocol 1.2; this scene's dem.load_balance: work needs a DEM "
+                         "node of 1.3 or later"),
+              std::string::npos)
+        << r.log;
+    expect_no_node_left(r);
+}
+
 TEST_F(ProtocolTest, NodeLackingACapabilityTheSceneNeedsIsRefusedNamingIt) {
     const auto r =
         run(write_scene(scene_text(true)),

@@ -276,5 +276,37 @@ TEST(PourBoxScene, PourComesToRestInsideTheBoxAsARandomPacking) {
     EXPECT_LT(phi, 0.64);
 }
 
+// dem.load_balance: work makes a run on two DEM threads reproducible bit for bit: the slot
+// ranges of the threads follow the counted work alone, so the forces deferred from one range to
+// the next are the same ones, added in the same order, in both runs. (By speed the ranges follow
+// the measured timing, which no two runs share.) The first 0.04 s of the pour: the lowest beads
+// (3.5 mm up) land at 0.027 s and the next layers on them, so contacts cross the boundaries.
+TEST(PourBoxScene, TwoThreadsBalancedByWorkAreReproducibleBitForBit) {
+    const std::vector<std::string> sets = {"scene.duration=0.04", "dem.threads=2",
+                                           "dem.load_balance=work"};
+    TempDir a, b;
+    const auto ra = run_scene(a, "configs/pour_box.yaml", sets);
+    const auto rb = run_scene(b, "configs/pour_box.yaml", sets);
+    ASSERT_EQ(ra.code, 0) << ra.log;
+    ASSERT_EQ(rb.code, 0) << rb.log;
+    io::ResultsReader fa(a / "out/results.h5"), fb(b / "out/results.h5");
+    ASSERT_EQ(fa.particle_frame_count(), 5u);  // every 0.01 s (configs/pour_box.yaml)
+    ASSERT_EQ(fb.particle_frame_count(), 5u);
+    for (std::size_t f = 0; f < fa.particle_frame_count(); ++f) {
+        const auto x = fa.particle_frame(f), y = fb.particle_frame(f);
+        ASSERT_EQ(x.id, y.id) << "frame " << f;
+        EXPECT_EQ(x.position, y.position) << "frame " << f;
+        EXPECT_EQ(x.velocity, y.velocity) << "frame " << f;
+        EXPECT_EQ(x.angular_velocity, y.angular_velocity) << "frame " << f;
+    }
+    // The beads have landed: some are spinning (contacts with friction), so the comparison
+    // covers the contact forces, not a free fall alone.
+    const auto last = fa.particle_frame(fa.particle_frame_count() - 1);
+    const double max_spin =
+        *std::max_element(last.angular_velocity.begin(), last.angular_velocity.end(),
+                          [](double p, double q) { return std::abs(p) < std::abs(q); });
+    EXPECT_GT(std::abs(max_spin), 1.0);  // rad/s
+}
+
 }  // namespace
 }  // namespace granair::testing

@@ -55,6 +55,7 @@ dem:
   dt: 2.0e-5
   gravity: [0, -9.81, 0]
   threads: 4
+  load_balance: work
   neighbor_skin: 1.0e-4
   fluid_force: fixed
   contact:
@@ -203,6 +204,7 @@ TEST(SceneLoader, VacuumSceneLoadsRequiredValuesAndDefaults) {
     EXPECT_EQ(scene.dem.threads, 1);
     EXPECT_EQ(scene.dem.neighbor_skin, 0.0);
     EXPECT_EQ(scene.dem.fluid_force, FluidForce::per_substep);
+    EXPECT_EQ(scene.dem.load_balance, LoadBalance::speed);
     EXPECT_EQ(scene.dem.contact.particle_particle.stiffness, 100.0);
     EXPECT_EQ(scene.dem.contact.particle_particle.restitution, 0.5);
     EXPECT_EQ(scene.dem.contact.particle_particle.friction, 0.5);
@@ -237,6 +239,7 @@ TEST(SceneLoader, SchemaDefaultsAgreeWithSceneStructDefaults) {
     EXPECT_EQ(loaded.dem.threads, code.dem.threads);
     EXPECT_EQ(loaded.dem.neighbor_skin, code.dem.neighbor_skin);
     EXPECT_EQ(loaded.dem.fluid_force, code.dem.fluid_force);
+    EXPECT_EQ(loaded.dem.load_balance, code.dem.load_balance);
     EXPECT_EQ(loaded.dem.contact.particle_particle.tangential_stiffness,
               ContactPairing{}.tangential_stiffness);
     EXPECT_EQ(loaded.dem.contact.particle_wall.tangential_stiffness,
@@ -349,6 +352,7 @@ TEST(SceneLoader, FullSceneLoadsEveryValue) {
 
     EXPECT_FALSE(scene.dem.dt_auto);
     EXPECT_EQ(scene.dem.threads, 4);
+    EXPECT_EQ(scene.dem.load_balance, LoadBalance::work);
     EXPECT_DOUBLE_EQ(scene.dem.neighbor_skin, 1e-4);
     EXPECT_EQ(scene.dem.fluid_force, FluidForce::fixed);
     const ContactPairing& pp = scene.dem.contact.particle_particle;
@@ -556,8 +560,8 @@ TEST(SceneLoaderErrors, UnknownKeyWithoutCloseMatchListsTheSection) {
     const std::string text = kVacuum + "  time_step: 1\n";
     EXPECT_EQ(load_error(text), at(text, "time_step:") +
                                     "dem.time_step: unknown key (section 'dem' holds: dt, "
-                                    "gravity, threads, neighbor_skin, fluid_force, contact, "
-                                    "particles)");
+                                    "gravity, threads, load_balance, neighbor_skin, "
+                                    "fluid_force, contact, particles)");
 
     const std::string section = kVacuum + "solver:\n  kind: x\n";
     EXPECT_THAT(load_error(section),
@@ -906,6 +910,9 @@ TEST(SceneLoaderDem, ThreadsSkinAndFluidForceAreChecked) {
     EXPECT_EQ(load_error(kVacuum, {"dem.fluid_force=fix"}),
               "--set dem.fluid_force=fix: dem.fluid_force: expected one of 'per_substep', "
               "'fixed', got 'fix' (did you mean 'fixed'?)");
+    EXPECT_EQ(load_error(kVacuum, {"dem.load_balance=speeds"}),
+              "--set dem.load_balance=speeds: dem.load_balance: expected one of 'speed', "
+              "'work', got 'speeds' (did you mean 'speed'?)");
 }
 
 TEST(SceneLoaderDem, RadiusMaxMustExceedRadiusAndSettleTimeIsNotNegative) {
