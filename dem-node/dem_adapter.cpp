@@ -1,5 +1,8 @@
 #include "dem-node/dem_adapter.hpp"
 
+#include <chrono>
+#include <cstdio>
+
 #include "common/core/log.hpp"
 #include "common/messaging/grid_spec.hpp"
 #include "common/node/scene_walls.hpp"
@@ -83,7 +86,23 @@ v1::Ready DemSolver::setup(const v1::Setup& setup) {
     }
     model_ = std::make_unique<DemModel>(params, std::move(start), std::move(walls));
     if (ps.settle_time_s() > 0) {
-        const double spent = model_->settle(ps.settle_time_s());
+        // A settle of many particles takes minutes before tick 0: a line at every tenth of it
+        // (the coordinator's plain progress lines do the same for the run).
+        const double total = ps.settle_time_s();
+        const auto started = std::chrono::steady_clock::now();
+        int decile = 0;
+        const double spent = model_->settle(total, 0, [&](double done) {
+            const double frac = done / total;
+            // (none at the end: the "settled" line follows)
+            if (static_cast<int>(10 * frac) <= decile || frac >= 1) return;
+            decile = static_cast<int>(10 * frac);
+            const double elapsed =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+            char line[128];
+            std::snprintf(line, sizeof line, "settling %.4g/%.4g s  %5.1f%%  ETA %.0f s", done,
+                          total, 100 * frac, elapsed * (1 - frac) / frac);
+            core::log_info(line);
+        });
         const double v_max = model_->velocity().colwise().norm().maxCoeff();
         core::log_info("settled ", model_->size(), " particles for ", spent,
                        " s; largest speed now ", v_max, " m/s");

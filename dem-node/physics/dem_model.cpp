@@ -1194,7 +1194,8 @@ void DemModel::steps(std::int64_t count, const std::function<void()>& after_each
     run(count, true, after_each);
 }
 
-double DemModel::settle(double duration, double speed_tolerance) {
+double DemModel::settle(double duration, double speed_tolerance,
+                        const std::function<void(double spent)>& progress) {
     core::check_input(duration >= 0, "settle time must be >= 0, got ", duration, " s");
     const auto total = static_cast<std::int64_t>(std::floor(duration / params_.dt));
     const double tol2 = speed_tolerance * speed_tolerance;
@@ -1203,6 +1204,7 @@ double DemModel::settle(double duration, double speed_tolerance) {
         const std::int64_t chunk = std::min<std::int64_t>(100, total - s);
         run(chunk, false, {});
         s += chunk;
+        if (progress) progress(static_cast<double>(s) * params_.dt);
         if (tol2 > 0 && velocity_.colwise().squaredNorm().maxCoeff() < tol2) break;
     }
     // The walls stayed at their t = 0 place, where time() = 0 finds them: the forces hold.

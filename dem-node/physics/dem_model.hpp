@@ -131,8 +131,10 @@ class DemModel {
     void steps(std::int64_t count, const std::function<void()>& after_each = {});
     // Runs steps without advancing time() (walls stay at their t = 0 place) for `duration` s
     // or until the largest particle speed falls below `speed_tolerance` m/s; returns the
-    // simulated time spent.
-    double settle(double duration, double speed_tolerance = 0);
+    // simulated time spent. progress (may be empty) runs after each run of up to 100 steps with
+    // the simulated time spent so far (at the last call, the value returned).
+    double settle(double duration, double speed_tolerance = 0,
+                  const std::function<void(double spent)>& progress = {});
 
     // Fluid forces from the coupling (see FluidDrag). set_fluid_drag needs mode per_substep,
     // set_fixed_fluid_force (3 x N, N, by id) mode fixed. set_pressure_gradient takes the

@@ -82,6 +82,14 @@ void expect_die_filling(const TempDir& dir, const SceneRun& r, std::size_t nodes
     EXPECT_NEAR(fr["value"].get<double>(), die.mass.back() / (10e-3 * 1.2e-3 * 10e-3 * density),
                 1e-9);
     EXPECT_NE(r.log.find("fill ratio"), std::string::npos) << r.log;
+    // The settle before tick 0 reports its progress: a line at each tenth (0.002 s of 0.02),
+    // then the settled line.
+    std::size_t lines = 0;
+    for (auto at = r.log.find("dem: settling "); at != std::string::npos;
+         at = r.log.find("dem: settling ", at + 1))
+        ++lines;
+    EXPECT_EQ(lines, 9u) << r.log;  // 10 % .. 90 %
+    EXPECT_NE(r.log.find("dem: settled 3000 particles for 0.02 s"), std::string::npos) << r.log;
 }
 
 // Under the sanitizers (~20x slower) these runs would take minutes each: the ci build runs them.

@@ -342,6 +342,39 @@ TEST(DemModel, StartOverlapAllowsASettledPackingsContactsOnly) {
     EXPECT_THROW(model(0.5 * kStartOverlap, 0), core::InputError);
 }
 
+// settle() runs floor(duration / dt) steps, reporting the time spent after every 100 (the
+// dem-node's progress lines), and leaves the clock at 0. With a speed tolerance it stops at the
+// first report at which every particle is slower: a bead placed touching the floor sinks by its
+// resting overlap m g / k = 1.3e-8 m and oscillates about it at ~ (m g / k) sqrt(k / m) =
+// 3.6e-4 m/s, below 1e-3 m/s, so after the first 100 steps.
+TEST(DemModel, SettleReportsItsProgressAndStopsWhenEveryParticleIsSlow) {
+    const double dt = 2e-6;
+    const std::vector<Wall> floor = {
+        {"floor", geometry::plane(Vec3::Zero(), Vec3::UnitZ()), geometry::Motion()}};
+    {
+        DemModel model(params(dt), particles({Vec3(0, 0, 3 * kRadius)}), floor);
+        std::vector<double> seen;
+        const double duration = 10250.5 * dt;  // floor: 10250 steps, robust to round-off
+        const double spent = model.settle(duration, 0, [&](double t) { seen.push_back(t); });
+        EXPECT_DOUBLE_EQ(spent, 10250 * dt);
+        ASSERT_EQ(seen.size(), 103u);  // 102 reports of 100 steps, then the last 50
+        for (std::size_t k = 0; k + 1 < seen.size(); ++k)
+            EXPECT_DOUBLE_EQ(seen[k], static_cast<double>(100 * (k + 1)) * dt) << k;
+        EXPECT_EQ(seen.back(), spent);
+        EXPECT_EQ(model.time(), 0.0);
+        EXPECT_LT(model.position()(2, 0), 3 * kRadius);  // it fell
+    }
+    {
+        DemModel model(params(dt), particles({Vec3(0, 0, kRadius)}), floor);
+        std::vector<double> seen;
+        const double spent = model.settle(0.1, 1e-3, [&](double t) { seen.push_back(t); });
+        EXPECT_DOUBLE_EQ(spent, 100 * dt);
+        ASSERT_EQ(seen.size(), 1u);
+        EXPECT_EQ(seen[0], spent);
+        EXPECT_LT(model.velocity().col(0).norm(), 1e-3);
+    }
+}
+
 // Per-substep drag: m dv/dt = m g + beta (u - v). For m / beta >> dt the velocity follows the
 // exact exponential relaxation; for m / beta << dt it stays stable and settles on u + m g / beta.
 TEST(DemModel, PerSubstepDragRelaxesExactlyAndStaysStableWhenStiff) {
