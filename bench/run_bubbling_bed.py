@@ -28,7 +28,7 @@ What it runs and reports:
 Writes bench/results/bubbling_bed_latest.json and .md (or --out DIR).
 
 Usage: python3 bench/run_bubbling_bed.py [--bin build/h3/bin] [--duration 0.02] [--long 0.3]
-       [--interval 200] [--interval-ref 100] [--dpmfoam-end-time 0.01 | --dpmfoam-json FILE]
+       [--interval 200] [--interval-ref 100] [--dpmfoam-end-time 0.01 | --dpmfoam-json FILE [--dpmfoam-source TEXT]]
        [--own-lattice] [--out DIR]
 Needs /usr/bin/python3 with h5py (python3-h5py) for the pressure drop.
 """
@@ -142,7 +142,13 @@ def main():
     ap.add_argument("--interval", type=int, default=200, help="DEM steps per coupling interval")
     ap.add_argument("--interval-ref", type=int, default=100, help="the shorter interval compared")
     ap.add_argument("--dpmfoam-end-time", type=float, default=0.01)
-    ap.add_argument("--dpmfoam-json", help="use this DPMFoam result instead of running it")
+    ap.add_argument("--dpmfoam-json",
+                    help="use this DPMFoam result instead of running it: run_dpmfoam.sh's JSON, "
+                         "or an earlier bubbling_bed_latest.json (its dpmfoam entry)")
+    ap.add_argument("--dpmfoam-source",
+                    help="with --dpmfoam-json: where that run is recorded, for the report "
+                         "(e.g. 'bench/results/bubbling_bed_latest.json at f9b2916'); "
+                         "default: the file's path")
     ap.add_argument("--own-lattice", action="store_true",
                     help="start granair from the scene's lattice, not DPMFoam's positions")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
@@ -179,8 +185,9 @@ def main():
             res[key]["pressure_drop"] = granair_pressure_drop(os.path.join(work, key, "results.h5"))
     if a.dpmfoam_json:
         with open(a.dpmfoam_json) as f:
-            res["dpmfoam"] = json.load(f)
-        res["dpmfoam_source"] = a.dpmfoam_json
+            dpm = json.load(f)
+        res["dpmfoam"] = dpm.get("dpmfoam", dpm)  # a whole earlier report, or one run
+        res["dpmfoam_source"] = "reused: " + (a.dpmfoam_source or a.dpmfoam_json)
     else:
         print("DPMFoam, %g s (minutes) ..." % a.dpmfoam_end_time, flush=True)
         out = os.path.join(work, "dpmfoam.json")
