@@ -22,8 +22,7 @@
 // Memory: the process's resident set before anything is allocated and its peak (VmHWM) at the end.
 //
 // Usage: dem_pour_bench [--particles N] [--steps S] [--warmup W] [--threads T] [--reps R]
-// [--balance speed|work]
-//                       [--json FILE] [--write-liggghts FILE]
+//                       [--balance speed|work] [--json FILE] [--write-liggghts FILE]
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
