@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <utility>
 
 #include "common/core/check.hpp"
@@ -371,7 +372,7 @@ void GasSolver::update_faces(double dt) {
     open_.assign(nc, 1);
     matrix_.resize(nc, nc);
     matrix_.reserve(7 * nc);
-    bool pinned = has_outlet_;
+    std::vector<char> outlet_cell(static_cast<std::size_t>(nc), 0);
     for (std::int64_t k = 0; k < n_[2]; ++k)
         for (std::int64_t j = 0; j < n_[1]; ++j)
             for (std::int64_t i = 0; i < n_[0]; ++i) {
@@ -397,14 +398,12 @@ void GasSolver::update_faces(double dt) {
                             const int side = fi[a] == 0 ? 0 : 1;
                             diag += 2 * kf;
                             pin_rhs_[c] += 2 * kf * opt_.boundaries[2 * a + side].pressure;
+                            outlet_cell[static_cast<std::size_t>(c)] = 1;
                         }
                     }
                 if (diag == 0) {
                     open_[c] = 0;
                     diag = 1;  // no open face: p = 0 (solved exactly, rhs 0)
-                } else if (!pinned) {
-                    diag *= 2;  // the link to p = 0 that fixes the constant (header)
-                    pinned = true;
                 }
                 row[m++] = {c, diag};
                 for (int e = 1; e < m; ++e)  // insertion sort by column: stable
@@ -419,6 +418,7 @@ void GasSolver::update_faces(double dt) {
                 }
             }
     matrix_.finalize();
+    find_sealed_regions(outlet_cell);
     // A face an immersed wall covers, between a cell with an open face and one inside the wall:
     // its flux eps_f u_wall is the gas the moving wall displaces from (or leaves behind in) the
     // open cell, so eps_f is that cell's gas fraction. The mean with the wall's inside (eps 1,
@@ -529,6 +529,83 @@ int GasSolver::advance(double interval) {
     return n;
 }
 
+void GasSolver::find_sealed_regions(const std::vector<char>& outlet_cell) {
+    // Connected components of the open cells through the matrix's off-diagonal entries (the
+    // interior faces; symmetric, so a column lists a cell's neighbours), by breadth-first search
+    // from each cell not yet reached, in ascending order: a region's first cell is its lowest.
+    const std::int64_t nc = grid_.count();
+    sealed_.clear();
+    std::vector<char> seen(static_cast<std::size_t>(nc), 0);
+    std::vector<std::int64_t> region;
+    for (std::int64_t start = 0; start < nc; ++start) {
+        if (seen[static_cast<std::size_t>(start)] || !open_[start]) continue;
+        region.assign(1, start);
+        seen[static_cast<std::size_t>(start)] = 1;
+        bool outlet = false;
+        for (std::size_t at = 0; at < region.size(); ++at) {
+            const std::int64_t c = region[at];
+            outlet = outlet || outlet_cell[static_cast<std::size_t>(c)];
+            for (Eigen::SparseMatrix<double>::InnerIterator it(matrix_, c); it; ++it) {
+                const std::int64_t q = it.row();
+                if (q == c || seen[static_cast<std::size_t>(q)]) continue;
+                seen[static_cast<std::size_t>(q)] = 1;
+                region.push_back(q);
+            }
+        }
+        if (outlet) continue;
+        std::sort(region.begin(), region.end());
+        matrix_.coeffRef(region[0], region[0]) *= 2;  // the link to p = 0 that fixes the constant
+        sealed_.push_back({region});
+    }
+}
+
+void GasSolver::check_sealed_regions(Eigen::VectorXd& b) const {
+    // Over a sealed region, sum b times the cell volume is the gas volume per second that the
+    // walls and the particles take from it (b = -(div eps_f u* + d eps/dt)): incompressible gas
+    // in a closed region has no solution unless it is zero. Round-off leaves ~1e-13 of sum |b|
+    // (a closed box with falling powder: the void fraction's change sums to zero over it); a
+    // wall moving into the region, or powder entering it, leaves all of it. Above 1e-6 the run
+    // stops, naming the region; below, the region's mean is taken out, so that the residue is
+    // spread evenly instead of landing in the pinned cell as a spurious source.
+    constexpr double kMismatch = 1e-6;
+    for (const SealedRegion& r : sealed_) {
+        double net = 0, magnitude = 0;
+        for (std::int64_t c : r.cells) {
+            net += b[c];
+            magnitude += std::abs(b[c]);
+        }
+        if (std::abs(net) > kMismatch * magnitude) {
+            std::int64_t lo[3] = {n_[0], n_[1], n_[2]}, hi[3] = {-1, -1, -1};
+            for (std::int64_t c : r.cells) {
+                const std::int64_t idx[3] = {c % n_[0], (c / n_[0]) % n_[1], c / (n_[0] * n_[1])};
+                for (int a = 0; a < 3; ++a) {
+                    lo[a] = std::min(lo[a], idx[a]);
+                    hi[a] = std::max(hi[a], idx[a]);
+                }
+            }
+            const Vec3 from = grid_.centre(lo[0], lo[1], lo[2]) - 0.5 * grid_.spacing;
+            const Vec3 to = grid_.centre(hi[0], hi[1], hi[2]) + 0.5 * grid_.spacing;
+            const double volume = grid_.cell_volume();
+            const double rate = net * volume;  // m^3/s taken from the region's gas
+            std::ostringstream msg;
+            msg << "gas solver: at t = " << time_ << " s the gas in a sealed region ("
+                << r.cells.size() << " cells within x " << from.x() << ".." << to.x() << ", y "
+                << from.y() << ".." << to.y() << ", z " << from.z() << ".." << to.z()
+                << " m; no outlet reaches it) is " << (rate > 0 ? "compressed" : "expanded")
+                << " at " << std::abs(rate) << " m^3/s ("
+                << std::abs(rate) / (volume * static_cast<double>(r.cells.size()))
+                << " of its volume per second), which incompressible gas cannot follow: a wall "
+                   "moving into or out of the region, or particles entering or leaving it, do "
+                   "this. Give the gas a way out (an outlet in gas.boundaries, or a gap between "
+                   "the walls)";
+            throw core::Error(msg.str());
+        }
+        const double mean = net / static_cast<double>(r.cells.size());
+        for (std::int64_t c : r.cells)
+            b[c] -= mean;
+    }
+}
+
 void GasSolver::step(double dt, const std::vector<double>& eps_old,
                      const std::vector<double>& eps_new) {
     const double rho = opt_.density, mu = opt_.viscosity;
@@ -608,6 +685,7 @@ void GasSolver::step(double dt, const std::vector<double>& eps_old,
     // Cells without an open face keep p = 0 (their row is the identity).
     for (std::int64_t c = 0; c < nc; ++c)
         if (!open_[c]) b[c] = 0;
+    check_sealed_regions(b);
     solve_info_.rhs_norm = b.norm();
     auto solve = [&](auto& cg) {
         p = cg.solveWithGuess(b, p);

@@ -80,8 +80,11 @@
 //    u = (1-alpha) u_fluid + alpha u_wall and enters the pressure equation, so (11) stays exact;
 //    first order, and its steady state depends on dt.
 // Cells whose faces are all fixed get p = 0 and are left out of the continuity.
-// Without an outlet, a fluid region enclosed by immersed walls away from cell 0 is not pinned
-// (CG then relies on a compatible right side).
+// Sealed regions: the open cells that no outlet reaches through interior faces (the whole gas in
+// a closed box; a pocket enclosed by immersed walls). Each is pinned at its lowest cell (a link
+// to p = 0 that fixes its constant). Incompressible gas there has a solution only if the walls
+// and the particles leave its volume unchanged: advance() throws core::Error, naming the region
+// and the rate, when they do not (beyond round-off), and takes the round-off out otherwise.
 //
 // Time step (explicit advection and diffusion): max_dt() = 1 / (X/cfl + Y) with
 //   X = max over cells of sum_a max(|u_a| on the cell's two a-faces) / h_a   (CFL, cfl = 0.5)
@@ -285,6 +288,16 @@ class GasSolver {
     Eigen::SparseMatrix<double> matrix_;
     Eigen::VectorXd pin_rhs_;  // the Dirichlet (outlet) part of the right side
     std::vector<char> open_;   // per cell: has a face the pressure acts on
+    // The gas regions that no outlet reaches: the open cells connected through interior faces
+    // (found from the matrix at each build). Each is pinned at its first cell, and at each solve
+    // the gas volume it must gain or lose is checked (incompressible gas cannot).
+    struct SealedRegion {
+        std::vector<std::int64_t> cells;  // ascending; cells[0] is pinned
+    };
+    std::vector<SealedRegion> sealed_;
+    void find_sealed_regions(const std::vector<char>& outlet_cell);
+    // Refuses a region whose gas must change volume; takes the round-off out of the others.
+    void check_sealed_regions(Eigen::VectorXd& b) const;
     // One of the two is used (options.pressure_preconditioner).
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
                              Eigen::IncompleteCholesky<double>>

@@ -180,6 +180,33 @@ TEST(FreeFallScene, LargeParticleStatesThroughSharedMemoryEqualThoseThroughTheSo
             << e.path();
 }
 
+// A piston (a plane wall at z = 1 mm, immersed in the gas) that starts to rise at t = 5 ms into
+// the closed box of free_fall_air: the gas above it has no way out, and incompressible gas cannot
+// be compressed. The cfd-node must stop the run at the first step the piston moves, naming the
+// region (the cells above z = 1 mm: 30 of the 32 layers of 8 x 8 = 1920) and "compressed"; the
+// coordinator must say which node failed at which tick, exit 3, and keep what was computed: the
+// summary with the error, and the frames up to then (ticks 0, 200, 400) in results.h5.
+TEST(FreeFallScene, APistonCompressingTheClosedBoxStopsTheRunNamingTheRegion) {
+    TempDir dir;
+    const auto r = run_scene(
+        dir, "tests/system/scenes/free_fall_air.yaml",
+        {"walls=[{name: piston, shape: plane, point: [0, 0, 0.001], normal: [0, 0, 1], motion: "
+         "[{time: 0, velocity: [0, 0, 0]}, {time: 0.005, velocity: [0, 0, 0]}, {time: 0.006, "
+         "velocity: [0, 0, 0.05]}]}]"});
+    EXPECT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("node 'cfd'"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("failed at tick 500"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("sealed region (1920 cells within x 0..0.004, y 0..0.004, z 0.001..0.016"),
+              std::string::npos)
+        << r.log;
+    EXPECT_NE(r.log.find("is compressed at"), std::string::npos) << r.log;
+    EXPECT_EQ(r.summary.value("status", ""), "failed");
+    EXPECT_NE(r.summary.value("error", "").find("sealed region"), std::string::npos);
+    io::ResultsReader results(dir / "out/results.h5");
+    ASSERT_EQ(results.particle_frame_count(), 3u);
+    EXPECT_EQ(results.particle_frame(2).tick, 400);
+}
+
 TEST(FreeFallScene, BadOverrideStopsBeforeAnyNodeStarts) {
     TempDir dir;
     const auto r = run_scene(dir, "tests/system/scenes/free_fall_air.yaml", {"dem.dt=-1"});

@@ -14,9 +14,11 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "cfd-node/physics/gas_solver.hpp"
+#include "common/core/check.hpp"
 #include "common/geometry/motion.hpp"
 #include "common/geometry/primitives.hpp"
 
@@ -33,6 +35,16 @@ GasSolverOptions air() {
     o.viscosity = kMu;
     o.gravity = Vec3::Zero();
     return o;
+}
+
+// nx x ny x nz cells of 1 mm from the origin.
+GridShape millimetre_grid(std::int64_t nx, std::int64_t ny, std::int64_t nz) {
+    GridShape grid;
+    grid.cells[0] = nx;
+    grid.cells[1] = ny;
+    grid.cells[2] = nz;
+    grid.spacing = Vec3::Constant(1e-3);
+    return grid;
 }
 
 // --- 1. Plane Poiseuille flow ------------------------------------------------------------------
@@ -511,11 +523,7 @@ TEST(GasSolverImmersedWalls, SphereInADuctIsStableAndConservative) {
 // while the piston sweeps across 10 cells. Tolerance 1e-9 V: the pressure solver's 1e-10
 // relative tolerance with margin for the per-step re-evaluation of the walls.
 TEST(GasSolverImmersedWalls, MovingPistonPushesTheGasOut) {
-    GridShape grid;
-    grid.cells[0] = 32;
-    grid.cells[1] = 4;
-    grid.cells[2] = 4;
-    grid.spacing = Vec3::Constant(1e-3);
+    const GridShape grid = millimetre_grid(32, 4, 4);
     GasSolverOptions o = air();
     o.boundaries[1] = BoundaryCondition::outlet(0.0);
     o.boundaries[2] = o.boundaries[3] = BoundaryCondition::periodic();
@@ -538,6 +546,92 @@ TEST(GasSolverImmersedWalls, MovingPistonPushesTheGasOut) {
     std::cout << "piston: max |u_outlet - V| " << worst / speed << " V after "
               << gas.time() * speed * 1e3 << " mm\n";
     EXPECT_LE(worst, 1e-9 * speed);
+}
+
+// --- Sealed regions ------------------------------------------------------------------------------
+
+// A duct (periodic in y and z) with the piston of the test above, and the gas ahead of it sealed:
+// by the wall at x+ (no outlet anywhere), or, with an outlet at x+, by a wall slab across the
+// duct at x in [19.6, 21.4] mm (covering the faces at 20 and 21 mm). Incompressible gas cannot
+// give way: advance() must refuse it and name the region and the rate: the cells between the
+// piston (the first four columns lie inside it) and the wall, 28 (16) columns x 4 x 4, and
+// V A = 0.01 m/s x 16 mm^2 = 1.6e-7 m^3/s. (Before, both ran on without a word: the pinned cell
+// took the missing volume in, a continuity residual of 160 s^-1; with the outlet, where nothing
+// was pinned, 3.3 s^-1.)
+TEST(GasSolverSealedRegions, CompressingASealedRegionIsRefusedNamingIt) {
+    const GridShape grid = millimetre_grid(32, 4, 4);
+    const double speed = 0.01;
+    for (const bool outlet : {false, true}) {
+        GasSolverOptions o = air();
+        o.boundaries[2] = o.boundaries[3] = BoundaryCondition::periodic();
+        o.boundaries[4] = o.boundaries[5] = BoundaryCondition::periodic();
+        if (outlet) o.boundaries[1] = BoundaryCondition::outlet(0.0);
+        GasSolver gas(grid, o);
+        std::vector<ImmersedWall> walls;
+        walls.emplace_back(
+            geometry::moving(geometry::plane(Vec3(4.2e-3, 0, 0), Vec3::UnitX()),
+                             geometry::Motion::constant_velocity(Vec3(speed, 0, 0))));
+        if (outlet)
+            walls.emplace_back(geometry::box(Vec3(20.5e-3, 2e-3, 2e-3), Vec3(0.9e-3, 1, 1)));
+        gas.set_immersed_walls(std::move(walls));
+        std::string message;
+        try {
+            gas.advance(1e-2);
+        } catch (const core::Error& e) {
+            message = e.what();
+        }
+        std::cout << "sealed piston: " << message << "\n";
+        EXPECT_NE(
+            message.find(outlet ? "sealed region (256 cells within x 0.004..0.02, y 0..0.004"
+                                : "sealed region (448 cells within x 0.004..0.032, y 0..0.004"),
+            std::string::npos);
+        const auto at = message.find("compressed at ");
+        ASSERT_NE(at, std::string::npos);
+        const double rate = std::stod(message.substr(at + 14));
+        // Printed to 6 significant digits: 1e-5 relative covers the rounding.
+        EXPECT_NEAR(rate, speed * 16e-6, 1e-5 * speed * 16e-6);
+        EXPECT_NE(message.find("gas.boundaries"), std::string::npos);
+    }
+}
+
+// A closed box split by a wall slab (x in [3.5, 4.5] mm) into two sealed regions, and a sphere
+// moving inside the second one (higher cell indices), which displaces gas but keeps the region's
+// volume: the pressure has a solution in both regions. Each is pinned, so the solve converges;
+// the continuity residual is that of the solver tolerance (1e-10 of the right side, whose scale
+// is V/h = 10 s^-1: bound 1e-7 V/h for the per-cell maximum), and the gas in the first region,
+// which nothing moves, stays at rest (1e-9 V: the residual's pressure drives less in 5 ms).
+TEST(GasSolverSealedRegions, AFlowInsideTheSecondOfTwoSealedRegionsIsSolved) {
+    const GridShape grid = millimetre_grid(8, 8, 8);
+    GasSolver gas(grid, air());
+    const double speed = 0.01;
+    std::vector<ImmersedWall> walls;
+    walls.emplace_back(geometry::box(Vec3(4e-3, 4e-3, 4e-3), Vec3(0.5e-3, 10e-3, 10e-3)));
+    walls.emplace_back(geometry::moving(geometry::sphere(Vec3(6.2e-3, 3.1e-3, 4.05e-3), 1.1e-3),
+                                        geometry::Motion::constant_velocity(Vec3(0, speed, 0))));
+    gas.set_immersed_walls(std::move(walls));
+    // The gas around the sphere, a cell or more outside it, is displaced: potential flow gives
+    // V (R/r)^3 / 2 = 0.07 V at r = R + h; 0.02 V says it moves at all.
+    double worst_residual = 0, worst_still = 0, worst_around = 0;
+    for (int s = 0; s < 5; ++s) {
+        gas.advance(1e-3);
+        worst_residual = std::max(worst_residual, gas.continuity_residual());
+        const std::vector<double> u = gas.velocity();
+        const Vec3 centre = Vec3(6.2e-3, 3.1e-3, 4.05e-3) + gas.time() * Vec3(0, speed, 0);
+        for (std::int64_t k = 0; k < 8; ++k)
+            for (std::int64_t j = 0; j < 8; ++j)
+                for (std::int64_t i = 0; i < 8; ++i) {
+                    const auto c = static_cast<std::size_t>(i + 8 * (j + 8 * k));
+                    const double m = Vec3(u[3 * c], u[3 * c + 1], u[3 * c + 2]).norm();
+                    if (i < 3) worst_still = std::max(worst_still, m);
+                    if (i > 4 && (grid.centre(i, j, k) - centre).norm() > 1.1e-3 + 1e-3)
+                        worst_around = std::max(worst_around, m);
+                }
+    }
+    std::cout << "two sealed regions: continuity residual " << worst_residual << " s^-1, max |u| "
+              << worst_still << " (first region), " << worst_around << " m/s (around the sphere)\n";
+    EXPECT_LE(worst_residual, 1e-7 * speed / 1e-3);
+    EXPECT_LE(worst_still, 1e-9 * speed);
+    EXPECT_GT(worst_around, 0.02 * speed);
 }
 
 }  // namespace
