@@ -70,7 +70,7 @@ v1::Capabilities CfdSolver::capabilities() const {
     return c;
 }
 
-v1::Ready CfdSolver::setup(const v1::Setup& setup) {
+v1::Ready CfdSolver::setup(const v1::Setup& setup, node::Progress& /*progress: quick*/) {
     core::check(setup.has_cfd(), "the CFD node got a setup without a CFD part");
     const auto& c = setup.cfd();
     const GridShape grid = from_proto(c.grid());

@@ -18,7 +18,7 @@ class CfdSolver final : public node::NodeSolver {
   public:
     v1::Role role() const override { return v1::ROLE_CFD; }
     v1::Capabilities capabilities() const override;
-    v1::Ready setup(const v1::Setup& setup) override;
+    v1::Ready setup(const v1::Setup& setup, node::Progress& progress) override;
     void accept(const messaging::Message& message) override;
     void advance(const v1::Advance& request, node::Progress& progress) override;
     void outputs(const v1::Advance& request, node::Outbox& out) override;

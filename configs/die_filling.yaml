@@ -85,6 +85,3 @@ output:
     # The air in the die: its mean pressure (the cells whose centres lie in the die).
     - {name: die_air, kind: gas_pressure_in_box, min: [0, 0, -0.01], max: [0.01, 0.0012, 0]}
   fill_ratio: {die: die, bulk: bulk}   # printed at the end and written to summary.json
-
-nodes:
-  handshake_timeout: 600   # s: the dem-node settles the powder (dem.particles.settle_time) in its setup

@@ -67,6 +67,3 @@ output:
     # Inside the settled powder in the shoe at tick 0 (its top is at ~10.5 mm): the bulk density.
     - {name: bulk, kind: count_in_box, min: [-0.012, 0, 0.001], max: [-0.002, 0.0012, 0.008]}
   fill_ratio: {die: die, bulk: bulk}   # printed at the end and written to summary.json
-
-nodes:
-  handshake_timeout: 600   # s: the dem-node settles the powder (dem.particles.settle_time) in its setup

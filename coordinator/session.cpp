@@ -100,8 +100,9 @@ struct Node {
     bool gone = false;                    // said Bye, failed or died
     Clock::time_point last_heard{};       // any message, heartbeats included
     Clock::time_point last_progress{};    // (tick, substep) last changed
-    std::int64_t hb_tick = -1, hb_substep = -1;
-    std::int64_t tick = 0;                     // tick reached (last Advanced)
+    std::int64_t hb_tick = -1, hb_substep = -1, hb_total = 0;
+    bool hb_busy = false;   // its last heartbeat said busy (an Advance, or a setup it reports)
+    std::int64_t tick = 0;  // tick reached (last Advanced)
     std::string doing = "starting";            // what it is expected to do, for messages
     bool busy = false;                         // inside an Advance
     std::optional<v1::NodeCounters> counters;  // from Bye
@@ -121,6 +122,7 @@ struct Node {
 struct Event {
     Node* node = nullptr;
     Message message;
+    bool timed_out = false;  // a soft deadline passed (next_event)
 };
 
 class Session {
@@ -319,6 +321,8 @@ class Session {
 
     void on_heartbeat(Node& n, const Message& m) {
         const auto hb = m.parse<v1::Heartbeat>();
+        n.hb_busy = hb.busy();
+        n.hb_total = hb.substeps_total();
         if (hb.tick() != n.hb_tick || hb.substep() != n.hb_substep) {
             n.hb_tick = hb.tick();
             n.hb_substep = hb.substep();
@@ -328,13 +332,18 @@ class Session {
 
     // The next message from a node, handling heartbeats and liveness on the way; an event
     // with node == nullptr means a Hello was handled (a node joined or was refused).
-    // Throws RunError on every fault; `deadline` bounds the wait ("what" names the phase).
-    Event next_event(std::optional<Clock::time_point> deadline, const std::string& what) {
+    // Throws RunError on every fault; `deadline` bounds the wait ("what" names the phase), or
+    // with `soft`, ends it with an event that says timed_out.
+    Event next_event(std::optional<Clock::time_point> deadline, const std::string& what,
+                     bool soft = false) {
         while (true) {
             check_interrupt();
             check_spawned();
             send_heartbeats();
-            if (deadline && Clock::now() > *deadline) throw RunError(what);
+            if (deadline && Clock::now() > *deadline) {
+                if (soft) return {nullptr, {}, true};
+                throw RunError(what);
+            }
             auto r = endpoint_->receive(20ms);
             if (r.status == messaging::ReceiveStatus::timeout) {
                 // Silence is judged only when nothing is waiting to be read: after the
@@ -722,16 +731,44 @@ class Session {
             }
             send(*n, v1::SETUP, s);
         }
-        const auto deadline =
-            Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                               std::chrono::duration<double>(scene_.nodes.handshake_timeout));
+        // Each node's setup is held to nodes.handshake_timeout, unless the node reports its
+        // progress (heartbeats busy, their substep rising: a dem-node settling its powder). Then,
+        // as in an Advance, only a stall longer than nodes.progress_timeout ends it, however
+        // long the setup takes.
+        const auto started = Clock::now();
+        const auto after = [](double s) {
+            return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+        };
         std::set<Node*> waiting;
         for (auto& n : nodes_)
             waiting.insert(n.get());
         while (!waiting.empty()) {
-            auto ev = next_event(deadline, "the nodes did not finish their setup within " +
-                                               std::to_string(scene_.nodes.handshake_timeout) +
-                                               " s (nodes.handshake_timeout)");
+            Node* late = nullptr;
+            auto deadline = Clock::time_point::max();
+            for (Node* n : waiting) {
+                const auto d = n->hb_busy ? n->last_progress + after(scene_.nodes.progress_timeout)
+                                          : started + after(scene_.nodes.handshake_timeout);
+                if (d < deadline) {
+                    deadline = d;
+                    late = n;
+                }
+            }
+            auto ev = next_event(std::min(deadline, Clock::now() + 100ms), "", true);
+            if (ev.timed_out) {
+                if (Clock::now() <= deadline) continue;  // progress may have moved it
+                if (!late->hb_busy)
+                    throw RunError(core::detail::concat(
+                        late->label(), " did not finish its setup within ",
+                        scene_.nodes.handshake_timeout,
+                        " s (nodes.handshake_timeout; a node that reports its setup's progress "
+                        "may take longer)"));
+                late->gone = true;
+                throw RunError(core::detail::concat(
+                    late->label(), " made no progress in its setup for ",
+                    seconds(Clock::now() - late->last_progress), " s (nodes.progress_timeout ",
+                    scene_.nodes.progress_timeout, " s) at step ", late->hb_substep, " of ",
+                    late->hb_total, ": it is hung"));
+            }
             if (!ev.node) continue;
             if (ev.message.type() != v1::READY || !waiting.count(ev.node))
                 unexpected(*ev.node, ev.message, "READY");

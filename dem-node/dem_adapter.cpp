@@ -1,6 +1,7 @@
 #include "dem-node/dem_adapter.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "common/core/log.hpp"
@@ -41,7 +42,7 @@ v1::Capabilities DemSolver::capabilities() const {
     return c;
 }
 
-v1::Ready DemSolver::setup(const v1::Setup& setup) {
+v1::Ready DemSolver::setup(const v1::Setup& setup, node::Progress& progress) {
     core::check(setup.has_dem(), "the DEM node got a setup without a DEM part");
     const auto& d = setup.dem();
     const auto& ps = d.particles();
@@ -90,8 +91,13 @@ v1::Ready DemSolver::setup(const v1::Setup& setup) {
         // (the coordinator's plain progress lines do the same for the run).
         const double total = ps.settle_time_s();
         const auto started = std::chrono::steady_clock::now();
+        // The heartbeats carry the settle's steps, so that the coordinator holds the setup to
+        // nodes.progress_timeout rather than nodes.handshake_timeout.
+        const double dt = model_->parameters().dt;
+        progress.begin(static_cast<std::int64_t>(std::floor(total / dt)));
         int decile = 0;
         const double spent = model_->settle(total, 0, [&](double done) {
+            progress.set(std::llround(done / dt));
             const double frac = done / total;
             // (none at the end: the "settled" line follows)
             if (static_cast<int>(10 * frac) <= decile || frac >= 1) return;

@@ -284,13 +284,16 @@ std::vector<KeySpec> make_listed_keys() {
         {"nodes.endpoint",          T::string,  "",       "\"\"",          any(),                {},
          "Where the coordinator binds; required when nodes.launch is external."},
         {"nodes.handshake_timeout", T::number,  "s",      "10",            open_closed(0, 3600), {},
-         "Time for every node to say Hello and be Ready."},
+         "Time for every node to say Hello, and then to be Ready; a node that reports its "
+         "setup's progress (the dem-node while it settles the powder) may take longer, and is "
+         "held to nodes.progress_timeout instead."},
         {"nodes.heartbeat_interval",T::number,  "s",      "0.2",           open_closed(0, 60),   {},
          "Time between heartbeats."},
         {"nodes.heartbeat_timeout", T::number,  "s",      "10",            open_closed(0, 3600), {},
          "Silence after which a node is dead; above heartbeat_interval."},
         {"nodes.progress_timeout",  T::number,  "s",      "30",           open_closed(0, 86400), {},
-         "Time without progress after which a node is hung."},
+         "Time without progress after which a node is hung (in an Advance, or in a setup that "
+         "reports its progress)."},
         {"nodes.checksum_arrays",   T::choice,  "",       "auto",          any(),
          {"auto", "true", "false"},
          "Checksum bulk array frames, not only their lengths. auto: only for nodes on other "

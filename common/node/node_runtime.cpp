@@ -199,7 +199,12 @@ class Runner {
                 switch (m.type()) {
                     case v1::SETUP: {
                         const auto t0 = Clock::now();
-                        v1::Ready ready = solver_.setup(m.parse<v1::Setup>());
+                        v1::Ready ready;
+                        try {
+                            ready = solver_.setup(m.parse<v1::Setup>(), progress_);
+                        } catch (const Progress::Cancelled&) {
+                            return exit_lost;
+                        }
                         compute_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
                         progress_.end(solver_.tick());
                         set_up = true;

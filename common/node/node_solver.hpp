@@ -30,6 +30,11 @@ class Progress {
         substep_.fetch_add(1, std::memory_order_relaxed);
         if (cancel_.load(std::memory_order_relaxed)) throw Cancelled{};
     }
+    // `done` of the total, for work counted in other units than substeps (a setup's settle).
+    void set(std::int64_t done) {
+        substep_.store(done, std::memory_order_relaxed);
+        if (cancel_.load(std::memory_order_relaxed)) throw Cancelled{};
+    }
     void end(std::int64_t tick) {
         tick_ = tick;
         busy_ = false;
@@ -64,8 +69,11 @@ class NodeSolver {
     virtual ~NodeSolver() = default;
     virtual v1::Role role() const = 0;
     virtual v1::Capabilities capabilities() const = 0;
-    // Builds the physics from the node's part of the scene; returns what Ready reports.
-    virtual v1::Ready setup(const v1::Setup& setup) = 0;
+    // Builds the physics from the node's part of the scene; returns what Ready reports. A long
+    // setup reports its progress: progress.begin(total), then progress.set(done) as it goes (the
+    // heartbeats carry it, busy; the coordinator then holds the setup to nodes.progress_timeout
+    // instead of nodes.handshake_timeout). Progress::Cancelled may escape (coordinator lost).
+    virtual v1::Ready setup(const v1::Setup& setup, Progress& progress) = 0;
     // An input data message (GridFields, ...) that precedes the next Advance.
     virtual void accept(const messaging::Message& message) = 0;
     // Advances from tick() to request.target_tick() in request.substeps() substeps, calling

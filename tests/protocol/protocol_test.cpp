@@ -459,6 +459,53 @@ TEST_F(FaultTest, HungNodeIsDetectedAtTheProgressDeadline) {
     expect_no_node_left(r);
 }
 
+// A setup longer than nodes.handshake_timeout (1 s here): allowed while the node reports its
+// progress (heartbeats busy, substep rising: a dem-node settling its powder), then held to
+// nodes.progress_timeout like an Advance; a node that does not report it is held to the
+// handshake timeout.
+class SlowSetupTest : public FaultTest {
+  protected:
+    RunResult run_setup(const std::string& args) {
+        std::string text = fault_scene();
+        text.insert(text.find('}', text.find("progress_timeout: ")), ", handshake_timeout: 1");
+        return run(write_scene(text), {"--dem-node", bin("fault_node") + " --role dem " + args},
+                   30s);
+    }
+};
+
+TEST_F(SlowSetupTest, ASetupThatReportsItsProgressMayOutlastTheHandshakeTimeout) {
+    const auto r = run_setup("--setup-seconds 3");
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_GT(r.seconds, 3.0);  // the setup's 3 s were waited for
+    EXPECT_EQ(r.summary["status"], "done") << r.log;
+    expect_no_node_left(r);
+}
+
+TEST_F(SlowSetupTest, ASetupThatDoesNotReportItsProgressIsHeldToTheHandshakeTimeout) {
+    const auto r = run_setup("--setup-seconds 3 --fault setup-quiet");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("node 'dem'"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("did not finish its setup within 1 s (nodes.handshake_timeout"),
+              std::string::npos)
+        << r.log;
+    // Said at the deadline (the log's clock on the error line); the teardown then waits for
+    // the node, busy in its setup, to acknowledge the shutdown.
+    const auto error = r.log.find("coordinator: error:");
+    ASSERT_NE(error, std::string::npos) << r.log;
+    const auto open = r.log.rfind('[', error);
+    EXPECT_LT(std::stod(r.log.substr(open + 1)), 1 + kMargin) << r.log;
+    expect_no_node_left(r);
+}
+
+TEST_F(SlowSetupTest, ASetupWhoseProgressStopsIsReportedHung) {
+    const auto r = run_setup("--fault setup-hang");
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("made no progress in its setup for"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("it is hung"), std::string::npos) << r.log;
+    EXPECT_LT(r.seconds, kProgressTimeout + kMargin + 1);
+    expect_no_node_left(r);
+}
+
 TEST_F(FaultTest, KilledNodeEndsTheRunAndTheOtherNodeIsShutDown) {
     // A long run, so the kill lands mid-run.
     Process coord(coordinator_argv(write_scene(fault_scene(5.0))), dir_ / "coordinator.log");

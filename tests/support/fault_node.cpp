@@ -10,6 +10,10 @@
 //   --fault hang@T          stops making progress at tick T (heartbeats go on)
 //   --fault exit@T          exits with code 7 when asked to advance to tick T
 //   --fault no-capabilities says Hello without capabilities
+//   --setup-seconds S       takes S seconds over its Setup, reporting its progress (heartbeats
+//                           busy, substep rising every 50 ms: a dem-node settling its powder)
+//   --fault setup-quiet     ... without reporting it (heartbeats idle, as an older node)
+//   --fault setup-hang      reports one step of its Setup, then none (heartbeats go on)
 //   --protocol-major K      says Hello with protocol major version K
 //   --protocol-minor K      ... and minor version K (default: this build's, or 0 for another
 //                           major)
@@ -20,6 +24,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <optional>
@@ -41,9 +46,10 @@ struct Options {
     std::uint32_t major = messaging::kProtocolMajor;
     std::optional<std::uint32_t> minor;
     double wait_s = 20;
+    double setup_s = 0;
 };
 
-std::atomic<std::int64_t> g_tick{0}, g_substep{0};
+std::atomic<std::int64_t> g_tick{0}, g_substep{0}, g_total{0};
 std::atomic<bool> g_busy{false}, g_stop{false}, g_lost{false};
 
 void heartbeats(messaging::Context& ctx, const Options& o, const std::string& identity,
@@ -59,6 +65,7 @@ void heartbeats(messaging::Context& ctx, const Options& o, const std::string& id
             v1::Heartbeat hb;
             hb.set_tick(g_tick);
             hb.set_substep(g_substep);
+            hb.set_substeps_total(g_total);
             hb.set_busy(g_busy);
             ep.send(v1::HEARTBEAT, hb, g_tick);
             next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(interval);
@@ -91,6 +98,7 @@ int main(int argc, char** argv) {
     app.add_option("--protocol-major", o.major);
     app.add_option("--protocol-minor", o.minor);
     app.add_option("--wait", o.wait_s);
+    app.add_option("--setup-seconds", o.setup_s);
     std::string trace;
     app.add_option("--trace", trace);  // accepted for command-line compatibility; unused
     bool quiet = false;
@@ -177,6 +185,20 @@ int main(int argc, char** argv) {
         switch (m.type()) {
             case v1::SETUP: {
                 setup = m.parse<v1::Setup>();
+                if (o.setup_s > 0 || kind == "setup-hang") {
+                    const auto steps = static_cast<std::int64_t>(std::ceil(o.setup_s / 0.05));
+                    const bool report = kind != "setup-quiet";
+                    g_total = report ? steps : 0;
+                    g_busy = report;
+                    for (std::int64_t s = 0; kind == "setup-hang" || s < steps; ++s) {
+                        if (g_lost) return finish(4);
+                        if (report && (kind != "setup-hang" || s == 0)) ++g_substep;
+                        std::this_thread::sleep_for(50ms);
+                    }
+                    g_busy = false;
+                    g_substep = 0;
+                    g_total = 0;
+                }
                 v1::Ready ready;
                 if (setup.has_dem()) {
                     particles = setup.dem().particles().count();

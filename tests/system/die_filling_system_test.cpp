@@ -24,7 +24,9 @@ SceneRun run(const TempDir& dir, const std::string& scene) {
                "output.particle_interval=6250", "--set", "output.field_interval=6250",
                // 3000 particles settle to a bed ~1.6 mm tall: the bulk box inside it.
                "--set", "output.probes[1].min=[-0.012, 0, 0.0002]", "--set",
-               "output.probes[1].max=[-0.002, 0.0012, 0.0012]"},
+               "output.probes[1].max=[-0.002, 0.0012, 0.0012]",
+               // The settle (~1.7 s here) outlasts this: the dem-node reports its progress.
+               "--set", "nodes.handshake_timeout=0.5"},
               dir / "coordinator.log");
     SceneRun r;
     r.code = p.wait(280s).value_or(-1);
@@ -90,6 +92,14 @@ void expect_die_filling(const TempDir& dir, const SceneRun& r, std::size_t nodes
         ++lines;
     EXPECT_EQ(lines, 9u) << r.log;  // 10 % .. 90 %
     EXPECT_NE(r.log.find("dem: settled 3000 particles for 0.02 s"), std::string::npos) << r.log;
+    // The setup took longer than nodes.handshake_timeout (0.5 s, set above) and the coordinator
+    // waited for it: the heartbeats carried the settle's progress (the log's clock: the node
+    // joined, then settled).
+    const auto clock_at = [&](const std::string& text) {
+        const auto at = r.log.find(text);
+        return at == std::string::npos ? -1.0 : std::stod(r.log.substr(r.log.rfind('[', at) + 1));
+    };
+    EXPECT_GT(clock_at("dem: settled ") - clock_at("node 'dem'"), 0.5) << r.log;
 }
 
 // Under the sanitizers (~20x slower) these runs would take minutes each: the ci build runs them.
