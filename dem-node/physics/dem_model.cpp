@@ -1166,12 +1166,14 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
         params_.fuse_kick && !drag_ && grad_p_.empty() && fixed_force_.cols() == 0;
     bool fused = false;
     Drift fused_drift{0, 0};
+    run_max_speed2_ = 0;
     for (std::int64_t s = 0; s < count; ++s) {
         const double wall_next = move_clock ? time_ + dt : 0.0;
         // The first step's half kick; after it, the previous step's closing half kick and this
         // step's opening one are one kick of dt (velocity Verlet written as leapfrog: the same
         // numbers, one pass over the particles fewer), fused with the drift.
         const Drift d = fused ? fused_drift : kick(s == 0 ? 0.5 * dt : dt, dt);
+        run_max_speed2_ = std::max(run_max_speed2_, d.max_speed2);
         if (move_clock) time_ += dt;
         // No particle moved further from its place at the last build than travel_.
         travel_ += dt * std::sqrt(d.max_speed2);
@@ -1205,7 +1207,10 @@ double DemModel::settle(double duration, double speed_tolerance,
         run(chunk, false, {});
         s += chunk;
         if (progress) progress(static_cast<double>(s) * params_.dt);
-        if (tol2 > 0 && velocity_.colwise().squaredNorm().maxCoeff() < tol2) break;
+        // Slow at every step of the run, not only now: a bouncing particle passes its apex.
+        if (tol2 > 0 &&
+            std::max(run_max_speed2_, velocity_.colwise().squaredNorm().maxCoeff()) < tol2)
+            break;
     }
     // The walls stayed at their t = 0 place, where time() = 0 finds them: the forces hold.
     return static_cast<double>(s) * params_.dt;

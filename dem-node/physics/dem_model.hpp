@@ -130,7 +130,8 @@ class DemModel {
     // are half a step off (fine for progress reports, not for reading the state).
     void steps(std::int64_t count, const std::function<void()>& after_each = {});
     // Runs steps without advancing time() (walls stay at their t = 0 place) for `duration` s
-    // or until the largest particle speed falls below `speed_tolerance` m/s; returns the
+    // or until every particle stayed below `speed_tolerance` m/s over a whole run of 100 steps
+    // (checked after each: a particle at the top of a bounce is slow only there); returns the
     // simulated time spent. progress (may be empty) runs after each run of up to 100 steps with
     // the simulated time spent so far (at the last call, the value returned).
     double settle(double duration, double speed_tolerance = 0,
@@ -240,6 +241,7 @@ class DemModel {
     GridShape gas_grid_;
     std::vector<double> grad_p_;
     bool first_forces_ = true;
+    double run_max_speed2_ = 0;  // the largest squared speed of any step of the last run()
     int threads_ = 1;
 };
 

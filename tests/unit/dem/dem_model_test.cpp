@@ -373,6 +373,24 @@ TEST(DemModel, SettleReportsItsProgressAndStopsWhenEveryParticleIsSlow) {
         EXPECT_EQ(seen[0], spent);
         EXPECT_LT(model.velocity().col(0).norm(), 1e-3);
     }
+    {
+        // A bead thrown up at v0 = g 100 dt reaches the top of its flight at the first report,
+        // at rest there (to round-off) but not settled: the tolerance must hold over the whole
+        // run of 100 steps (the speed there fell from v0 = 2e-3 m/s). It falls 3 radii, bounces
+        // (e = 0.5) and comes to rest on the floor, which ends the settle: within 0.5 s (the
+        // bounces take ~3 sqrt(2 h / g) = 0.05 s), at its resting height r - m g / k.
+        DemModel model(params(dt), particles({Vec3(0, 0, 4 * kRadius)}), floor);
+        const double v0 = 9.81 * 100 * dt;
+        model.set_velocity(0, Vec3(0, 0, v0));
+        std::vector<double> seen;
+        const double spent = model.settle(0.5, 1e-3, [&](double t) { seen.push_back(t); });
+        ASSERT_GE(seen.size(), 2u);
+        EXPECT_GT(spent, 100 * dt);
+        EXPECT_LT(spent, 0.5);
+        // Its resting overlap m g / k = 1.3e-8 m, and the oscillation about it (3.6e-4 m/s over
+        // sqrt(m / k) = 2e-4 s: 7e-8 m): 1e-7 m.
+        EXPECT_NEAR(model.position()(2, 0), kRadius - kMass * 9.81 / 1e3, 1e-7);
+    }
 }
 
 // Per-substep drag: m dv/dt = m g + beta (u - v). For m / beta >> dt the velocity follows the
