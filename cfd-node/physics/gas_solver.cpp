@@ -532,7 +532,8 @@ int GasSolver::advance(double interval) {
 void GasSolver::find_sealed_regions(const std::vector<char>& outlet_cell) {
     // Connected components of the open cells through the matrix's off-diagonal entries (the
     // interior faces; symmetric, so a column lists a cell's neighbours), by breadth-first search
-    // from each cell not yet reached, in ascending order: a region's first cell is its lowest.
+    // from each cell not yet reached, in ascending order: a region's first cell is its lowest
+    // (every lower one is closed or in an earlier region).
     const std::int64_t nc = grid_.count();
     sealed_.clear();
     std::vector<char> seen(static_cast<std::size_t>(nc), 0);
@@ -553,7 +554,6 @@ void GasSolver::find_sealed_regions(const std::vector<char>& outlet_cell) {
             }
         }
         if (outlet) continue;
-        std::sort(region.begin(), region.end());
         matrix_.coeffRef(region[0], region[0]) *= 2;  // the link to p = 0 that fixes the constant
         sealed_.push_back({region});
     }

@@ -292,7 +292,7 @@ class GasSolver {
     // (found from the matrix at each build). Each is pinned at its first cell, and at each solve
     // the gas volume it must gain or lose is checked (incompressible gas cannot).
     struct SealedRegion {
-        std::vector<std::int64_t> cells;  // ascending; cells[0] is pinned
+        std::vector<std::int64_t> cells;  // cells[0], the lowest, is pinned
     };
     std::vector<SealedRegion> sealed_;
     void find_sealed_regions(const std::vector<char>& outlet_cell);
