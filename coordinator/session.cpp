@@ -753,9 +753,7 @@ class Session {
                     late = n;
                 }
             }
-            auto ev = next_event(std::min(deadline, Clock::now() + 100ms), "", true);
-            if (ev.timed_out) {
-                if (Clock::now() <= deadline) continue;  // progress may have moved it
+            if (Clock::now() > deadline) {
                 if (!late->hb_busy)
                     throw RunError(core::detail::concat(
                         late->label(), " did not finish its setup within ",
@@ -769,6 +767,9 @@ class Session {
                     scene_.nodes.progress_timeout, " s) at step ", late->hb_substep, " of ",
                     late->hb_total, ": it is hung"));
             }
+            // Woken at least every 100 ms, as heartbeats may move the deadlines.
+            auto ev = next_event(std::min(deadline, Clock::now() + 100ms), "", true);
+            if (ev.timed_out) continue;
             if (!ev.node) continue;
             if (ev.message.type() != v1::READY || !waiting.count(ev.node))
                 unexpected(*ev.node, ev.message, "READY");
