@@ -490,10 +490,9 @@ TEST_F(SlowSetupTest, ASetupThatDoesNotReportItsProgressIsHeldToTheHandshakeTime
         << r.log;
     // Said at the deadline (the log's clock on the error line); the teardown then waits for
     // the node, busy in its setup, to acknowledge the shutdown.
-    const auto error = r.log.find("coordinator: error:");
-    ASSERT_NE(error, std::string::npos) << r.log;
-    const auto open = r.log.rfind('[', error);
-    EXPECT_LT(std::stod(r.log.substr(open + 1)), 1 + kMargin) << r.log;
+    const double said = log_clock_at(r.log, "coordinator: error:");
+    EXPECT_GT(said, 1.0) << r.log;
+    EXPECT_LT(said, 1 + kMargin) << r.log;
     expect_no_node_left(r);
 }
 

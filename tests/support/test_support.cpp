@@ -101,6 +101,13 @@ std::string read_file(const std::string& path) {
     return ss.str();
 }
 
+double log_clock_at(const std::string& log, const std::string& text) {
+    const auto at = log.find(text);
+    if (at == std::string::npos) return -1;
+    const auto open = log.rfind('[', at);
+    return open == std::string::npos ? -1 : std::stod(log.substr(open + 1));
+}
+
 void write_file(const std::string& path, const std::string& text) {
     std::ofstream out(path);
     out << text;

@@ -57,6 +57,9 @@ class Process {
 bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds timeout);
 
 std::string read_file(const std::string& path);  // "" if missing
+// The log's clock (s) on the line where `text` first appears ("[    1.073 s] coordinator: ..."):
+// when the coordinator or a node said it. -1 if `text` is not in the log.
+double log_clock_at(const std::string& log, const std::string& text);
 void write_file(const std::string& path, const std::string& text);
 
 // True while `pid` exists and is not a zombie.

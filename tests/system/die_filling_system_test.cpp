@@ -95,11 +95,8 @@ void expect_die_filling(const TempDir& dir, const SceneRun& r, std::size_t nodes
     // The setup took longer than nodes.handshake_timeout (0.5 s, set above) and the coordinator
     // waited for it: the heartbeats carried the settle's progress (the log's clock: the node
     // joined, then settled).
-    const auto clock_at = [&](const std::string& text) {
-        const auto at = r.log.find(text);
-        return at == std::string::npos ? -1.0 : std::stod(r.log.substr(r.log.rfind('[', at) + 1));
-    };
-    EXPECT_GT(clock_at("dem: settled ") - clock_at("node 'dem'"), 0.5) << r.log;
+    EXPECT_GT(log_clock_at(r.log, "dem: settled ") - log_clock_at(r.log, "node 'dem'"), 0.5)
+        << r.log;
 }
 
 // Under the sanitizers (~20x slower) these runs would take minutes each: the ci build runs them.
