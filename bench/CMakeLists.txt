@@ -12,3 +12,9 @@ target_link_libraries(dem_pour_bench PRIVATE dem_physics granair_geometry CLI11:
 add_executable(gas_solver_bench gas_solver_bench.cpp)
 target_link_libraries(gas_solver_bench PRIVATE cfd_physics CLI11::CLI11
                       nlohmann_json::nlohmann_json granair_warnings)
+
+# Load latency and page-crossing cost as the data outgrows the TLB and the caches (the DEM
+# cost-spread study in README.md); no granair code.
+add_executable(memory_probe memory_probe.cpp)
+target_link_libraries(memory_probe PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
+                      granair_warnings)
