@@ -116,12 +116,14 @@ int main(int argc, char** argv) {
         const std::size_t pages = span / kPage;
         double page_chase = 1e300, packed_chase = 1e300, seq_page = 1e300, bandwidth = 0;
         std::int64_t huge_kib = 0;
+        // One random visiting order, used by both chases (the packed one visits the same number
+        // of lines in the same order, so the two differ only in the pages they span).
+        std::vector<std::size_t> order(pages);
+        std::iota(order.begin(), order.end(), std::size_t{0});
+        std::shuffle(order.begin(), order.end(), rng);
         {
             Buffer spread(span, thp);
             huge_kib = anon_huge_kib();
-            std::vector<std::size_t> order(pages);
-            std::iota(order.begin(), order.end(), std::size_t{0});
-            std::shuffle(order.begin(), order.end(), rng);
             // The line within each page varies, so the lines spread over the cache's sets.
             std::vector<char*> at(pages);
             for (std::size_t k = 0; k < pages; ++k)
@@ -150,9 +152,6 @@ int main(int argc, char** argv) {
         }
         {
             Buffer packed(std::max(pages * kLine, kPage), thp);
-            std::vector<std::size_t> order(pages);
-            std::iota(order.begin(), order.end(), std::size_t{0});
-            std::shuffle(order.begin(), order.end(), rng);
             std::vector<char*> at(pages);
             for (std::size_t k = 0; k < pages; ++k)
                 at[k] = packed.data + order[k] * kLine;
