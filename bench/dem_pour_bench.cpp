@@ -19,6 +19,9 @@
 // included, untimed) is repeated and the fastest is reported (on a shared machine other processes
 // only ever slow a run down), with the median beside it.
 //
+// State: a hash of the final positions, velocities and spins (by id), printed and in the JSON,
+// to check that a change to the DEM step kept its numbers bit for bit.
+//
 // Memory: the process's resident set before anything is allocated and its peak (VmHWM) at the end.
 //
 // Usage: dem_pour_bench [--particles N] [--steps S] [--warmup W] [--threads T] [--reps R]
@@ -202,7 +205,21 @@ struct RepResult {
     double mean_contacts = 0, mean_wall_contacts = 0;
     std::int64_t final_contacts = 0, final_wall_contacts = 0, pairs = 0;
     double kinetic_energy = 0;
+    std::uint64_t state_hash = 0;
 };
+
+// FNV-1a over the bytes of the final positions, velocities and spins in id order: equal for
+// two builds of the DEM step exactly when they computed the same numbers (to the last bit).
+std::uint64_t state_hash(const dem::DemModel& model) {
+    const dem::ParticlesById p = model.by_id();
+    std::uint64_t h = 1469598103934665603ull;
+    for (const Eigen::Matrix3Xd* m : {&p.position, &p.velocity, &p.angular_velocity}) {
+        const auto* bytes = reinterpret_cast<const unsigned char*>(m->data());
+        for (Eigen::Index b = 0; b < m->size() * static_cast<Eigen::Index>(sizeof(double)); ++b)
+            h = (h ^ bytes[b]) * 1099511628211ull;
+    }
+    return h;
+}
 
 RepResult run_once(const Options& o, const Setup& s) {
     dem::FilledParticles filled = dem::fill(s.fill);
@@ -239,7 +256,14 @@ RepResult run_once(const Options& o, const Setup& s) {
     r.mean_wall_contacts =
         samples ? sum_w / static_cast<double>(samples) : static_cast<double>(c.wall_contacts);
     r.kinetic_energy = model.kinetic_energy();
+    r.state_hash = state_hash(model);
     return r;
+}
+
+std::string fmt_hash(std::uint64_t h) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+    return text;
 }
 
 }  // namespace
@@ -316,6 +340,7 @@ int main(int argc, char** argv) {
             {"contacts_per_particle_mean", med.mean_contacts / n},
             {"wall_contacts_mean", med.mean_wall_contacts},
             {"kinetic_energy_final", med.kinetic_energy},
+            {"state_hash", fmt_hash(med.state_hash)},
             {"rss_start_bytes", rss_start},
             {"peak_rss_bytes", peak},
             {"peak_rss_bytes_per_particle", static_cast<double>(peak - rss_start) / n},
@@ -346,12 +371,12 @@ int main(int argc, char** argv) {
         std::printf(
             "dem-node  N=%lld threads=%d steps=%lld (+%lld warmup) reps=%zu: %.3f s, %.3g "
             "particle-steps/s (%.1f ns each), %lld neighbour builds, %.0f contacts (%.2f per "
-            "particle), %.0f wall contacts, peak RSS %.1f MiB (%.0f B/particle)\n",
+            "particle), %.0f wall contacts, peak RSS %.1f MiB (%.0f B/particle), state %s\n",
             static_cast<long long>(o.particles), o.threads, static_cast<long long>(o.steps),
             static_cast<long long>(o.warmup), reps.size(), med.seconds, rate, 1e9 / rate,
             static_cast<long long>(med.neighbor_builds), med.mean_contacts, med.mean_contacts / n,
             med.mean_wall_contacts, static_cast<double>(peak) / (1 << 20),
-            static_cast<double>(peak - rss_start) / n);
+            static_cast<double>(peak - rss_start) / n, fmt_hash(med.state_hash).c_str());
         if (!o.json_path.empty()) std::ofstream(o.json_path) << j.dump(2) << "\n";
     } catch (const std::exception& e) {
         std::cerr << "dem_pour_bench: error: " << e.what() << "\n";

@@ -34,6 +34,9 @@ constexpr int kRangesPerThread = 1;
 // 2e4 particles on (1e4: 25 ns, 4e4: 28, 7e4: 32, 1e5: 35 without it).
 constexpr std::int32_t kLeadPrefetchFrom = 50000;
 
+// Rows per chunk of the pair loop (compute_forces): its pairs run as one loop.
+constexpr std::int32_t kRowsPerChunk = 64;
+
 // What follows slot i's kick in a pass that drifts: its force restarts from gravity, it moves
 // by drift v, and its squared speed enters the pass's largest and its non-finite count.
 inline void restart_and_drift(std::int32_t i, double* x, const double* v, double* f, double* t,
@@ -541,6 +544,10 @@ void DemModel::rebuild_neighbors(double wall_time) {
     for (int t = 0; t < threads_; ++t)
         std::copy(of_thread[t].rows.begin(), of_thread[t].rows.end(),
                   neighbor_.begin() + row_start_[first[t]]);
+    pair_row_.resize(neighbor_.size());
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (std::int32_t i = 0; i < n; ++i)
+        std::fill(pair_row_.begin() + row_start_[i], pair_row_.begin() + row_start_[i + 1], i);
 
     // Tangential histories survive the rebuild. Only a touching pair's history is live (a
     // separated pair leaves a stale one behind: see compute_forces), so each pair that touched
@@ -919,9 +926,16 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                     }
                 }
             };
-            // Particle-particle pairs, eq. (3)-(6): the distance test, branch-free, appends the
-            // touching pairs to the batch. A particle's wall contacts follow its row, while its
-            // data is in cache (a separate pass over the slots would fetch it again at 1e6).
+            // Particle-particle pairs, eq. (3)-(6), kRowsPerChunk rows at a time: the rows'
+            // leading-edge prefetches, then the chunk's pairs as one loop (pair_row_ gives each
+            // pair's row), whose distance test, branch-free, appends the touching pairs to the
+            // batch. One loop per row instead had a trip count (0-6, the row's length) that the
+            // branch predictor learns only while the rows of a whole sweep fit its tables (it
+            // replays the same rows every step between two builds): at 1e4 particles the loop
+            // exit was predicted, from ~3e4 it missed ~5 ns per row (bench/branch_probe).
+            // A particle's wall contacts are added once its row is done and before the next
+            // flush, while its data is in cache: the force sums come in the same order as with
+            // one loop per row (wall contacts right after the row), so the same numbers.
             // With fused_kick, slots below the current row whose contacts are all flushed are
             // final: no later row reads them (a row lists only higher slots). Those of them that
             // earlier ranges reach wait for the barrier.
@@ -930,9 +944,16 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                 for (; kicked < end; ++kicked)
                     fused(kicked, max_speed2, non_finite);
             };
+            std::int32_t walled = lo;  // rows [lo, walled) have their wall contacts in
+            const auto walls_below = [&](std::int32_t end) {
+                for (; walled < end; ++walled)
+                    if (wall_rows[walled] != wall_rows[walled + 1]) walls_of(walled);
+            };
+            const std::int32_t* __restrict pair_row = pair_row_.data();
             int m = 0;
-            for (std::int32_t i = lo; i < hi; ++i) {
-                if (lead_prefetch) {
+            for (std::int32_t c0 = lo; c0 < hi; c0 += kRowsPerChunk) {
+                const std::int32_t c1 = std::min(hi, c0 + kRowsPerChunk);
+                for (std::int32_t i = c0; i < c1 && lead_prefetch; ++i) {
                     const std::int32_t far = rows[i + 1] > rows[i] ? nbr[rows[i + 1] - 1] : i;
                     const std::int32_t p = std::min(far + kLeadAhead, n - 1);
                     __builtin_prefetch(pos + 3 * p);
@@ -942,14 +963,12 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                     __builtin_prefetch(frc + 3 * p, 1);
                     __builtin_prefetch(trq + 3 * p, 1);
                 }
-                const double xi0 = pos[3 * i], xi1 = pos[3 * i + 1], xi2 = pos[3 * i + 2];
-                const double ri = rad[i];
-                const std::int32_t k_end = rows[i + 1];
-                for (std::int32_t k = rows[i]; k < k_end; ++k) {
-                    const std::int32_t j = nbr[k];
-                    const double d0 = xi0 - pos[3 * j], d1 = xi1 - pos[3 * j + 1],
-                                 d2 = xi2 - pos[3 * j + 2];
-                    const double rsum = ri + rad[j];
+                const std::int32_t k_end = rows[c1];
+                for (std::int32_t k = rows[c0]; k < k_end; ++k) {
+                    const std::int32_t i = pair_row[k], j = nbr[k];
+                    const double d0 = pos[3 * i] - pos[3 * j], d1 = pos[3 * i + 1] - pos[3 * j + 1],
+                                 d2 = pos[3 * i + 2] - pos[3 * j + 2];
+                    const double rsum = rad[i] + rad[j];
                     const bool touch = d0 * d0 + d1 * d1 + d2 * d2 < rsum * rsum;
                     const std::uint8_t was = touching[k];
                     b.old_at[m] = old_at;
@@ -960,13 +979,14 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                     touching[k] = touch;
                     m += touch;
                     if (m == ContactBatch::kCapacity) {
+                        walls_below(i);  // row i is not done yet
                         flush(m);
                         contacts += m;
                         m = 0;
                         kick_below(i);
                     }
                 }
-                if (wall_rows[i] != wall_rows[i + 1]) walls_of(i);
+                walls_below(c1);
             }
             flush(m);
             contacts += m;

@@ -216,6 +216,7 @@ class DemModel {
     // Neighbour list (CSR by slot: row s lists slots j > s), its tangential histories, and the
     // positions and wall displacements at the last build.
     std::vector<std::int32_t> row_start_, neighbor_, cell_begin_, cell_end_;
+    std::vector<std::int32_t> pair_row_;  // each listed pair's row (slot)
     std::vector<TangentialHistory> pair_history_;
     std::vector<std::uint8_t> pair_touching_;  // the pair was in contact at the last step
     Eigen::Matrix3Xd position_at_build_;
