@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -246,6 +247,11 @@ struct DemModel::Impl {
         std::vector<TangentialHistory> live, next;
     };
     std::vector<LiveHistories> histories;  // per range
+    // The force pass's hand-over between ranges (compute_forces), per range: the pass number
+    // (`pass`) at which its rows below fused_from were flushed (head_ready) and at which it
+    // finished, its deferred lists complete (range_done).
+    std::int64_t pass = 0;
+    std::unique_ptr<std::atomic<std::int64_t>[]> head_ready, range_done;
 };
 
 DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::vector<Wall> walls)
@@ -305,6 +311,12 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     impl_->share.assign(static_cast<std::size_t>(ranges), 1.0 / ranges);
     impl_->deferred.resize(static_cast<std::size_t>(ranges * ranges));
     impl_->histories.resize(static_cast<std::size_t>(ranges));
+    impl_->head_ready = std::make_unique<std::atomic<std::int64_t>[]>(ranges);
+    impl_->range_done = std::make_unique<std::atomic<std::int64_t>[]>(ranges);
+    for (int r = 0; r < ranges; ++r) {
+        impl_->head_ready[r].store(0);
+        impl_->range_done[r].store(0);
+    }
     for (int t = 0; t < threads_; ++t)
         impl_->batch.push_back(std::make_unique<ContactBatch>());
 
@@ -791,6 +803,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                           g,
                           dt};
 
+    const std::int64_t pass = ++impl_->pass;
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts, non_finite) \
     reduction(max : max_speed2)
     {
@@ -949,6 +962,15 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                 for (; walled < end; ++walled)
                     if (wall_rows[walled] != wall_rows[walled + 1]) walls_of(walled);
             };
+            // Once the rows below fused_from are flushed, the slots there have every sum of
+            // this range: the thread of range r - 1 may finish them (see below).
+            const std::int32_t head_end = impl_->fused_from[r];
+            bool head_handed = false;
+            const auto hand_over_head = [&](std::int32_t flushed_below) {
+                if (head_handed || flushed_below < head_end) return;
+                impl_->head_ready[r].store(pass, std::memory_order_release);
+                head_handed = true;
+            };
             const std::int32_t* __restrict pair_row = pair_row_.data();
             int m = 0;
             for (std::int32_t c0 = lo; c0 < hi; c0 += kRowsPerChunk) {
@@ -984,6 +1006,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                         contacts += m;
                         m = 0;
                         kick_below(i);
+                        hand_over_head(i);
                     }
                 }
                 walls_below(c1);
@@ -991,18 +1014,35 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             flush(m);
             contacts += m;
             kick_below(hi);
+            hand_over_head(hi);
             new_hist.push_back(TangentialHistory{});  // the zero a fresh pair may point at
             histories.live.swap(new_hist);
 
             impl_->busy[r] += omp_get_wtime() - started;
+            impl_->range_done[r].store(pass, std::memory_order_release);
         }  // ranges
-#pragma omp barrier
-        // Every range is done with its own slots: add the forces deferred to each range from
-        // the earlier ones, in range order.
-        // Range q's on the thread that ran its force pass (static, 1 as there), which kicks it
-        // next: its force lines stay in that core's cache.
-#pragma omp for schedule(static, 1)
-        for (int q = 0; q < ranges; ++q) {
+        // The head of range q, [first[q], fused_from[q]): the slots that earlier ranges' rows
+        // reach. Once those ranges are done and q has flushed its rows there, the thread of
+        // range q - 1 adds the forces the earlier ranges deferred to them, in range order (the
+        // same sums in the same order whichever thread adds them), and with fused_kick kicks
+        // them. No barrier: range q goes on with its other rows meanwhile (which read no slot
+        // below their own). With a barrier here both threads waited for the slower range and
+        // then for range q's head: 8 % of the pass on 2 threads at 20k particles, of which the
+        // hand-over saves the head's part (the pass ~2 % faster; what is left is the wait at the
+        // region's end for the slower range).
+        const auto wait_for = [pass](const std::atomic<std::int64_t>& flag) {
+            while (flag.load(std::memory_order_acquire) != pass) {
+#if defined(__x86_64__) || defined(__i386__)
+                __builtin_ia32_pause();
+#endif
+            }
+        };
+        const int team = omp_get_num_threads();
+        for (int q = omp_get_thread_num() + 1; q < ranges; q += team) {  // range q - 1 was ours
+            wait_for(impl_->head_ready[q]);
+            for (int r = 0; r < q; ++r)
+                wait_for(impl_->range_done[r]);
+            const double started = omp_get_wtime();
             for (int r = 0; r < q; ++r)
                 for (const Deferred& d :
                      impl_->deferred[static_cast<std::size_t>(r * ranges + q)]) {
@@ -1012,6 +1052,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             if (fused_kick)  // the slots earlier ranges reached, final now
                 for (std::int32_t i = impl_->range_first[q]; i < impl_->fused_from[q]; ++i)
                     fused(i, max_speed2, non_finite);
+            impl_->busy[q - 1] += omp_get_wtime() - started;
         }
     }
     counters_.contacts = contacts;
