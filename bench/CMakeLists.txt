@@ -18,3 +18,9 @@ target_link_libraries(gas_solver_bench PRIVATE cfd_physics CLI11::CLI11
 add_executable(memory_probe memory_probe.cpp)
 target_link_libraries(memory_probe PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
                       granair_warnings)
+
+# Whether the branch predictor learns a repeating sequence of inner-loop trip counts (why the
+# DEM's per-row pair loop was cheap at 1e4 particles and not at 1e6; README.md); no granair code.
+add_executable(branch_probe branch_probe.cpp)
+target_link_libraries(branch_probe PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
+                      granair_warnings)

@@ -210,13 +210,17 @@ struct RepResult {
 
 // FNV-1a over the bytes of the final positions, velocities and spins in id order: equal for
 // two builds of the DEM step exactly when they computed the same numbers (to the last bit).
+// Read in place (by_id() would copy the arrays and raise the peak RSS this program reports).
 std::uint64_t state_hash(const dem::DemModel& model) {
-    const dem::ParticlesById p = model.by_id();
     std::uint64_t h = 1469598103934665603ull;
-    for (const Eigen::Matrix3Xd* m : {&p.position, &p.velocity, &p.angular_velocity}) {
-        const auto* bytes = reinterpret_cast<const unsigned char*>(m->data());
-        for (Eigen::Index b = 0; b < m->size() * static_cast<Eigen::Index>(sizeof(double)); ++b)
-            h = (h ^ bytes[b]) * 1099511628211ull;
+    for (const Eigen::Matrix3Xd* m :
+         {&model.position(), &model.velocity(), &model.angular_velocity()}) {
+        for (std::int64_t id = 0; id < model.size(); ++id) {
+            const auto* bytes =
+                reinterpret_cast<const unsigned char*>(m->col(model.slot_of(id)).data());
+            for (std::size_t b = 0; b < 3 * sizeof(double); ++b)
+                h = (h ^ bytes[b]) * 1099511628211ull;
+        }
     }
     return h;
 }
