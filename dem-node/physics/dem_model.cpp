@@ -644,6 +644,10 @@ void DemModel::rebuild_neighbors(double wall_time) {
                                  of_thread[t].wall_history.end());
         }
     }
+    wall_slot_.resize(wall_candidate_.size());
+    for (std::int32_t i = 0; i < n; ++i)
+        std::fill(wall_slot_.begin() + wall_row_start_[i],
+                  wall_slot_.begin() + wall_row_start_[i + 1], i);
 
     position_at_build_ = position_;
     travel_ = 0;
@@ -912,31 +916,32 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             };
             // Particle-wall contacts of slot i against its candidate walls.
             const std::int32_t* __restrict wall_rows = wall_row_start_.data();
-            const auto walls_of = [&](std::int32_t i) {
+            // Wall candidate k (of slot wall_slot_[k]).
+            const std::int32_t* __restrict wall_slot = wall_slot_.data();
+            const auto wall_contact = [&](std::int32_t k) {
+                const std::int32_t i = wall_slot[k];
                 const Vec3 xi(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
                 const double ri = rad[i];
-                for (std::int32_t k = wall_rows[i]; k < wall_rows[i + 1]; ++k) {
-                    const std::int32_t w = wall_candidate_[k];
-                    // Cheap test first: only a touching particle needs the normal and velocity.
-                    const double phi = wall_sdf_[w].distance(xi, wall_time);
-                    if (phi >= ri) {
-                        if (!wall_history_[k].displacement.isZero(0.0))
-                            wall_history_[k].displacement.setZero();
-                        continue;
-                    }
-                    ++wall_contacts;
-                    const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
-                    const ContactGeometry geo =
-                        sphere_wall_geometry(ri, sample.distance, sample.gradient);
-                    const RelativeMotion motion = RelativeMotion::against_wall(
-                        Vec3(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]),
-                        Vec3(omega[3 * i], omega[3 * i + 1], omega[3 * i + 2]), sample.velocity);
-                    const ContactForce c =
-                        compute_contact(pw, geo, motion, mass_[i], dt, wall_history_[k]);
-                    for (int a = 0; a < 3; ++a) {
-                        frc[3 * i + a] += c.force_i[a];
-                        trq[3 * i + a] += c.torque_i[a];
-                    }
+                const std::int32_t w = wall_candidate_[k];
+                // Cheap test first: only a touching particle needs the normal and velocity.
+                const double phi = wall_sdf_[w].distance(xi, wall_time);
+                if (phi >= ri) {
+                    if (!wall_history_[k].displacement.isZero(0.0))
+                        wall_history_[k].displacement.setZero();
+                    return;
+                }
+                ++wall_contacts;
+                const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
+                const ContactGeometry geo =
+                    sphere_wall_geometry(ri, sample.distance, sample.gradient);
+                const RelativeMotion motion = RelativeMotion::against_wall(
+                    Vec3(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]),
+                    Vec3(omega[3 * i], omega[3 * i + 1], omega[3 * i + 2]), sample.velocity);
+                const ContactForce c =
+                    compute_contact(pw, geo, motion, mass_[i], dt, wall_history_[k]);
+                for (int a = 0; a < 3; ++a) {
+                    frc[3 * i + a] += c.force_i[a];
+                    trq[3 * i + a] += c.torque_i[a];
                 }
             };
             // Particle-particle pairs, eq. (3)-(6), kRowsPerChunk rows at a time: the rows'
@@ -957,10 +962,12 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                 for (; kicked < end; ++kicked)
                     fused(kicked, max_speed2, non_finite);
             };
-            std::int32_t walled = lo;  // rows [lo, walled) have their wall contacts in
+            // The wall candidates of rows below `end` (one loop over the candidates: whether a
+            // row has one is another pattern the predictor learns only for small sets).
+            std::int32_t walled = wall_rows[lo];  // candidates [.., walled) are in
             const auto walls_below = [&](std::int32_t end) {
-                for (; walled < end; ++walled)
-                    if (wall_rows[walled] != wall_rows[walled + 1]) walls_of(walled);
+                for (const std::int32_t k_end = wall_rows[end]; walled < k_end; ++walled)
+                    wall_contact(walled);
             };
             // Once the rows below fused_from are flushed, the slots there have every sum of
             // this range: the thread of range r - 1 may finish them (see below).

@@ -227,6 +227,7 @@ class DemModel {
     // Wall candidates: (slot, wall) pairs within r + skin at the last build, with history.
     std::vector<std::int32_t> wall_row_start_;
     std::vector<std::int32_t> wall_candidate_;
+    std::vector<std::int32_t> wall_slot_;  // each candidate's slot
     std::vector<TangentialHistory> wall_history_;
     // Fluid forces.
     std::optional<FluidDrag> drag_;
