@@ -275,6 +275,9 @@ def main():
                     help="interleaved repetitions of the comparison; the fastest is reported")
     ap.add_argument("--curve", default="1000,10000,100000,1000000")
     ap.add_argument("--curve-steps", type=int, default=500)
+    ap.add_argument("--curve-rounds", type=int, default=3,
+                    help="interleaved rounds over the curve's N for dem-node (the VM's speed drifts "
+                         "over minutes: each N then gets the same windows); the fastest per N")
     ap.add_argument("--curve-target", type=float, default=2e7,
                     help="particle-steps per curve point: small N are repeated (fastest)")
     ap.add_argument("--no-liggghts-curve", action="store_true")
@@ -352,9 +355,18 @@ def main():
     curve_n = [int(x) for x in args.curve.split(",") if x]
     print("2. cost curve: N=%s, %d steps each" % (curve_n, args.curve_steps), flush=True)
     curve = []
+    rounds = max(1, args.curve_rounds)
+    dem_rounds = {cn: [] for cn in curve_n}
+    for rnd in range(rounds):
+        print(" dem-node round %d of %d" % (rnd + 1, rounds), flush=True)
+        for cn in curve_n:
+            dem_rounds[cn].append(b.dem(cn, args.curve_steps, 1,
+                                        curve_reps(cn, args.curve_steps, args.curve_target)))
     for cn in curve_n:
         reps = curve_reps(cn, args.curve_steps, args.curve_target)
-        point = {"particles": cn, "reps": reps, "dem_node": b.dem(cn, args.curve_steps, 1, reps)}
+        point = {"particles": cn, "reps": reps, "rounds": rounds, "dem_node": best(dem_rounds[cn])}
+        point["dem_node"]["ns_per_particle_step_rounds"] = [
+            x["ns_per_particle_step"] for x in dem_rounds[cn]]
         if not args.no_liggghts_curve:
             point["liggghts"] = b.liggghts(cn, args.curve_steps, reps=min(reps, 3))
         curve.append(point)
@@ -451,8 +463,11 @@ def markdown(r):
         L.append("- dem-node 2 threads / 1 thread: **%.2f×** (target ≥ 1.7×)" % c["speedup_2threads"])
     L.append("")
     if r["curve"]:
+        rounds = r["curve"][0].get("rounds", 1) if r["curve"] else 1
         L.append("Cost curve: %d steps from the start at every N (the same pour, footprint scaled "
-                 "with N), fastest of the repetitions; dem-node on 1 thread.\n" % o["curve_steps"])
+                 "with N), fastest of the repetitions; dem-node on 1 thread, %d interleaved rounds "
+                 "over the N (each round runs every N once, `reps` times), the fastest round per N "
+                 "(all rounds: below the table); LIGGGHTS once per N.\n" % (o["curve_steps"], rounds))
         L.append("| particles | reps | dem-node ns/particle-step | dem-node contacts/particle | "
                  "LIGGGHTS ns/particle-step | LIGGGHTS contacts/particle | dem-node peak RSS | LIGGGHTS peak RSS | "
                  "load before | CPU % (dem-node, LIGGGHTS) |")
@@ -468,6 +483,12 @@ def markdown(r):
                         mib(d.get("max_rss_bytes_time_v")), mib(g.get("max_rss_bytes_time_v")) if g else "-",
                         d["loadavg_before"], d.get("cpu_percent"), g.get("cpu_percent") if g else "-"))
         L.append("")
+        if any(p["dem_node"].get("ns_per_particle_step_rounds") for p in r["curve"]):
+            L.append("dem-node ns per particle-step in each round: " + "; ".join(
+                "%d: %s" % (p["particles"], " / ".join("%.1f" % x for x in p["dem_node"].get(
+                    "ns_per_particle_step_rounds", [p["dem_node"]["ns_per_particle_step"]])))
+                for p in r["curve"]) + ".")
+            L.append("")
         if r["curve_cost_spread"] is not None:
             L.append("- dem-node cost spread over the curve (max/min − 1): **%.0f %%** (target ≤ 20 %%)\n"
                      % (100 * r["curve_cost_spread"]))
