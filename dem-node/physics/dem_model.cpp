@@ -914,9 +914,9 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                     }
                 }
             };
-            // Particle-wall contacts of slot i against its candidate walls.
+            // Particle-wall contacts: candidate k, the wall wall_candidate_[k] against the slot
+            // wall_slot_[k] (a row's candidates are [wall_rows[i], wall_rows[i + 1])).
             const std::int32_t* __restrict wall_rows = wall_row_start_.data();
-            // Wall candidate k (of slot wall_slot_[k]).
             const std::int32_t* __restrict wall_slot = wall_slot_.data();
             const auto wall_contact = [&](std::int32_t k) {
                 const std::int32_t i = wall_slot[k];
@@ -956,7 +956,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             // one loop per row (wall contacts right after the row), so the same numbers.
             // With fused_kick, slots below the current row whose contacts are all flushed are
             // final: no later row reads them (a row lists only higher slots). Those of them that
-            // earlier ranges reach wait for the barrier.
+            // earlier ranges reach (the head) are finished by the thread of range r - 1 (below).
             std::int32_t kicked = fused_kick ? impl_->fused_from[r] : hi;
             const auto kick_below = [&](std::int32_t end) {
                 for (; kicked < end; ++kicked)
