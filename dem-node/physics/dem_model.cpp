@@ -361,6 +361,16 @@ void DemModel::set_angular_velocity(std::int64_t id, const Vec3& w) {
 
 // ---- Neighbour list ------------------------------------------------------------------------
 
+// row_of[k] = the row of entry k of the CSR rows `start` (for the loops that run over entries).
+void DemModel::fill_rows(const std::vector<std::int32_t>& start,
+                         std::vector<std::int32_t>& row_of) {
+    const auto rows = static_cast<std::int32_t>(start.size()) - 1;
+    row_of.resize(static_cast<std::size_t>(start.back()));
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (std::int32_t i = 0; i < rows; ++i)
+        std::fill(row_of.begin() + start[i], row_of.begin() + start[i + 1], i);
+}
+
 void DemModel::rebuild_neighbors(double wall_time) {
     const auto n = static_cast<std::int32_t>(size());
     const double r_max = radius_.maxCoeff();
@@ -556,10 +566,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
     for (int t = 0; t < threads_; ++t)
         std::copy(of_thread[t].rows.begin(), of_thread[t].rows.end(),
                   neighbor_.begin() + row_start_[first[t]]);
-    pair_row_.resize(neighbor_.size());
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (std::int32_t i = 0; i < n; ++i)
-        std::fill(pair_row_.begin() + row_start_[i], pair_row_.begin() + row_start_[i + 1], i);
+    fill_rows(row_start_, pair_row_);
 
     // Tangential histories survive the rebuild. Only a touching pair's history is live (a
     // separated pair leaves a stale one behind: see compute_forces), so each pair that touched
@@ -644,10 +651,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
                                  of_thread[t].wall_history.end());
         }
     }
-    wall_slot_.resize(wall_candidate_.size());
-    for (std::int32_t i = 0; i < n; ++i)
-        std::fill(wall_slot_.begin() + wall_row_start_[i],
-                  wall_slot_.begin() + wall_row_start_[i + 1], i);
+    fill_rows(wall_row_start_, wall_slot_);
 
     position_at_build_ = position_;
     travel_ = 0;

@@ -185,6 +185,7 @@ class DemModel {
     struct Impl;  // per-thread scratch (dem_model.cpp)
     void run(std::int64_t count, bool move_clock, const std::function<void()>& after_each);
     void rebuild_neighbors(double wall_time);
+    void fill_rows(const std::vector<std::int32_t>& start, std::vector<std::int32_t>& row_of);
     void expand_histories();    // Impl::histories -> pair_history_
     void compress_histories();  // pair_history_ -> Impl::histories
     // Whether a pair or a particle and a wall may have closed the skin since the last build.
