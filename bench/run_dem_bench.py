@@ -490,8 +490,10 @@ def markdown(r):
                 for p in r["curve"]) + ".")
             L.append("")
         if r["curve_cost_spread"] is not None:
-            L.append("- dem-node cost spread over the curve (max/min − 1): **%.0f %%** (target ≤ 20 %%)\n"
-                     % (100 * r["curve_cost_spread"]))
+            # One decimal and the verdict: a spread of 20.2 % printed as "20 %" read as met.
+            sp = r["curve_cost_spread"]
+            L.append("- dem-node cost spread over the curve (max/min − 1): **%.1f %%** (target ≤ 20 %%: %s)\n"
+                     % (100 * sp, "met" if sp <= 0.20 else "not met"))
     m = r["memory"]
     if m:
         f = lambda x: "%.0f B" % x if x is not None else "?"
