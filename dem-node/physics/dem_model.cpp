@@ -996,8 +996,11 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                     __builtin_prefetch(rad + p);
                     __builtin_prefetch(vel + 3 * p);
                     __builtin_prefetch(omega + 3 * p);
-                    __builtin_prefetch(frc + 3 * p, 1);
-                    __builtin_prefetch(trq + 3 * p, 1);
+                    // Read prefetches for force and torque too: the line arrives exclusive
+                    // when no other core holds it, and prefetching for write was slower at 1e6
+                    // (pinned A/B, 6 of 6 rounds: 29.7-30.4 against 29.0-29.9 ns).
+                    __builtin_prefetch(frc + 3 * p);
+                    __builtin_prefetch(trq + 3 * p);
                 }
                 const std::int32_t k_end = rows[c1];
                 for (std::int32_t k = rows[c0]; k < k_end; ++k) {
