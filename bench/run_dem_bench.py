@@ -356,14 +356,14 @@ def main():
     print("2. cost curve: N=%s, %d steps each" % (curve_n, args.curve_steps), flush=True)
     curve = []
     rounds = max(1, args.curve_rounds)
+    reps_of = {cn: curve_reps(cn, args.curve_steps, args.curve_target) for cn in curve_n}
     dem_rounds = {cn: [] for cn in curve_n}
     for rnd in range(rounds):
         print(" dem-node round %d of %d" % (rnd + 1, rounds), flush=True)
         for cn in curve_n:
-            dem_rounds[cn].append(b.dem(cn, args.curve_steps, 1,
-                                        curve_reps(cn, args.curve_steps, args.curve_target)))
+            dem_rounds[cn].append(b.dem(cn, args.curve_steps, 1, reps_of[cn]))
     for cn in curve_n:
-        reps = curve_reps(cn, args.curve_steps, args.curve_target)
+        reps = reps_of[cn]
         point = {"particles": cn, "reps": reps, "rounds": rounds, "dem_node": best(dem_rounds[cn])}
         point["dem_node"]["ns_per_particle_step_rounds"] = [
             x["ns_per_particle_step"] for x in dem_rounds[cn]]
@@ -463,7 +463,7 @@ def markdown(r):
         L.append("- dem-node 2 threads / 1 thread: **%.2f×** (target ≥ 1.7×)" % c["speedup_2threads"])
     L.append("")
     if r["curve"]:
-        rounds = r["curve"][0].get("rounds", 1) if r["curve"] else 1
+        rounds = r["curve"][0].get("rounds", 1)
         L.append("Cost curve: %d steps from the start at every N (the same pour, footprint scaled "
                  "with N), fastest of the repetitions; dem-node on 1 thread, %d interleaved rounds "
                  "over the N (each round runs every N once, `reps` times), the fastest round per N "
@@ -490,7 +490,7 @@ def markdown(r):
                 for p in r["curve"]) + ".")
             L.append("")
         if r["curve_cost_spread"] is not None:
-            # One decimal and the verdict: a spread of 20.2 % printed as "20 %" read as met.
+            # One decimal and the verdict: a spread of 20.3 % printed as "20 %" read as met.
             sp = r["curve_cost_spread"]
             L.append("- dem-node cost spread over the curve (max/min − 1): **%.1f %%** (target ≤ 20 %%: %s)\n"
                      % (100 * sp, "met" if sp <= 0.20 else "not met"))
