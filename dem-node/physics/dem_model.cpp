@@ -234,9 +234,12 @@ struct DemModel::Impl {
     struct alignas(64) ThreadLists {
         std::vector<std::int32_t> rows, counts, walls;
         std::vector<TangentialHistory> wall_history;
+        std::int32_t offset = 0;  // where `rows` goes in the joint list
     };
     std::vector<ThreadLists> of_thread;
-    std::vector<std::int64_t> work;  // prefix sums of the pair loop's work per row
+    std::vector<std::int64_t> work;         // prefix sums of the pair loop's work per row
+    std::vector<std::int64_t> work_part;    // per thread, while they are summed
+    std::vector<std::int32_t> range_reach;  // per range, its rows' furthest partner
     // The tangential histories of the pairs in contact, per range, in the order the pair loop
     // meets them, and one zero after them; written afresh each step (into `next`, then
     // swapped). Between builds this is where the histories live: the pair loop reads and
@@ -378,9 +381,30 @@ void DemModel::rebuild_neighbors(double wall_time) {
 
     // Grid over the particles' bounding box; coordinates outside it are clamped into the border
     // cells, which keeps "near in space" => "in the same or an adjacent cell".
-    const Vec3 lo = position_.rowwise().minCoeff();
-    const Vec3 hi = position_.rowwise().maxCoeff();
-    if (!lo.allFinite() || !hi.allFinite()) {
+    // (In parallel: on two threads the serial parts of the rebuild held the speed-up of the
+    // whole step back. min and max are exact, so the box is the same in any order.)
+    Vec3 lo, hi;
+    std::int64_t non_finite = 0;
+    {
+        constexpr double kInf = std::numeric_limits<double>::infinity();
+        double l0 = kInf, l1 = kInf, l2 = kInf, h0 = -kInf, h1 = -kInf, h2 = -kInf;
+        const double* __restrict x = position_.data();
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(min : l0, l1, l2) \
+    reduction(max : h0, h1, h2) reduction(+ : non_finite)
+        for (std::int32_t s = 0; s < n; ++s) {
+            const double x0 = x[3 * s], x1 = x[3 * s + 1], x2 = x[3 * s + 2];
+            l0 = std::min(l0, x0);
+            l1 = std::min(l1, x1);
+            l2 = std::min(l2, x2);
+            h0 = std::max(h0, x0);
+            h1 = std::max(h1, x1);
+            h2 = std::max(h2, x2);
+            non_finite += !(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(x2));
+        }
+        lo = Vec3(l0, l1, l2);
+        hi = Vec3(h0, h1, h2);
+    }
+    if (non_finite > 0) {
         Eigen::Index bad = 0;
         (!position_.array().isFinite()).colwise().any().maxCoeff(&bad);
         throw core::Error("particle " + std::to_string(id_[static_cast<std::size_t>(bad)]) +
@@ -444,36 +468,57 @@ void DemModel::rebuild_neighbors(double wall_time) {
         w.order[cell_end_[w.cell_of[s]]++] = s;
     std::vector<std::int32_t>& order = w.order;  // new slot -> old slot
 
-    // Permute every per-slot array (into the scratch, which then holds the old storage).
-    auto permute3 = [&](Eigen::Matrix3Xd& m) {
-        w.scratch3.resize(3, n);
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t s = 0; s < n; ++s)
-            w.scratch3.col(s) = m.col(order[s]);
-        m.swap(w.scratch3);
-    };
-    auto permute1 = [&](Eigen::VectorXd& v) {
-        w.scratch1.resize(n);
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t s = 0; s < n; ++s)
-            w.scratch1[s] = v[order[s]];
-        v.swap(w.scratch1);
-    };
+    // Permute the per-slot arrays (into the scratch, which then holds the old storage), in one
+    // parallel region (one loop each, a barrier between: ten regions of their own cost a fork
+    // and join each). The positions also become the positions at this build. Equal spheres
+    // share every per-particle constant, so those arrays stay as they are. Force and torque are
+    // not carried: a rebuild comes after a kick that restarted them from gravity (or before the
+    // first forces), so each slot gets m g and no torque.
     drag_kick_.h = -1;  // its arrays are by slot
-    permute3(position_);
-    permute3(velocity_);
-    permute3(angular_velocity_);
-    permute3(force_);
-    permute3(torque_);
-    permute1(radius_);
-    permute1(mass_);
-    permute1(inv_mass_);
-    permute1(inv_inertia_);
-    permute1(volume_);
+    const bool equal = mono_sqrt_m_eff_ > 0;
+    w.scratch3.resize(3, n);
+    w.scratch1.resize(n);
     w.ids.resize(static_cast<std::size_t>(n));
-    for (std::int32_t s = 0; s < n; ++s) {
-        w.ids[s] = id_[order[s]];
-        slot_of_id_[w.ids[s]] = s;
+    position_at_build_.resize(3, n);
+    const Vec3 g = params_.gravity;
+#pragma omp parallel num_threads(threads_)
+    {
+        const auto permute3 = [&](Eigen::Matrix3Xd& m, bool at_build) {
+#pragma omp for schedule(static)
+            for (std::int32_t s = 0; s < n; ++s) {
+                w.scratch3.col(s) = m.col(order[s]);
+                if (at_build) position_at_build_.col(s) = w.scratch3.col(s);
+            }
+#pragma omp single
+            m.swap(w.scratch3);
+        };
+        const auto permute1 = [&](Eigen::VectorXd& v) {
+#pragma omp for schedule(static)
+            for (std::int32_t s = 0; s < n; ++s)
+                w.scratch1[s] = v[order[s]];
+#pragma omp single
+            v.swap(w.scratch1);
+        };
+        permute3(position_, true);
+        permute3(velocity_, false);
+        permute3(angular_velocity_, false);
+        if (!equal) {
+            permute1(radius_);
+            permute1(mass_);
+            permute1(inv_mass_);
+            permute1(inv_inertia_);
+            permute1(volume_);
+        }
+#pragma omp for schedule(static) nowait
+        for (std::int32_t s = 0; s < n; ++s) {
+            force_.col(s) = mass_[s] * g;
+            torque_.col(s).setZero();
+        }
+#pragma omp for schedule(static)
+        for (std::int32_t s = 0; s < n; ++s) {
+            w.ids[s] = id_[order[s]];
+            slot_of_id_[w.ids[s]] = s;
+        }
     }
     id_.swap(w.ids);
 
@@ -557,16 +602,28 @@ void DemModel::rebuild_neighbors(double wall_time) {
             }
             counts[i - first[t]] = static_cast<std::int32_t>(list.size() - before);
         }
+        // The CSR rows: each thread's rows start where the lists of the threads before it end.
+#pragma omp barrier
+#pragma omp single
+        {
+            std::int32_t at = 0;
+            for (int u = 0; u < threads_; ++u) {
+                of_thread[u].offset = at;
+                at += static_cast<std::int32_t>(of_thread[u].rows.size());
+            }
+            row_start_.resize(static_cast<std::size_t>(n + 1));
+            row_start_[0] = 0;
+            neighbor_.resize(static_cast<std::size_t>(at));
+            pair_row_.resize(static_cast<std::size_t>(at));
+        }
+        std::int32_t at = of_thread[t].offset;
+        for (std::int32_t i = first[t]; i < first[t + 1]; ++i) {
+            const std::int32_t end = at + counts[i - first[t]];
+            std::fill(pair_row_.begin() + at, pair_row_.begin() + end, i);
+            row_start_[i + 1] = at = end;
+        }
+        std::copy(list.begin(), list.end(), neighbor_.begin() + of_thread[t].offset);
     }
-    row_start_.assign(static_cast<std::size_t>(n + 1), 0);
-    for (int t = 0; t < threads_; ++t)
-        for (std::int32_t i = first[t]; i < first[t + 1]; ++i)
-            row_start_[i + 1] = row_start_[i] + of_thread[t].counts[i - first[t]];
-    neighbor_.resize(static_cast<std::size_t>(row_start_[n]));
-    for (int t = 0; t < threads_; ++t)
-        std::copy(of_thread[t].rows.begin(), of_thread[t].rows.end(),
-                  neighbor_.begin() + row_start_[first[t]]);
-    fill_rows(row_start_, pair_row_);
 
     // Tangential histories survive the rebuild. Only a touching pair's history is live (a
     // separated pair leaves a stale one behind: see compute_forces), so each pair that touched
@@ -653,7 +710,6 @@ void DemModel::rebuild_neighbors(double wall_time) {
     }
     fill_rows(wall_row_start_, wall_slot_);
 
-    position_at_build_ = position_;
     travel_ = 0;
     wall_shift_at_build_.clear();
     for (const Wall& wall : walls_)
@@ -674,16 +730,32 @@ void DemModel::rebuild_neighbors(double wall_time) {
         std::vector<std::int64_t>& work = impl_->work;
         work.resize(static_cast<std::size_t>(n + 1));
         work[0] = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (std::int32_t i = 0; i < n; ++i) {
-            std::int64_t row = kParticleWeight + (row_start_[i + 1] - row_start_[i]) +
-                               kContactWeight * (wall_row_start_[i + 1] - wall_row_start_[i]);
-            for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
-                row += kContactWeight * pair_touching_[k];
-            work[i + 1] = row;
+        // Prefix sums in parallel: each thread sums its own part, then adds the parts before it
+        // (integers: the same sums in any order).
+        std::vector<std::int64_t>& part = impl_->work_part;
+        part.assign(static_cast<std::size_t>(threads_), 0);
+#pragma omp parallel num_threads(threads_)
+        {
+            const int t = omp_get_thread_num(), team = omp_get_num_threads();
+            const auto from = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / team);
+            const auto to =
+                static_cast<std::int32_t>(static_cast<std::int64_t>(n) * (t + 1) / team);
+            std::int64_t sum = 0;
+            for (std::int32_t i = from; i < to; ++i) {
+                std::int64_t row = kParticleWeight + (row_start_[i + 1] - row_start_[i]) +
+                                   kContactWeight * (wall_row_start_[i + 1] - wall_row_start_[i]);
+                for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
+                    row += kContactWeight * pair_touching_[k];
+                work[i + 1] = sum += row;
+            }
+            part[t] = sum;
+#pragma omp barrier
+            std::int64_t before = 0;
+            for (int u = 0; u < t; ++u)
+                before += part[u];
+            for (std::int32_t i = from; i < to; ++i)
+                work[i + 1] += before;
         }
-        for (std::int32_t i = 0; i < n; ++i)
-            work[i + 1] += work[i];
         // Each range's share of the work: equal, or (balance_by_speed) in proportion to the
         // speed its thread showed since the last build (work done per second), half-way from
         // the old share to damp the noise of one interval.
@@ -711,8 +783,8 @@ void DemModel::rebuild_neighbors(double wall_time) {
             cumulative += share[r - 1];
             const auto target =
                 static_cast<std::int64_t>(cumulative * static_cast<double>(work[n]));
-            while (s < n && work[s] < target)
-                ++s;
+            s = static_cast<std::int32_t>(
+                std::lower_bound(work.begin() + s, work.begin() + n, target) - work.begin());
             bounds[r] = s;
         }
         for (int r = 0; r < ranges; ++r) {
@@ -723,12 +795,17 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // The slots of each range that rows of earlier ranges reach: up to the furthest partner of
     // any earlier row (rows ascend, so a row's last entry is its furthest).
     {
-        std::int32_t reach = -1, i = 0;
-        for (int r = 0; r < ranges; ++r) {
-            for (; i < bounds[r]; ++i)
+        std::vector<std::int32_t>& furthest = impl_->range_reach;  // per range, of its rows
+        furthest.assign(static_cast<std::size_t>(ranges), -1);
+#pragma omp parallel for num_threads(threads_) schedule(static, 1)
+        for (int r = 0; r < ranges - 1; ++r)  // the last range reaches no later one
+            for (std::int32_t i = bounds[r]; i < bounds[r + 1]; ++i)
                 if (row_start_[i + 1] > row_start_[i])
-                    reach = std::max(reach, neighbor_[row_start_[i + 1] - 1]);
+                    furthest[r] = std::max(furthest[r], neighbor_[row_start_[i + 1] - 1]);
+        std::int32_t reach = -1;
+        for (int r = 0; r < ranges; ++r) {
             impl_->fused_from[r] = std::clamp(reach + 1, bounds[r], bounds[r + 1]);
+            reach = std::max(reach, furthest[r]);
         }
     }
     compress_histories();
