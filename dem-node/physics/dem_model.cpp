@@ -234,7 +234,8 @@ struct DemModel::Impl {
     struct alignas(64) ThreadLists {
         std::vector<std::int32_t> rows, counts, walls;
         std::vector<TangentialHistory> wall_history;
-        std::int32_t offset = 0;  // where `rows` goes in the joint list
+        std::size_t used = 0;     // rows[0, used) holds the thread's rows
+        std::int32_t offset = 0;  // where they go in the joint list
     };
     std::vector<ThreadLists> of_thread;
     std::vector<std::int64_t> work;         // prefix sums of the pair loop's work per row
@@ -437,13 +438,11 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // pairs missed every cache (the partner's position load was 19 % of the force pass).
     Impl& w = *impl_;
     std::int64_t stride[3];
-    {
-        int axes[3] = {0, 1, 2};
-        std::stable_sort(axes, axes + 3, [&](int a, int b) { return dims[a] < dims[b]; });
-        stride[axes[0]] = 1;
-        stride[axes[1]] = dims[axes[0]];
-        stride[axes[2]] = dims[axes[0]] * dims[axes[1]];
-    }
+    int axes[3] = {0, 1, 2};  // fastest to slowest
+    std::stable_sort(axes, axes + 3, [&](int a, int b) { return dims[a] < dims[b]; });
+    stride[axes[0]] = 1;
+    stride[axes[1]] = dims[axes[0]];
+    stride[axes[2]] = dims[axes[0]] * dims[axes[1]];
     w.cell_of.resize(static_cast<std::size_t>(n));
     w.order.resize(static_cast<std::size_t>(n));
 #pragma omp parallel for num_threads(threads_) schedule(static)
@@ -479,6 +478,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
     w.scratch3.resize(3, n);
     w.scratch1.resize(n);
     w.ids.resize(static_cast<std::size_t>(n));
+    w.new_slot.resize(static_cast<std::size_t>(n));
     position_at_build_.resize(3, n);
     const Vec3 g = params_.gravity;
 #pragma omp parallel num_threads(threads_)
@@ -518,6 +518,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
         for (std::int32_t s = 0; s < n; ++s) {
             w.ids[s] = id_[order[s]];
             slot_of_id_[w.ids[s]] = s;
+            w.new_slot[order[s]] = s;
         }
     }
     id_.swap(w.ids);
@@ -551,31 +552,32 @@ void DemModel::rebuild_neighbors(double wall_time) {
         first[t] = static_cast<std::int32_t>(static_cast<std::int64_t>(n) * t / threads_);
 
     // The stencil: a particle's partners j > i lie in its own cell or in the 13 neighbouring
-    // cells of higher index (slots ascend with the cell index), visited in ascending index so
-    // that each row comes out sorted.
-    struct StencilCell {
-        std::int64_t d[3];
-        std::int64_t offset;
+    // cells of higher index (slots ascend with the cell index). Those cells lie in five columns
+    // along the fastest axis (its own column from its own cell on, and the four columns of
+    // higher index around it), and a column's cells are consecutive, so are their slots: five
+    // runs of slots per particle instead of 14 cells (a loop exit each, unpredictable with
+    // 0-2 particles per cell). Visited in ascending order, so each row comes out sorted: the
+    // same rows as cell by cell.
+    struct StencilColumn {
+        std::int64_t d1, d2;  // along the middle and the slowest axis
+        std::int64_t offset;  // of the column's cell level with the own cell
+        bool own;             // the own column: from the own cell on
     };
-    std::array<StencilCell, 14> stencil{};
-    {
-        int cells = 0;
-        for (std::int64_t dz = -1; dz <= 1; ++dz)
-            for (std::int64_t dy = -1; dy <= 1; ++dy)
-                for (std::int64_t dx = -1; dx <= 1; ++dx) {
-                    const std::int64_t offset = dx * stride[0] + dy * stride[1] + dz * stride[2];
-                    if (offset >= 0) stencil[cells++] = {{dx, dy, dz}, offset};
-                }
-        std::sort(stencil.begin(), stencil.end(),
-                  [](const StencilCell& p, const StencilCell& q) { return p.offset < q.offset; });
-    }
+    const int a0 = axes[0], a1 = axes[1], a2 = axes[2];
+    const std::array<StencilColumn, 5> columns{{{0, 0, 0, true},
+                                                {1, 0, stride[a1], false},
+                                                {-1, 1, stride[a2] - stride[a1], false},
+                                                {0, 1, stride[a2], false},
+                                                {1, 1, stride[a2] + stride[a1], false}}};
     std::int64_t checks = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : checks)
     {
         const int t = omp_get_thread_num();
+        // The thread's rows, list[0, used): each candidate is written at list[used] and kept
+        // by advancing `used` by the distance test (no branch on it: it goes either way).
         std::vector<std::int32_t>& list = of_thread[t].rows;
         std::vector<std::int32_t>& counts = of_thread[t].counts;
-        list.clear();
+        std::size_t used = 0;
         counts.assign(static_cast<std::size_t>(first[t + 1] - first[t]), 0);
         for (std::int32_t i = first[t]; i < first[t + 1]; ++i) {
             std::int64_t c[3];
@@ -584,24 +586,36 @@ void DemModel::rebuild_neighbors(double wall_time) {
             const std::int64_t own = c[0] * stride[0] + c[1] * stride[1] + c[2] * stride[2];
             const Vec3 xi = position_.col(i);
             const double reach = radius_[i] + skin_;
-            const auto before = list.size();
-            for (const StencilCell& near : stencil) {
-                bool inside = true;
-                for (int a = 0; a < 3; ++a) {
-                    const std::int64_t x = c[a] + near.d[a];
-                    inside = inside && x >= 0 && x < dims[a];
-                }
-                if (!inside) continue;
-                const std::int64_t cell_index = own + near.offset;
-                const std::int32_t end = cell_end_[cell_index];
-                for (std::int32_t j = std::max(cell_begin_[cell_index], i + 1); j < end; ++j) {
-                    ++checks;
-                    const double cut = reach + radius_[j];
-                    if ((position_.col(j) - xi).squaredNorm() < cut * cut) list.push_back(j);
-                }
+            const std::size_t before = used;
+            // The cells of a column: one before (other columns) and one after the own level,
+            // where the grid has them.
+            const std::int64_t below = c[a0] > 0 ? 1 : 0, above = c[a0] + 1 < dims[a0] ? 1 : 0;
+            std::int32_t run_begin[5], run_end[5];
+            std::size_t candidates = 0;
+            for (int r = 0; r < 5; ++r) {
+                const StencilColumn& col = columns[r];
+                const std::int64_t x1 = c[a1] + col.d1, x2 = c[a2] + col.d2;
+                run_begin[r] = run_end[r] = 0;
+                if (x1 < 0 || x1 >= dims[a1] || x2 >= dims[a2]) continue;
+                const std::int64_t at = own + col.offset;
+                const std::int64_t from = col.own ? at : at - below;
+                run_begin[r] = std::max(cell_begin_[from], i + 1);
+                run_end[r] = std::max(run_begin[r], cell_end_[at + above]);
+                candidates += static_cast<std::size_t>(run_end[r] - run_begin[r]);
             }
-            counts[i - first[t]] = static_cast<std::int32_t>(list.size() - before);
+            if (list.size() < used + candidates)
+                list.resize(std::max(2 * list.size(), used + candidates + 64));
+            std::int32_t* __restrict out = list.data();
+            for (int r = 0; r < 5; ++r)
+                for (std::int32_t j = run_begin[r]; j < run_end[r]; ++j) {
+                    const double cut = reach + radius_[j];
+                    out[used] = j;
+                    used += (position_.col(j) - xi).squaredNorm() < cut * cut;
+                }
+            checks += static_cast<std::int64_t>(candidates);
+            counts[i - first[t]] = static_cast<std::int32_t>(used - before);
         }
+        of_thread[t].used = used;
         // The CSR rows: each thread's rows start where the lists of the threads before it end.
 #pragma omp barrier
 #pragma omp single
@@ -609,12 +623,13 @@ void DemModel::rebuild_neighbors(double wall_time) {
             std::int32_t at = 0;
             for (int u = 0; u < threads_; ++u) {
                 of_thread[u].offset = at;
-                at += static_cast<std::int32_t>(of_thread[u].rows.size());
+                at += static_cast<std::int32_t>(of_thread[u].used);
             }
             row_start_.resize(static_cast<std::size_t>(n + 1));
             row_start_[0] = 0;
             neighbor_.resize(static_cast<std::size_t>(at));
             pair_row_.resize(static_cast<std::size_t>(at));
+            pair_touching_.resize(static_cast<std::size_t>(at));
         }
         std::int32_t at = of_thread[t].offset;
         for (std::int32_t i = first[t]; i < first[t + 1]; ++i) {
@@ -622,7 +637,8 @@ void DemModel::rebuild_neighbors(double wall_time) {
             std::fill(pair_row_.begin() + at, pair_row_.begin() + end, i);
             row_start_[i + 1] = at = end;
         }
-        std::copy(list.begin(), list.end(), neighbor_.begin() + of_thread[t].offset);
+        std::copy_n(list.begin(), used, neighbor_.begin() + of_thread[t].offset);
+        std::fill_n(pair_touching_.begin() + of_thread[t].offset, used, 0);
     }
 
     // Tangential histories survive the rebuild. Only a touching pair's history is live (a
@@ -630,37 +646,26 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // at the last step looks up its new row (rows ascend: binary search); a few per particle,
     // where scanning the old row for every new pair cost ~50 compares per particle. Each old
     // pair is one new pair, so no two writes meet.
-    const auto pairs = static_cast<std::int64_t>(neighbor_.size());
+    // (pair_touching_ was cleared by the search above and new_slot filled with the
+    // permutation; a pair's history is read only where pair_touching_ marks it, so the others
+    // are left as they are.)
     pair_history_.resize(neighbor_.size());
-    pair_touching_.resize(neighbor_.size());
-    std::vector<std::int32_t>& new_slot = w.new_slot;  // old slot -> new slot
-    new_slot.resize(static_cast<std::size_t>(n));
-#pragma omp parallel num_threads(threads_)
-    {
-#pragma omp for schedule(static) nowait
-        for (std::int64_t k = 0; k < pairs; ++k) {
-            pair_history_[k] = TangentialHistory{};
-            pair_touching_[k] = 0;
-        }
-#pragma omp for schedule(static)
-        for (std::int32_t s = 0; s < n; ++s)
-            new_slot[order[s]] = s;
-        if (have_old) {
-#pragma omp for schedule(static)
-            for (std::int32_t a = 0; a < n; ++a) {
-                for (std::int32_t q = old_row_start[a]; q < old_row_start[a + 1]; ++q) {
-                    if (!old_touching[q]) continue;
-                    std::int32_t i = new_slot[a], j = new_slot[old_neighbor[q]];
-                    if (i > j) std::swap(i, j);
-                    const auto row_begin = neighbor_.begin() + row_start_[i];
-                    const auto row_end = neighbor_.begin() + row_start_[i + 1];
-                    const auto found = std::lower_bound(row_begin, row_end, j);
-                    // A touching pair is within the skin, so it is in the new list.
-                    if (found == row_end || *found != j) continue;
-                    const auto k = found - neighbor_.begin();
-                    pair_history_[k] = old_history[q];
-                    pair_touching_[k] = 1;
-                }
+    const std::vector<std::int32_t>& new_slot = w.new_slot;  // old slot -> new slot
+    if (have_old) {
+#pragma omp parallel for num_threads(threads_) schedule(static)
+        for (std::int32_t a = 0; a < n; ++a) {
+            for (std::int32_t q = old_row_start[a]; q < old_row_start[a + 1]; ++q) {
+                if (!old_touching[q]) continue;
+                std::int32_t i = new_slot[a], j = new_slot[old_neighbor[q]];
+                if (i > j) std::swap(i, j);
+                const auto row_begin = neighbor_.begin() + row_start_[i];
+                const auto row_end = neighbor_.begin() + row_start_[i + 1];
+                const auto found = std::lower_bound(row_begin, row_end, j);
+                // A touching pair is within the skin, so it is in the new list.
+                if (found == row_end || *found != j) continue;
+                const auto k = found - neighbor_.begin();
+                pair_history_[k] = old_history[q];
+                pair_touching_[k] = 1;
             }
         }
     }
