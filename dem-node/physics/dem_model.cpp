@@ -509,10 +509,12 @@ void DemModel::rebuild_neighbors(double wall_time) {
             permute1(inv_inertia_);
             permute1(volume_);
         }
+        if (!equal) {  // (equal spheres: every slot holds the one m g already)
 #pragma omp for schedule(static) nowait
-        for (std::int32_t s = 0; s < n; ++s) {
-            force_.col(s) = mass_[s] * g;
-            torque_.col(s).setZero();
+            for (std::int32_t s = 0; s < n; ++s) {
+                force_.col(s) = mass_[s] * g;
+                torque_.col(s).setZero();
+            }
         }
 #pragma omp for schedule(static)
         for (std::int32_t s = 0; s < n; ++s) {
@@ -558,6 +560,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // runs of slots per particle instead of 14 cells (a loop exit each, unpredictable with
     // 0-2 particles per cell). Visited in ascending order, so each row comes out sorted: the
     // same rows as cell by cell.
+    constexpr int kRun = 8;  // runs up to this long go through one sequence (below)
     struct StencilColumn {
         std::int64_t d1, d2;  // along the middle and the slowest axis
         std::int64_t offset;  // of the column's cell level with the own cell
@@ -592,6 +595,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
             const std::int64_t below = c[a0] > 0 ? 1 : 0, above = c[a0] + 1 < dims[a0] ? 1 : 0;
             std::int32_t run_begin[5], run_end[5];
             std::size_t candidates = 0;
+            std::int32_t longest = 0;
             for (int r = 0; r < 5; ++r) {
                 const StencilColumn& col = columns[r];
                 const std::int64_t x1 = c[a1] + col.d1, x2 = c[a2] + col.d2;
@@ -602,16 +606,34 @@ void DemModel::rebuild_neighbors(double wall_time) {
                 run_begin[r] = std::max(cell_begin_[from], i + 1);
                 run_end[r] = std::max(run_begin[r], cell_end_[at + above]);
                 candidates += static_cast<std::size_t>(run_end[r] - run_begin[r]);
+                longest = std::max(longest, run_end[r] - run_begin[r]);
             }
             if (list.size() < used + candidates)
                 list.resize(std::max(2 * list.size(), used + candidates + 64));
             std::int32_t* __restrict out = list.data();
-            for (int r = 0; r < 5; ++r)
-                for (std::int32_t j = run_begin[r]; j < run_end[r]; ++j) {
-                    const double cut = reach + radius_[j];
-                    out[used] = j;
-                    used += (position_.col(j) - xi).squaredNorm() < cut * cut;
+            const auto test = [&](std::int32_t j) {
+                const double cut = reach + radius_[j];
+                out[used] = j;
+                used += (position_.col(j) - xi).squaredNorm() < cut * cut;
+            };
+            if (longest <= kRun) {
+                // The runs' slots into one sequence (each run written as kRun consecutive
+                // slots, the next run from where this one ends), then one loop over them:
+                // one loop exit per particle instead of one per run.
+                std::int32_t sequence[5 * kRun + kRun];
+                int length = 0;
+                for (int r = 0; r < 5; ++r) {
+                    for (int u = 0; u < kRun; ++u)
+                        sequence[length + u] = run_begin[r] + u;
+                    length += run_end[r] - run_begin[r];
                 }
+                for (int q = 0; q < length; ++q)
+                    test(sequence[q]);
+            } else {
+                for (int r = 0; r < 5; ++r)
+                    for (std::int32_t j = run_begin[r]; j < run_end[r]; ++j)
+                        test(j);
+            }
             checks += static_cast<std::int64_t>(candidates);
             counts[i - first[t]] = static_cast<std::int32_t>(used - before);
         }
