@@ -1096,8 +1096,10 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                 for (std::int32_t i = c0; i < c1 && lead_prefetch; ++i) {
                     const std::int32_t far = rows[i + 1] > rows[i] ? nbr[rows[i + 1] - 1] : i;
                     const std::int32_t p = std::min(far + kLeadAhead, n - 1);
+                    // Not the radius: the distance test reads it for every listed partner, a
+                    // dense stream of 8 B per slot that the hardware prefetcher keeps up with
+                    // (its prefetch left out: 1e6 faster in 9 of 12 paired rounds, by ~0.15 ns).
                     __builtin_prefetch(pos + 3 * p);
-                    __builtin_prefetch(rad + p);
                     __builtin_prefetch(vel + 3 * p);
                     __builtin_prefetch(omega + 3 * p);
                     // Read prefetches for force and torque too: the line arrives exclusive
