@@ -476,7 +476,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
     drag_kick_.h = -1;  // its arrays are by slot
     const bool equal = mono_sqrt_m_eff_ > 0;
     w.scratch3.resize(3, n);
-    w.scratch1.resize(n);
+    if (!equal) w.scratch1.resize(n);
     w.ids.resize(static_cast<std::size_t>(n));
     w.new_slot.resize(static_cast<std::size_t>(n));
     position_at_build_.resize(3, n);
@@ -502,14 +502,12 @@ void DemModel::rebuild_neighbors(double wall_time) {
         permute3(position_, true);
         permute3(velocity_, false);
         permute3(angular_velocity_, false);
-        if (!equal) {
+        if (!equal) {  // (equal spheres share every constant, and each slot holds m g already)
             permute1(radius_);
             permute1(mass_);
             permute1(inv_mass_);
             permute1(inv_inertia_);
             permute1(volume_);
-        }
-        if (!equal) {  // (equal spheres: every slot holds the one m g already)
 #pragma omp for schedule(static) nowait
             for (std::int32_t s = 0; s < n; ++s) {
                 force_.col(s) = mass_[s] * g;
