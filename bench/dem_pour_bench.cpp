@@ -70,7 +70,8 @@ struct Options {
     std::int64_t warmup = 0;
     std::int64_t sample_every = 100;
     int threads = 1;
-    bool separate_kick = false;     // DemParameters::fuse_kick = false
+    bool separate_kick = false;  // DemParameters::fuse_kick = false
+    int steps_per_sweep = granair::dem::DemParameters{}.steps_per_sweep;
     std::string balance = "speed";  // dem.load_balance: speed or work
     int reps = 1;
     std::uint64_t seed = 1;
@@ -137,6 +138,7 @@ dem::DemParameters make_parameters(const Options& o, const Setup& s) {
     p.skin = o.skin;
     p.threads = o.threads;
     p.fuse_kick = !o.separate_kick;
+    p.steps_per_sweep = o.steps_per_sweep;
     p.balance_by_speed = o.balance != "work";
     return p;
 }
@@ -297,6 +299,9 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"speed", "work"}));
     app.add_flag("--separate-kick", o.separate_kick,
                  "kick in a pass of its own instead of inside the force pass (the same numbers)");
+    app.add_option("--steps-per-sweep", o.steps_per_sweep,
+                   "most steps in one sweep over the particles, 1 to 8 (default " +
+                       std::to_string(o.steps_per_sweep) + "; the same numbers)");
     app.add_option("--sample-every", o.sample_every, "steps between contact samples (default 100)");
     app.add_option("--json", o.json_path, "also write the result as JSON");
     app.add_option("--write-liggghts", o.liggghts_path,
@@ -365,6 +370,7 @@ int main(int argc, char** argv) {
               {"dt", o.dt},
               {"skin", o.skin},
               {"separate_kick", o.separate_kick},
+              {"steps_per_sweep", o.steps_per_sweep},
               {"balance", o.balance},
               {"gamma_n", s.gamma_n},
               {"gamma_t", s.gamma_t},

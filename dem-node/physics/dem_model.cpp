@@ -92,14 +92,20 @@ struct Deferred {
 // mispredicted "in contact?" branch each.
 struct ContactBatch {
     static constexpr int kCapacity = 256;
-    alignas(64) std::int32_t old_at[kCapacity], i[kCapacity], j[kCapacity];
-    alignas(64) std::uint8_t was_touching[kCapacity];
     // Inputs: x_i - x_j, r_i + r_j, v_i - v_j, r_i w_i + r_j w_j, the stored history,
     // sqrt(m_eff).
     alignas(64) double d[3][kCapacity], rsum[kCapacity], dv[3][kCapacity], ws[3][kCapacity],
         xi[3][kCapacity], sqrt_m[kCapacity];
-    // Outputs: the force on i, n x F_t, the new history.
-    alignas(64) double f[3][kCapacity], n_x_ft[3][kCapacity];
+    // Outputs: the force on i, n x F_t, the overlap; the new history in xi.
+    alignas(64) double f[3][kCapacity], n_x_ft[3][kCapacity], overlap[kCapacity];
+};
+// The touching pairs found and not yet run through the law, per PairSweep; ContactBatch is the
+// law's workspace, one per thread, shared by the sweeps of one thread (one 44 KB batch per sweep
+// instead, three steps per sweep at 1e6 particles: 23.8 against 23.5 ns per particle-step).
+struct PendingContacts {
+    alignas(64) std::int32_t old_at[ContactBatch::kCapacity], i[ContactBatch::kCapacity],
+        j[ContactBatch::kCapacity];
+    alignas(64) std::uint8_t was_touching[ContactBatch::kCapacity];
 };
 
 // The law of compute_contact() for sphere pairs (normal_force() and tangential_force() with the
@@ -135,12 +141,14 @@ struct ContactBatch {
     const double* __restrict w2 = b.ws[2];
     const double* __restrict rsum = b.rsum;
     const double* __restrict sqrt_m = b.sqrt_m;
+    double* __restrict overlap_out = b.overlap;
     for (int c = 0; c < m; ++c) {
         const double dist2 = d0[c] * d0[c] + d1[c] * d1[c] + d2[c] * d2[c];
         const double dist = std::sqrt(dist2);
         const double inv_dist = 1.0 / dist;
         const double n0 = d0[c] * inv_dist, n1 = d1[c] * inv_dist, n2 = d2[c] * inv_dist;
         const double overlap = rsum[c] - dist;
+        overlap_out[c] = overlap;
         // v_c = dv - ws x n
         const double c0 = u0[c] - (w1[c] * n2 - w2[c] * n1);
         const double c1 = u1[c] - (w2[c] * n0 - w0[c] * n2);
@@ -195,6 +203,265 @@ struct ContactBatch {
     }
 }
 
+// One step's pass of the pair loop over a range of rows [lo, hi): particle-particle contacts,
+// eq. (3)-(6), kRowsPerChunk rows at a time (chunk()), each particle's wall contacts once its row
+// is done, and with a fused kick each slot's kick once its forces are complete. A force on
+// j >= hi belongs to a later range and is deferred to it. DemModel::compute_forces runs one per
+// range, and with sweep_steps > 1 several over the same rows, each a step after the one before.
+//
+// Chunk by chunk: the rows' leading-edge prefetches, then the chunk's pairs as one loop
+// (pair_row gives each pair's row), whose distance test, branch-free, appends the touching pairs
+// to the batch. One loop per row instead had a trip count (0-6, the row's length) that the
+// branch predictor learns only while the rows of a whole sweep fit its tables (it replays the
+// same rows every step between two builds): at 1e4 particles the loop exit was predicted, from
+// ~3e4 it missed ~5 ns per row (bench/branch_probe). A particle's wall contacts are added once
+// its row is done and before the next flush, while its data is in cache: the force sums come in
+// the same order as with one loop per row (wall contacts right after the row), so the same
+// numbers. With a fused kick, slots below the current row whose contacts are all flushed are
+// final: no later row reads them (a row lists only higher slots). Those of them that earlier
+// ranges reach (the head, [lo, head_end)) are finished by the thread of range r - 1 (see
+// compute_forces).
+struct PairSweep {
+    // The particle arrays and lists. Raw pointers, copied into __restrict locals where they are
+    // used: the stores into `touching` (bytes, which may alias anything) would otherwise make
+    // the compiler reload every array's address at each pair.
+    double *pos = nullptr, *vel = nullptr, *omega = nullptr, *frc = nullptr, *trq = nullptr;
+    const double *rad = nullptr, *inv_m = nullptr, *mass = nullptr;
+    const std::int32_t *rows = nullptr, *nbr = nullptr, *pair_row = nullptr;
+    // Wall candidates: candidate k, the wall wall_candidate[k] against the slot wall_slot[k] (a
+    // row's candidates are [wall_rows[i], wall_rows[i + 1])).
+    const std::int32_t *wall_rows = nullptr, *wall_slot = nullptr, *wall_candidate = nullptr;
+    std::uint8_t* touching = nullptr;  // per listed pair: in contact at the last step
+    TangentialHistory* wall_history = nullptr;
+    const std::vector<geometry::Sdf>* walls = nullptr;
+    const ContactParams *pp = nullptr, *pw = nullptr;
+    double dt = 0;
+    double mono_sqrt_m = 0;  // > 0: equal spheres (DemModel::mono_sqrt_m_eff_)
+    std::int32_t n = 0;
+    // Gathers the batch's inputs, runs the law, scatters forces, torques and histories.
+    // The partner's velocity, spin, force and torque are read only for touching pairs,
+    // too sparsely for the hardware prefetcher. Where the particles outgrow the caches
+    // (lead_prefetch), the pair loop fetches the leading edge of its window ahead (its
+    // rows' furthest partners, kLeadAhead slots on): at 1e6 particles 10 % faster than
+    // fetching them in the flush, kPrefetchAhead contacts ahead, which is what smaller sets do
+    // (at 1e5 12 % faster than no prefetch; no cost in cache), and where the leading
+    // edge costs 3-6 %: its lines are in cache already.
+    bool lead_prefetch = false;
+    const FusedKick* fused = nullptr;  // null: no fused kick
+
+    // This step and range.
+    double wall_time = 0;
+    ContactBatch* b = nullptr;           // the law's workspace
+    PendingContacts* pending = nullptr;  // this sweep's touching pairs not yet flushed
+    // The range's histories: those of the last step (read in order, one per pair that was in
+    // contact then; re-read at each flush, as the other sweep of compute_two_forces may be
+    // appending to them) and this step's (appended in order, one per contact).
+    const std::vector<TangentialHistory>* old_hist = nullptr;
+    std::vector<TangentialHistory>* new_hist = nullptr;
+    std::int32_t lo = 0, hi = 0;
+    int range = 0;
+    const std::vector<std::int32_t>* first = nullptr;  // the ranges' first slots, +1
+    std::vector<Deferred>* later = nullptr;            // later[q]: forces deferred to range q
+    // Once the rows below head_end are flushed, the slots there have every sum of this range:
+    // head_ready is set to `pass` so that the thread of range r - 1 may finish them.
+    std::atomic<std::int64_t>* head_ready = nullptr;
+    std::int64_t pass = 0;
+    std::int32_t head_end = 0;
+
+    // Progress: the next chunk's first row, slots [.., kicked) kicked, wall candidates
+    // [.., walled) in, the history to read next, the batch's fill.
+    std::int32_t next = 0, kicked = 0, walled = 0, old_at = 0;
+    int m = 0;
+    bool head_handed = false;
+
+    // Results.
+    std::int64_t contacts = 0, wall_contacts = 0, non_finite = 0;
+    double max_speed2 = 0;  // of the fused kick
+    // The deepest overlaps of this step (m), particle-particle and particle-wall.
+    double max_overlap = 0, max_wall_overlap = 0;
+
+    void start(std::int32_t range_lo, std::int32_t range_hi, std::int32_t kick_from) {
+        lo = range_lo;
+        hi = range_hi;
+        next = lo;
+        kicked = fused ? kick_from : hi;
+        walled = wall_rows[lo];
+        new_hist->clear();
+    }
+    bool done() const { return next >= hi; }
+    void flush();
+    void wall_contact(std::int32_t k);
+    void walls_below(std::int32_t end) {
+        for (const std::int32_t k_end = wall_rows[end]; walled < k_end; ++walled)
+            wall_contact(walled);
+    }
+    void kick_below(std::int32_t end) {
+        for (; kicked < end; ++kicked)
+            (*fused)(kicked, max_speed2, non_finite);
+    }
+    void hand_over_head(std::int32_t flushed_below) {
+        if (head_handed || head_ready == nullptr || flushed_below < head_end) return;
+        head_ready->store(pass, std::memory_order_release);
+        head_handed = true;
+    }
+    void chunk();
+    void finish() {
+        flush();
+        kick_below(hi);
+        hand_over_head(hi);
+    }
+};
+
+void PairSweep::flush() {
+    constexpr int kPrefetchAhead = 8;
+    double* __restrict x = pos;
+    double* __restrict v = vel;
+    double* __restrict w = omega;
+    double* __restrict f_out = frc;
+    double* __restrict t_out = trq;
+    const double* __restrict r_of = rad;
+    const double* __restrict inv_m_of = inv_m;
+    const TangentialHistory* __restrict old = old_hist->data();
+    const TangentialHistory fresh{};
+    ContactBatch& bt = *b;
+    const PendingContacts& q = *pending;
+    for (int c = 0; c < m; ++c) {
+        if (!lead_prefetch && c + kPrefetchAhead < m) {
+            const std::int32_t jp = q.j[c + kPrefetchAhead];
+            __builtin_prefetch(v + 3 * jp);
+            __builtin_prefetch(w + 3 * jp);
+            __builtin_prefetch(f_out + 3 * jp, 1);
+            __builtin_prefetch(t_out + 3 * jp, 1);
+        }
+        const std::int32_t i = q.i[c], j = q.j[c];
+        const double ri = r_of[i], rj = r_of[j];
+        // A pair that was apart at the last step starts a fresh history. (Its old_at is where
+        // the next kept history will be: past the end while the sweep before is still appending.)
+        const bool keep = q.was_touching[c];
+        const TangentialHistory& h = keep ? old[q.old_at[c]] : fresh;
+        for (int a = 0; a < 3; ++a) {
+            bt.d[a][c] = x[3 * i + a] - x[3 * j + a];
+            bt.dv[a][c] = v[3 * i + a] - v[3 * j + a];
+            bt.ws[a][c] = ri * w[3 * i + a] + rj * w[3 * j + a];
+            bt.xi[a][c] = keep ? h.displacement[a] : 0.0;
+        }
+        bt.rsum[c] = ri + rj;
+        bt.sqrt_m[c] = mono_sqrt_m > 0 ? mono_sqrt_m : std::sqrt(1.0 / (inv_m_of[i] + inv_m_of[j]));
+    }
+    contact_law_batch(bt, m, *pp, dt);
+    for (int c = 0; c < m; ++c) {
+        const std::int32_t i = q.i[c], j = q.j[c];
+        const double ri = r_of[i], rj = r_of[j];
+        const Vec3 f(bt.f[0][c], bt.f[1][c], bt.f[2][c]);
+        const Vec3 nt(bt.n_x_ft[0][c], bt.n_x_ft[1][c], bt.n_x_ft[2][c]);
+        max_overlap = std::max(max_overlap, bt.overlap[c]);
+        new_hist->push_back(TangentialHistory{Vec3(bt.xi[0][c], bt.xi[1][c], bt.xi[2][c])});
+        for (int a = 0; a < 3; ++a) {
+            f_out[3 * i + a] += f[a];
+            t_out[3 * i + a] -= ri * nt[a];
+        }
+        if (j < hi) {
+            for (int a = 0; a < 3; ++a) {
+                f_out[3 * j + a] -= f[a];
+                t_out[3 * j + a] -= rj * nt[a];
+            }
+        } else {
+            const auto r =
+                std::upper_bound(first->begin() + range + 1, first->end(), j) - first->begin() - 1;
+            later[r].push_back({j, -f, -rj * nt});
+        }
+    }
+    contacts += m;
+    m = 0;
+}
+
+void PairSweep::wall_contact(std::int32_t k) {
+    const std::int32_t i = wall_slot[k];
+    const Vec3 xi(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+    const double ri = rad[i];
+    const geometry::Sdf& wall = (*walls)[static_cast<std::size_t>(wall_candidate[k])];
+    // Cheap test first: only a touching particle needs the normal and velocity.
+    const double phi = wall.distance(xi, wall_time);
+    if (phi >= ri) {
+        if (!wall_history[k].displacement.isZero(0.0)) wall_history[k].displacement.setZero();
+        return;
+    }
+    ++wall_contacts;
+    const geometry::SdfSample sample = wall.sample(xi, wall_time);
+    const ContactGeometry geo = sphere_wall_geometry(ri, sample.distance, sample.gradient);
+    max_wall_overlap = std::max(max_wall_overlap, geo.overlap);
+    const RelativeMotion motion = RelativeMotion::against_wall(
+        Vec3(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]),
+        Vec3(omega[3 * i], omega[3 * i + 1], omega[3 * i + 2]), sample.velocity);
+    // Equal spheres take the one mass from slot 0: mass is read by the kick, behind the pair
+    // loop, and nothing fetches it ahead, so at 1e6 particles each wall contact's mass[i] was a
+    // miss to memory (~0.7 ns per particle-step, 2 %).
+    const double m_i = mono_sqrt_m > 0 ? mass[0] : mass[i];
+    const ContactForce c = compute_contact(*pw, geo, motion, m_i, dt, wall_history[k]);
+    for (int a = 0; a < 3; ++a) {
+        frc[3 * i + a] += c.force_i[a];
+        trq[3 * i + a] += c.torque_i[a];
+    }
+}
+
+void PairSweep::chunk() {
+    constexpr std::int32_t kLeadAhead = 128;
+    const std::int32_t c0 = next, c1 = std::min(hi, c0 + kRowsPerChunk);
+    const double* __restrict x = pos;
+    const double* __restrict r_of = rad;
+    const std::int32_t* __restrict row = rows;
+    const std::int32_t* __restrict list = nbr;
+    const std::int32_t* __restrict row_of = pair_row;
+    std::uint8_t* __restrict was_touching = touching;
+    PendingContacts& q = *pending;
+    for (std::int32_t i = c0; i < c1 && lead_prefetch; ++i) {
+        const std::int32_t far = row[i + 1] > row[i] ? list[row[i + 1] - 1] : i;
+        const std::int32_t p = std::min(far + kLeadAhead, n - 1);
+        // Not the radius: the distance test reads it for every listed partner, a dense stream
+        // of 8 B per slot that the hardware prefetcher keeps up with (its prefetch left out:
+        // 1e6 faster in 9 of 12 paired rounds, by ~0.15 ns).
+        __builtin_prefetch(x + 3 * p);
+        __builtin_prefetch(vel + 3 * p);
+        __builtin_prefetch(omega + 3 * p);
+        // Read prefetches for force and torque too: the line arrives exclusive when no other
+        // core holds it, and prefetching for write was slower at 1e6 (pinned A/B, 6 of 6
+        // rounds: 29.7-30.4 against 29.0-29.9 ns).
+        __builtin_prefetch(frc + 3 * p);
+        __builtin_prefetch(trq + 3 * p);
+    }
+    int fill = m;
+    std::int32_t at = old_at;
+    const std::int32_t k_end = row[c1];
+    for (std::int32_t k = row[c0]; k < k_end; ++k) {
+        const std::int32_t i = row_of[k], j = list[k];
+        const double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
+                     d2 = x[3 * i + 2] - x[3 * j + 2];
+        const double rsum = r_of[i] + r_of[j];
+        const bool touch = d0 * d0 + d1 * d1 + d2 * d2 < rsum * rsum;
+        const std::uint8_t was = was_touching[k];
+        q.old_at[fill] = at;
+        q.i[fill] = i;
+        q.j[fill] = j;
+        q.was_touching[fill] = was;
+        at += was;
+        was_touching[k] = touch;
+        fill += touch;
+        if (fill == ContactBatch::kCapacity) {
+            m = fill;
+            old_at = at;
+            walls_below(i);  // row i is not done yet
+            flush();
+            kick_below(i);
+            hand_over_head(i);
+            fill = 0;
+        }
+    }
+    m = fill;
+    old_at = at;
+    walls_below(c1);
+    next = c1;
+}
+
 }  // namespace
 
 double shortest_contact_duration(const ContactSettings& contacts, double min_mass) {
@@ -210,7 +477,8 @@ double shortest_contact_duration(const ContactSettings& contacts, double min_mas
 struct DemModel::Impl {
     // Forces deferred from range r to range q > r (their slots), at [r * ranges + q]; reused.
     std::vector<std::vector<Deferred>> deferred;
-    std::vector<std::unique_ptr<ContactBatch>> batch;  // per thread
+    std::vector<std::unique_ptr<ContactBatch>> batch;       // per thread
+    std::vector<std::unique_ptr<PendingContacts>> pending;  // per thread, or per sweep of a step
     std::vector<std::int32_t> range_first;  // slot ranges of the force and kick passes, +1
     // Per range r, [range_first[r], fused_from[r]) holds the slots that earlier ranges' rows
     // reach (read, and deferred forces): a fused kick moves them only after the barrier.
@@ -242,14 +510,18 @@ struct DemModel::Impl {
     std::vector<std::int64_t> work_part;    // per thread, while they are summed
     std::vector<std::int32_t> range_reach;  // per range, its rows' furthest partner
     // The tangential histories of the pairs in contact, per range, in the order the pair loop
-    // meets them, and one zero after them; written afresh each step (into `next`, then
+    // meets them; written afresh each step (into `next`, then
     // swapped). Between builds this is where the histories live: the pair loop reads and
     // writes them as two dense streams, where one history per listed pair (pair_history_, used
     // only while the lists are rebuilt) was read sparsely, a cache line per contact, and
     // missed every cache at 1e6 particles.
     struct alignas(64) LiveHistories {
         std::vector<TangentialHistory> live, next;
+        // With several steps per sweep: those of each step but the last.
+        std::vector<std::vector<TangentialHistory>> between;
     };
+    std::vector<PairSweep> sweeps;         // of the steps of one sweep (compute_forces)
+    std::vector<std::int32_t> degree;      // listed partners per slot (steps_for_one_sweep)
     std::vector<LiveHistories> histories;  // per range
     // The force pass's hand-over between ranges (compute_forces), per range: the pass number
     // (`pass`) at which its rows below fused_from were flushed (head_ready) and at which it
@@ -270,6 +542,9 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     core::check_input(params.density > 0, "particle density must be positive, got ", params.density,
                       " kg/m^3");
     core::check_input(params.skin >= 0, "neighbour skin must be >= 0, got ", params.skin, " m");
+    core::check_input(params.steps_per_sweep >= 1 && params.steps_per_sweep <= kMaxStepsPerSweep,
+                      "steps per sweep must be 1 to ", kMaxStepsPerSweep, ", got ",
+                      params.steps_per_sweep);
     core::check_input(particles.radius.minCoeff() > 0, "particle radii must be positive");
 
     id_.resize(static_cast<std::size_t>(n));
@@ -291,6 +566,8 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
         (kSolidSphereInertia * mass_.array() * radius_.array().square()).inverse().matrix();
 
     const double min_mass = mass_.minCoeff();
+    min_mass_ = min_mass;
+    max_mass_ = mass_.maxCoeff();
     const double t_c = shortest_contact_duration(params.contacts, min_mass);
     core::check_input(params.dt <= t_c / kMaxStepFraction, "the DEM step ", params.dt,
                       " s exceeds t_c/", kMaxStepFraction, " = ", t_c / kMaxStepFraction,
@@ -321,11 +598,15 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
         impl_->head_ready[r].store(0);
         impl_->range_done[r].store(0);
     }
-    for (int t = 0; t < threads_; ++t)
+    for (int t = 0; t < threads_; ++t) {
         impl_->batch.push_back(std::make_unique<ContactBatch>());
+        impl_->pending.push_back(std::make_unique<PendingContacts>());
+    }
 
-    for (const Wall& w : walls_)
+    for (const Wall& w : walls_) {
         wall_sdf_.push_back(is_at_rest(w.motion) ? w.shape : geometry::moving(w.shape, w.motion));
+        walls_at_rest_ = walls_at_rest_ && is_at_rest(w.motion);
+    }
 
     rebuild_neighbors(0.0);
 
@@ -376,6 +657,7 @@ void DemModel::fill_rows(const std::vector<std::int32_t>& start,
 }
 
 void DemModel::rebuild_neighbors(double wall_time) {
+    sweep_limits_.reach = -1;  // the lists change
     const auto n = static_cast<std::int32_t>(size());
     const double r_max = radius_.maxCoeff();
     double cell = 2.0 * r_max + skin_;
@@ -863,7 +1145,6 @@ void DemModel::compress_histories() {
         live.clear();
         for (std::int32_t k = row_start_[first[r]]; k < row_start_[first[r + 1]]; ++k)
             if (pair_touching_[k]) live.push_back(pair_history_[k]);
-        live.push_back(TangentialHistory{});
     }
 }
 
@@ -894,14 +1175,13 @@ bool DemModel::needs_rebuild(double wall_time) {
 
 // ---- Forces --------------------------------------------------------------------------------
 
-DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused_kick) {
+DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused_kick,
+                                         int sweep_steps, double wall_step, Drift* drifts) {
     const auto n = static_cast<std::int32_t>(size());
     const double dt = params_.dt;
-    const ContactParams& pp = params_.contacts.particle_particle;
-    const ContactParams& pw = params_.contacts.particle_wall;
     const Vec3 g = params_.gravity;
     std::int64_t contacts = 0, wall_contacts = 0, non_finite = 0;
-    double max_speed2 = 0;
+    double max_speed2 = 0, max_overlap = 0, max_wall_overlap = 0;
     const FusedKick fused{position_.data(),
                           velocity_.data(),
                           angular_velocity_.data(),
@@ -912,10 +1192,97 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                           inv_inertia_.data(),
                           g,
                           dt};
+    const auto sweep_for = [&](double at, const FusedKick* kick) {
+        PairSweep s;
+        s.pos = position_.data();
+        s.vel = velocity_.data();
+        s.omega = angular_velocity_.data();
+        s.frc = force_.data();
+        s.trq = torque_.data();
+        s.rad = radius_.data();
+        s.inv_m = inv_mass_.data();
+        s.mass = mass_.data();
+        s.rows = row_start_.data();
+        s.nbr = neighbor_.data();
+        s.pair_row = pair_row_.data();
+        s.wall_rows = wall_row_start_.data();
+        s.wall_slot = wall_slot_.data();
+        s.wall_candidate = wall_candidate_.data();
+        s.touching = pair_touching_.data();
+        s.wall_history = wall_history_.data();
+        s.walls = &wall_sdf_;
+        s.pp = &params_.contacts.particle_particle;
+        s.pw = &params_.contacts.particle_wall;
+        s.dt = dt;
+        s.mono_sqrt_m = mono_sqrt_m_eff_;
+        s.n = n;
+        s.lead_prefetch = n >= kLeadPrefetchFrom;
+        s.fused = kick;
+        s.wall_time = at;
+        return s;
+    };
+
+    if (sweep_steps > 1) {
+        // sweep_steps steps in one sweep (see steps_for_one_sweep): sweep k trails sweep k - 1
+        // by the window, so that every slot it reads has been kicked and moved by the one
+        // before (and its force restarted), and reads what that one just wrote while it is in
+        // cache. Each does what a pass of its own would, in the same order: the same numbers.
+        GRANAIR_ASSERT(fused_kick && !init && impl_->histories.size() == 1);
+        Impl::LiveHistories& histories = impl_->histories[0];
+        const auto k_steps = static_cast<std::size_t>(sweep_steps);
+        histories.between.resize(k_steps - 1);
+        while (impl_->pending.size() < k_steps)
+            impl_->pending.push_back(std::make_unique<PendingContacts>());
+        std::vector<PairSweep>& sweeps = impl_->sweeps;
+        sweeps.clear();
+        for (std::size_t k = 0; k < k_steps; ++k) {
+            PairSweep& sw = sweeps.emplace_back(
+                sweep_for(wall_time + static_cast<double>(k) * wall_step, &fused));
+            sw.b = impl_->batch[0].get();
+            sw.pending = impl_->pending[k].get();
+            sw.old_hist = k == 0 ? &histories.live : &histories.between[k - 1];
+            sw.new_hist = k + 1 == k_steps ? &histories.next : &histories.between[k];
+            // The trailing sweeps' lines come from cache (the sweep before read them a window
+            // ago): there the leading-edge prefetch only costs (1e6 particles: 25.9 against
+            // 24.1 ns per particle-step with it, two steps per sweep).
+            if (k > 0) sw.lead_prefetch = false;
+            sw.start(0, n, 0);
+        }
+        // Sweep k's next chunk reads slots below its last row + reach + 1: it runs once sweep
+        // k - 1 has kicked them.
+        const std::int64_t reach = sweep_limits_.reach;
+        const auto ready = [&](std::size_t k) {
+            return !sweeps[k].done() &&
+                   sweeps[k - 1].kicked >=
+                       std::min<std::int64_t>(n, sweeps[k].next + kRowsPerChunk + reach);
+        };
+        while (!sweeps[0].done()) {
+            sweeps[0].chunk();
+            for (std::size_t k = 1; k < k_steps; ++k)
+                while (ready(k))
+                    sweeps[k].chunk();
+        }
+        for (std::size_t k = 0; k < k_steps; ++k) {
+            sweeps[k].finish();
+            for (std::size_t q = k + 1; q < k_steps; ++q)
+                while (ready(q))
+                    sweeps[q].chunk();
+        }
+        histories.live.swap(histories.next);
+        for (std::size_t k = 0; k < k_steps; ++k) {
+            const PairSweep& sw = sweeps[k];
+            drifts[k] = {sw.max_speed2, sw.non_finite};
+        }
+        const PairSweep& last = sweeps.back();
+        counters_.contacts = last.contacts;
+        counters_.wall_contacts = last.wall_contacts;
+        last_overlap_ = {last.max_overlap, last.max_wall_overlap};
+        return drifts[k_steps - 1];
+    }
 
     const std::int64_t pass = ++impl_->pass;
 #pragma omp parallel num_threads(threads_) reduction(+ : contacts, wall_contacts, non_finite) \
-    reduction(max : max_speed2)
+    reduction(max : max_speed2, max_overlap, max_wall_overlap)
     {
         // Gravity (here, or already by the kick pass that used the last forces); the fluid
         // forces are added in kick() (they change between steps).
@@ -928,216 +1295,40 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
         }
         // (implicit barrier: every force is initialised before the pair loop writes into it)
 
-        // Particle-particle contacts, eq. (3)-(6). Range r is slots [lo, hi); a force on
-        // j >= hi belongs to a later range q and is deferred to it.
-        ContactBatch& b = *impl_->batch[omp_get_thread_num()];
+        // Particle-particle and particle-wall contacts, range r on thread r % threads (see
+        // PairSweep).
         const std::vector<std::int32_t>& first = impl_->range_first;
         const auto ranges = static_cast<int>(first.size()) - 1;
-#pragma omp for schedule(static, 1) nowait  // range r on thread r % threads
+#pragma omp for schedule(static, 1) nowait
         for (int r = 0; r < ranges; ++r) {
             impl_->range_owner[r] = omp_get_thread_num();
             const double started = omp_get_wtime();
-            const std::int32_t lo = first[r], hi = first[r + 1];
             std::vector<Deferred>* later = &impl_->deferred[static_cast<std::size_t>(r * ranges)];
             for (int q = r + 1; q < ranges; ++q)
                 later[q].clear();
-            // Raw pointers held in locals: the stores into pair_touching_ (bytes, which may alias
-            // anything) would otherwise make the compiler reload every array's address from `this`
-            // at each pair.
-            double* __restrict pos = position_.data();
-            double* __restrict vel = velocity_.data();
-            double* __restrict omega = angular_velocity_.data();
-            const double* __restrict rad = radius_.data();
-            const double* __restrict inv_m = inv_mass_.data();
-            double* __restrict frc = force_.data();
-            double* __restrict trq = torque_.data();
-            const std::int32_t* __restrict rows = row_start_.data();
-            const std::int32_t* __restrict nbr = neighbor_.data();
-            std::uint8_t* __restrict touching = pair_touching_.data();
-            // This range's histories: those of the last step (read in order, one per pair that
-            // was in contact then) and this step's (appended in order, one per contact).
             Impl::LiveHistories& histories = impl_->histories[r];
-            const TangentialHistory* __restrict old_hist = histories.live.data();
-            std::vector<TangentialHistory>& new_hist = histories.next;
-            new_hist.clear();
-            std::int32_t old_at = 0;
-            const double mono_sqrt_m = mono_sqrt_m_eff_;
-            // Gathers the batch's inputs, runs the law, scatters forces, torques and histories.
-            // The partner's velocity, spin, force and torque are read only for touching pairs,
-            // too sparsely for the hardware prefetcher. Where the particles outgrow the caches
-            // (lead_prefetch), the pair loop fetches the leading edge of its window ahead (its
-            // rows' furthest partners, kLeadAhead slots on): at 1e6 particles 10 % faster than
-            // fetching them here, kPrefetchAhead contacts ahead, which is what smaller sets do
-            // (at 1e5 12 % faster than no prefetch; no cost in cache), and where the leading
-            // edge costs 3-6 %: its lines are in cache already.
-            constexpr int kPrefetchAhead = 8;
-            constexpr std::int32_t kLeadAhead = 128;
-            const bool lead_prefetch = n >= kLeadPrefetchFrom;
-            const auto flush = [&](int m) {
-                for (int c = 0; c < m; ++c) {
-                    if (!lead_prefetch && c + kPrefetchAhead < m) {
-                        const std::int32_t jp = b.j[c + kPrefetchAhead];
-                        __builtin_prefetch(vel + 3 * jp);
-                        __builtin_prefetch(omega + 3 * jp);
-                        __builtin_prefetch(frc + 3 * jp, 1);
-                        __builtin_prefetch(trq + 3 * jp, 1);
-                    }
-                    const std::int32_t i = b.i[c], j = b.j[c];
-                    const double ri = rad[i], rj = rad[j];
-                    // A pair that was apart at the last step starts a fresh history.
-                    const bool keep = b.was_touching[c];
-                    const TangentialHistory& h = old_hist[b.old_at[c]];
-                    for (int a = 0; a < 3; ++a) {
-                        b.d[a][c] = pos[3 * i + a] - pos[3 * j + a];
-                        b.dv[a][c] = vel[3 * i + a] - vel[3 * j + a];
-                        b.ws[a][c] = ri * omega[3 * i + a] + rj * omega[3 * j + a];
-                        b.xi[a][c] = keep ? h.displacement[a] : 0.0;
-                    }
-                    b.rsum[c] = ri + rj;
-                    b.sqrt_m[c] =
-                        mono_sqrt_m > 0 ? mono_sqrt_m : std::sqrt(1.0 / (inv_m[i] + inv_m[j]));
-                }
-                contact_law_batch(b, m, pp, dt);
-                for (int c = 0; c < m; ++c) {
-                    const std::int32_t i = b.i[c], j = b.j[c];
-                    const double ri = rad[i], rj = rad[j];
-                    const Vec3 f(b.f[0][c], b.f[1][c], b.f[2][c]);
-                    const Vec3 nt(b.n_x_ft[0][c], b.n_x_ft[1][c], b.n_x_ft[2][c]);
-                    new_hist.push_back(TangentialHistory{Vec3(b.xi[0][c], b.xi[1][c], b.xi[2][c])});
-                    for (int a = 0; a < 3; ++a) {
-                        frc[3 * i + a] += f[a];
-                        trq[3 * i + a] -= ri * nt[a];
-                    }
-                    if (j < hi) {
-                        for (int a = 0; a < 3; ++a) {
-                            frc[3 * j + a] -= f[a];
-                            trq[3 * j + a] -= rj * nt[a];
-                        }
-                    } else {
-                        const auto q = std::upper_bound(first.begin() + r + 1, first.end(), j) -
-                                       first.begin() - 1;
-                        later[q].push_back({j, -f, -rj * nt});
-                    }
-                }
-            };
-            // Particle-wall contacts: candidate k, the wall wall_candidate_[k] against the slot
-            // wall_slot_[k] (a row's candidates are [wall_rows[i], wall_rows[i + 1])).
-            const std::int32_t* __restrict wall_rows = wall_row_start_.data();
-            const std::int32_t* __restrict wall_slot = wall_slot_.data();
-            const auto wall_contact = [&](std::int32_t k) {
-                const std::int32_t i = wall_slot[k];
-                const Vec3 xi(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-                const double ri = rad[i];
-                const std::int32_t w = wall_candidate_[k];
-                // Cheap test first: only a touching particle needs the normal and velocity.
-                const double phi = wall_sdf_[w].distance(xi, wall_time);
-                if (phi >= ri) {
-                    if (!wall_history_[k].displacement.isZero(0.0))
-                        wall_history_[k].displacement.setZero();
-                    return;
-                }
-                ++wall_contacts;
-                const geometry::SdfSample sample = wall_sdf_[w].sample(xi, wall_time);
-                const ContactGeometry geo =
-                    sphere_wall_geometry(ri, sample.distance, sample.gradient);
-                const RelativeMotion motion = RelativeMotion::against_wall(
-                    Vec3(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]),
-                    Vec3(omega[3 * i], omega[3 * i + 1], omega[3 * i + 2]), sample.velocity);
-                // Equal spheres take the one mass from slot 0: mass_ is read by the kick, behind
-                // the pair loop, and nothing fetches it ahead, so at 1e6 particles each wall
-                // contact's mass_[i] was a miss to memory (~0.7 ns per particle-step, 2 %).
-                const double m_i = mono_sqrt_m > 0 ? mass_[0] : mass_[i];
-                const ContactForce c = compute_contact(pw, geo, motion, m_i, dt, wall_history_[k]);
-                for (int a = 0; a < 3; ++a) {
-                    frc[3 * i + a] += c.force_i[a];
-                    trq[3 * i + a] += c.torque_i[a];
-                }
-            };
-            // Particle-particle pairs, eq. (3)-(6), kRowsPerChunk rows at a time: the rows'
-            // leading-edge prefetches, then the chunk's pairs as one loop (pair_row_ gives each
-            // pair's row), whose distance test, branch-free, appends the touching pairs to the
-            // batch. One loop per row instead had a trip count (0-6, the row's length) that the
-            // branch predictor learns only while the rows of a whole sweep fit its tables (it
-            // replays the same rows every step between two builds): at 1e4 particles the loop
-            // exit was predicted, from ~3e4 it missed ~5 ns per row (bench/branch_probe).
-            // A particle's wall contacts are added once its row is done and before the next
-            // flush, while its data is in cache: the force sums come in the same order as with
-            // one loop per row (wall contacts right after the row), so the same numbers.
-            // With fused_kick, slots below the current row whose contacts are all flushed are
-            // final: no later row reads them (a row lists only higher slots). Those of them that
-            // earlier ranges reach (the head) are finished by the thread of range r - 1 (below).
-            std::int32_t kicked = fused_kick ? impl_->fused_from[r] : hi;
-            const auto kick_below = [&](std::int32_t end) {
-                for (; kicked < end; ++kicked)
-                    fused(kicked, max_speed2, non_finite);
-            };
-            // The wall candidates of rows below `end` (one loop over the candidates: whether a
-            // row has one is another pattern the predictor learns only for small sets).
-            std::int32_t walled = wall_rows[lo];  // candidates [.., walled) are in
-            const auto walls_below = [&](std::int32_t end) {
-                for (const std::int32_t k_end = wall_rows[end]; walled < k_end; ++walled)
-                    wall_contact(walled);
-            };
-            // Once the rows below fused_from are flushed, the slots there have every sum of
-            // this range: the thread of range r - 1 may finish them (see below).
-            const std::int32_t head_end = impl_->fused_from[r];
-            bool head_handed = false;
-            const auto hand_over_head = [&](std::int32_t flushed_below) {
-                if (head_handed || flushed_below < head_end) return;
-                impl_->head_ready[r].store(pass, std::memory_order_release);
-                head_handed = true;
-            };
-            const std::int32_t* __restrict pair_row = pair_row_.data();
-            int m = 0;
-            for (std::int32_t c0 = lo; c0 < hi; c0 += kRowsPerChunk) {
-                const std::int32_t c1 = std::min(hi, c0 + kRowsPerChunk);
-                for (std::int32_t i = c0; i < c1 && lead_prefetch; ++i) {
-                    const std::int32_t far = rows[i + 1] > rows[i] ? nbr[rows[i + 1] - 1] : i;
-                    const std::int32_t p = std::min(far + kLeadAhead, n - 1);
-                    // Not the radius: the distance test reads it for every listed partner, a
-                    // dense stream of 8 B per slot that the hardware prefetcher keeps up with
-                    // (its prefetch left out: 1e6 faster in 9 of 12 paired rounds, by ~0.15 ns).
-                    __builtin_prefetch(pos + 3 * p);
-                    __builtin_prefetch(vel + 3 * p);
-                    __builtin_prefetch(omega + 3 * p);
-                    // Read prefetches for force and torque too: the line arrives exclusive
-                    // when no other core holds it, and prefetching for write was slower at 1e6
-                    // (pinned A/B, 6 of 6 rounds: 29.7-30.4 against 29.0-29.9 ns).
-                    __builtin_prefetch(frc + 3 * p);
-                    __builtin_prefetch(trq + 3 * p);
-                }
-                const std::int32_t k_end = rows[c1];
-                for (std::int32_t k = rows[c0]; k < k_end; ++k) {
-                    const std::int32_t i = pair_row[k], j = nbr[k];
-                    const double d0 = pos[3 * i] - pos[3 * j], d1 = pos[3 * i + 1] - pos[3 * j + 1],
-                                 d2 = pos[3 * i + 2] - pos[3 * j + 2];
-                    const double rsum = rad[i] + rad[j];
-                    const bool touch = d0 * d0 + d1 * d1 + d2 * d2 < rsum * rsum;
-                    const std::uint8_t was = touching[k];
-                    b.old_at[m] = old_at;
-                    b.i[m] = i;
-                    b.j[m] = j;
-                    b.was_touching[m] = was;
-                    old_at += was;
-                    touching[k] = touch;
-                    m += touch;
-                    if (m == ContactBatch::kCapacity) {
-                        walls_below(i);  // row i is not done yet
-                        flush(m);
-                        contacts += m;
-                        m = 0;
-                        kick_below(i);
-                        hand_over_head(i);
-                    }
-                }
-                walls_below(c1);
-            }
-            flush(m);
-            contacts += m;
-            kick_below(hi);
-            hand_over_head(hi);
-            new_hist.push_back(TangentialHistory{});  // the zero a fresh pair may point at
-            histories.live.swap(new_hist);
+            PairSweep sweep = sweep_for(wall_time, fused_kick ? &fused : nullptr);
+            sweep.b = impl_->batch[omp_get_thread_num()].get();
+            sweep.pending = impl_->pending[omp_get_thread_num()].get();
+            sweep.old_hist = &histories.live;
+            sweep.new_hist = &histories.next;
+            sweep.range = r;
+            sweep.first = &first;
+            sweep.later = later;
+            sweep.head_ready = &impl_->head_ready[r];
+            sweep.pass = pass;
+            sweep.head_end = impl_->fused_from[r];
+            sweep.start(first[r], first[r + 1], impl_->fused_from[r]);
+            while (!sweep.done())
+                sweep.chunk();
+            sweep.finish();
+            histories.live.swap(histories.next);
+            contacts += sweep.contacts;
+            wall_contacts += sweep.wall_contacts;
+            non_finite += sweep.non_finite;
+            max_speed2 = std::max(max_speed2, sweep.max_speed2);
+            max_overlap = std::max(max_overlap, sweep.max_overlap);
+            max_wall_overlap = std::max(max_wall_overlap, sweep.max_wall_overlap);
 
             impl_->busy[r] += omp_get_wtime() - started;
             impl_->range_done[r].store(pass, std::memory_order_release);
@@ -1178,6 +1369,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
     }
     counters_.contacts = contacts;
     counters_.wall_contacts = wall_contacts;
+    last_overlap_ = {max_overlap, max_wall_overlap};
     return {max_speed2, non_finite};
 }
 
@@ -1335,6 +1527,70 @@ DemModel::Drift DemModel::kick(double h, double drift) {
     return {r.max_speed2, r.non_finite};
 }
 
+// How many of the next steps (1 to `most`) may run in one sweep (compute_forces with
+// sweep_steps > 1). The first step's forces use the lists checked for it (needs_rebuild); the
+// later ones need them to hold after the drifts before them, which are not known before the
+// sweep. So the speed after each kick is bounded from what is known: the drift speed v_0 of the
+// last step and the deepest overlaps of the last force pass. Each step the overlaps deepen by at
+// most 2 dt v (a pair closes by at most twice the largest shift; a particle and a wall at rest
+// by the particle's, taken twice for a sampled SDF whose gradient may exceed 1), and the contact
+// law's force there is at most |F_n| <= k_n delta + eta_n |v_n| (eq. 4) with |F_t| <= mu |F_n|
+// (eq. 6) on each of a particle's listed partners and wall candidates: v_k+1 <= v_k + dt a_k.
+// Steps are added while twice the bound's drifts, taken twice again, keep every pair inside the
+// skin: then each step's lists are the ones a step of its own would use (no build falls
+// between them), and so are the numbers.
+int DemModel::steps_for_one_sweep(double speed, int most) {
+    const auto n = static_cast<std::int32_t>(size());
+    if (sweep_limits_.reach < 0) {  // once per build: the window, the most partners of a slot
+        std::vector<std::int32_t>& degree = impl_->degree;
+        degree.assign(static_cast<std::size_t>(n), 0);
+        std::int32_t reach = 0, walls = 0;
+        for (std::int32_t i = 0; i < n; ++i) {
+            const std::int32_t k0 = row_start_[i], k1 = row_start_[i + 1];
+            if (k1 > k0) reach = std::max(reach, neighbor_[k1 - 1] - i);
+            degree[i] += k1 - k0;
+            for (std::int32_t k = k0; k < k1; ++k)
+                ++degree[neighbor_[k]];
+            walls = std::max(walls, wall_row_start_[i + 1] - wall_row_start_[i]);
+        }
+        sweep_limits_.reach = reach;
+        sweep_limits_.max_degree = *std::max_element(degree.begin(), degree.end());
+        sweep_limits_.max_walls = walls;
+    }
+    const ContactParams& pp = params_.contacts.particle_particle;
+    const ContactParams& pw = params_.contacts.particle_wall;
+    const double dt = params_.dt;
+    // eta = damping sqrt(m_eff), m_eff <= m_max / 2 for a pair, m_max for a wall.
+    const double eta_pair = pp.damping_n * std::sqrt(0.5 * max_mass_);
+    const double eta_wall = pw.damping_n * std::sqrt(max_mass_);
+    double v = speed, pair_overlap = last_overlap_.pair, wall_overlap = last_overlap_.wall;
+    double travel = travel_;
+    int steps = 1;
+    std::vector<double>& bound = sweep_limits_.speed_bound;
+    bound.clear();
+    // |F| = sqrt(F_n^2 + F_t^2) <= sqrt(1 + mu^2) |F_n|.
+    const double coulomb_pair = std::sqrt(1.0 + pp.mu * pp.mu);
+    const double coulomb_wall = std::sqrt(1.0 + pw.mu * pw.mu);
+    // The bounds are exact arithmetic; kRoundOff covers the steps' own (~1e-16 relative).
+    constexpr double kRoundOff = 1e-9;
+    while (steps < most) {
+        pair_overlap += 2.0 * dt * v;
+        wall_overlap += 2.0 * (dt * v);
+        const double pair = coulomb_pair * (pp.k_n * pair_overlap + eta_pair * 2.0 * v);
+        const double wall = coulomb_wall * (pw.k_n * wall_overlap + eta_wall * v);
+        const double accel =
+            params_.gravity.norm() +
+            (sweep_limits_.max_degree * pair + sweep_limits_.max_walls * wall) / min_mass_;
+        v = (v + dt * accel) * (1.0 + kRoundOff);  // bounds the speed after this step's kick
+        // needs_rebuild's test, with the travel_ this step's drift would give.
+        travel += dt * v;
+        if (!(2.0 * travel < skin_)) break;
+        bound.push_back(v);
+        ++steps;
+    }
+    return steps;
+}
+
 void DemModel::run(std::int64_t count, bool move_clock, const std::function<void()>& after_each) {
     if (count <= 0) return;
     const double dt = params_.dt;
@@ -1346,6 +1602,9 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
     // (DemParameters::fuse_kick): `fused` says the last pass did this step's kick.
     const bool can_fuse =
         params_.fuse_kick && !drag_ && grad_p_.empty() && fixed_force_.cols() == 0;
+    // Several steps per sweep (steps_for_one_sweep): one range, fused kicks, walls at rest.
+    const bool sweepable =
+        can_fuse && params_.steps_per_sweep > 1 && impl_->histories.size() == 1 && walls_at_rest_;
     bool fused = false;
     Drift fused_drift{0, 0};
     run_max_speed2_ = 0;
@@ -1362,6 +1621,46 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
         // A non-finite velocity forces a rebuild, which names the particle (its position is
         // non-finite too by now, or will be after the next drift).
         if (d.non_finite > 0 || needs_rebuild(wall_next)) rebuild_neighbors(wall_next);
+        // Steps left after this one's pass: the run's last pass leaves its forces for the
+        // closing half kick, so it is a pass of its own.
+        const int group = sweepable && d.non_finite == 0 && count - s > 2
+                              ? steps_for_one_sweep(std::sqrt(d.max_speed2),
+                                                    static_cast<int>(std::min<std::int64_t>(
+                                                        params_.steps_per_sweep, count - s - 1)))
+                              : 1;
+        if (group > 1) {
+            std::array<Drift, kMaxStepsPerSweep> drifts{};
+            fused_drift =
+                compute_forces(wall_next, false, true, group, move_clock ? dt : 0.0, drifts.data());
+            const std::int64_t contacts = counters_.contacts,
+                               wall_contacts = counters_.wall_contacts;
+            for (int k = 0; k < group; ++k) {
+                if (k > 0) {  // step s + k: its drift came from the sweep before
+                    const Drift& before = drifts[static_cast<std::size_t>(k - 1)];
+                    // The bound held (a non-finite speed is named at the next step's build).
+                    const double bound = sweep_limits_.speed_bound[static_cast<std::size_t>(k - 1)];
+                    core::check(before.non_finite > 0 || std::sqrt(before.max_speed2) <= bound,
+                                "internal error: a particle reached ", std::sqrt(before.max_speed2),
+                                " m/s in a sweep of ", group,
+                                " steps, above the bound of steps_for_one_sweep(), ", bound,
+                                " m/s (set steps_per_sweep = 1 and report this)");
+                    run_max_speed2_ = std::max(run_max_speed2_, before.max_speed2);
+                    if (move_clock) time_ += dt;
+                    travel_ += dt * std::sqrt(before.max_speed2);
+                }
+                // after_each sees each step's counters (the state is the last step's).
+                counters_.contacts = impl_->sweeps[static_cast<std::size_t>(k)].contacts;
+                counters_.wall_contacts = impl_->sweeps[static_cast<std::size_t>(k)].wall_contacts;
+                ++counters_.steps;
+                if (after_each) after_each();
+            }
+            counters_.contacts = contacts;
+            counters_.wall_contacts = wall_contacts;
+            counters_.grouped_steps += group;
+            s += group - 1;
+            fused = true;  // s + 1 < count
+            continue;
+        }
         fused = can_fuse && s + 1 < count;
         fused_drift = compute_forces(wall_next, false, fused);
         ++counters_.steps;

@@ -30,6 +30,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/core/grid.hpp"
@@ -59,6 +60,8 @@ enum class FluidForceMode {
 // contacts overlap by about 1 % of r; deeper ones mean a wrong file.
 inline constexpr double kStartOverlap = 0.1;
 
+inline constexpr int kMaxStepsPerSweep = 8;  // DemParameters::steps_per_sweep, at most
+
 struct DemParameters {
     double dt = 0;                     // s
     Vec3 gravity = Vec3(0, 0, -9.81);  // m/s^2
@@ -81,6 +84,13 @@ struct DemParameters {
     // bench 0-5 % faster at 1e4 and 1e6 particles). false: a separate kick pass. Both give the
     // same numbers bit for bit.
     bool fuse_kick = true;
+    // With fused kicks on one thread and walls at rest, run up to this many steps in one sweep
+    // over the particles where a bound on the speeds shows that no neighbour build can fall
+    // between them: each trails the one before by the window of partners and finds its data in
+    // cache. 1: a sweep per step. The same numbers bit for bit either way. On the pour bench
+    // (pinned A/B, ns per particle-step at 1e3 / 1e4 / 1e5 / 1e6 particles): 1: 23.6 / 21.3 /
+    // 24.0 / 26.7; 2: 21.9 / 20.6 / 23.0 / 24.2; 4: 21.7 / 20.9 / 22.8 / 23.7.
+    int steps_per_sweep = 4;
 };
 
 // The largest safe step: the shortest contact duration (contact_duration(), eq. 4-5) over the
@@ -111,6 +121,7 @@ struct DemCounters {
     std::int64_t contacts = 0;         // particle-particle contacts at the last step
     std::int64_t wall_contacts = 0;    // particle-wall contacts at the last step
     std::int64_t distance_checks = 0;  // of the last neighbour-list build
+    std::int64_t grouped_steps = 0;    // steps run in a sweep with others (steps_per_sweep)
 };
 
 class DemModel {
@@ -127,7 +138,9 @@ class DemModel {
     void step();
     // `count` steps, the same numbers as `count` step() calls with one pass over the particles
     // fewer per step; after_each (may be empty) runs after every step, while the velocities
-    // are half a step off (fine for progress reports, not for reading the state).
+    // are half a step off (fine for progress reports and counters(), not for reading the
+    // state: where several steps ran in one sweep, DemParameters::steps_per_sweep, their calls
+    // come after the last of them, each seeing its own step's counters).
     void steps(std::int64_t count, const std::function<void()>& after_each = {});
     // Runs steps without advancing time() (walls stay at their t = 0 place) for `duration` s
     // or until every particle stayed below `speed_tolerance` m/s over a whole run of 100 steps
@@ -198,7 +211,14 @@ class DemModel {
     // With fused_kick (no fluid forces only), each particle, once its force is complete, also
     // gets the next step's kick of dt and drift of dt (what kick(dt, dt) does), and its force
     // restarts from gravity; returns that kick's Drift (zero without fused_kick).
-    Drift compute_forces(double wall_time, bool init, bool fused_kick = false);
+    // With sweep_steps > 1 (fused_kick, one range; steps_for_one_sweep() said so): that many
+    // steps in one sweep, step k's walls at wall_time + k wall_step; drifts[k] is step k's
+    // Drift, and the last is returned.
+    Drift compute_forces(double wall_time, bool init, bool fused_kick = false, int sweep_steps = 1,
+                         double wall_step = 0, Drift* drifts = nullptr);
+    // How many of the next steps, 1 to `most`, may run in one sweep, given the last drift's top
+    // speed (m/s).
+    int steps_for_one_sweep(double speed, int most);
     Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     // v += h F/m, w += h T/I (fluid forces and drag included); then x += drift v if drift > 0.
     Drift kick(double h, double drift);
@@ -246,6 +266,20 @@ class DemModel {
     bool first_forces_ = true;
     double run_max_speed2_ = 0;  // the largest squared speed of any step of the last run()
     int threads_ = 1;
+    double min_mass_ = 0, max_mass_ = 0;  // kg
+    bool walls_at_rest_ = true;
+    // The deepest overlaps (m) of the last force pass: particle-particle and particle-wall.
+    struct {
+        double pair = 0, wall = 0;
+    } last_overlap_;
+    // Several steps per sweep: what steps_for_one_sweep() keeps per build (reach < 0: not yet
+    // measured), and its last speed bounds (m/s; [k]: after step k's kick).
+    struct {
+        std::int64_t reach = -1;      // slots from a row to its furthest partner, at most
+        std::int32_t max_degree = 0;  // listed partners of a slot, at most
+        std::int32_t max_walls = 0;   // wall candidates of a slot, at most
+        std::vector<double> speed_bound;
+    } sweep_limits_;
 };
 
 }  // namespace granair::dem

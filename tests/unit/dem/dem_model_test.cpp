@@ -246,19 +246,25 @@ TEST(DemModel, TwoThreadsAgreeWithOne) {
     EXPECT_LT((one - fixed_a).cwiseAbs().maxCoeff(), 1e-9);
 }
 
-// The kick fused into the force pass (DemParameters::fuse_kick) does the separate kick pass's
-// operations on each particle, in the same order, once the particle's force is complete: the
-// same numbers bit for bit, on one and on two threads (where the slots an earlier range reaches
-// wait for the barrier), across neighbour rebuilds, with contacts and a wall.
-TEST(DemModel, FusedKickGivesTheSeparateKickPassNumbersBitForBit) {
-    // A cubic lattice whose neighbours overlap by 0.2 % of d, in the box: ~3 contacts per
-    // particle at the start, so the pair loop flushes many full batches (kicks in mid-pass).
+// A cubic lattice of 12^3 spheres whose neighbours overlap by 0.2 % of d, inside box_walls():
+// ~3 contacts per particle at the start, so the pair loop flushes many full batches (kicks in
+// mid-pass).
+std::vector<Vec3> overlapping_lattice() {
     std::vector<Vec3> lattice;
     const double spacing = 0.998 * 2 * kRadius;
     for (int x = 0; x < 12; ++x)
         for (int y = 0; y < 12; ++y)
             for (int z = 0; z < 12; ++z)
                 lattice.emplace_back(Vec3(x, y, z) * spacing + Vec3::Constant(1.01 * kRadius));
+    return lattice;
+}
+
+// The kick fused into the force pass (DemParameters::fuse_kick) does the separate kick pass's
+// operations on each particle, in the same order, once the particle's force is complete: the
+// same numbers bit for bit, on one and on two threads (where the slots an earlier range reaches
+// wait for the barrier), across neighbour rebuilds, with contacts and a wall.
+TEST(DemModel, FusedKickGivesTheSeparateKickPassNumbersBitForBit) {
+    const std::vector<Vec3> lattice = overlapping_lattice();
     auto run = [&](int threads, bool fuse) {
         DemParameters p = params(2e-6, 0, threads);
         p.balance_by_speed = false;  // ranges by work alone: reproducible bit for bit
@@ -286,6 +292,132 @@ TEST(DemModel, FusedKickGivesTheSeparateKickPassNumbersBitForBit) {
         EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
         EXPECT_EQ((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 0.0);
         EXPECT_EQ((a.angular_velocity - b.angular_velocity).cwiseAbs().maxCoeff(), 0.0);
+    }
+}
+
+// Several steps in one sweep (DemParameters::steps_per_sweep): each sweep trails the one before
+// by the window of partners and does what a pass of its own would, in the same order; they run
+// only where a bound on the speeds shows that no neighbour build falls between them. So the
+// numbers are those of one step per sweep bit for bit: particles, contacts of every step,
+// builds. The dense lattice of the fused-kick test (many full batches, rebuilds, a wall), with
+// equal spheres and with radii from 0.9985 to 1 r (most neighbours still overlap; no shared
+// mass: the per-particle branches).
+TEST(DemModel, SeveralStepsPerSweepGiveTheNumbersOfOneStepPerSweepBitForBit) {
+    const std::vector<Vec3> lattice = overlapping_lattice();
+    struct Run {
+        ParticlesById state;
+        DemCounters counters;
+        std::vector<std::int64_t> contacts;  // per step, as after_each sees them
+    };
+    auto run = [&](bool equal, int steps_per_sweep) {
+        DemParameters p = params(2e-6);
+        p.steps_per_sweep = steps_per_sweep;
+        p.start_overlap = 0.01;
+        FilledParticles f = particles(lattice);
+        std::mt19937 sizes(9);
+        std::uniform_real_distribution<double> radius(0.9985 * kRadius, kRadius);
+        if (!equal)
+            for (Eigen::Index i = 0; i < f.radius.size(); ++i)
+                f.radius[i] = radius(sizes);
+        DemModel m(p, std::move(f), box_walls());
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> speed(-0.3, 0.3);
+        for (std::int64_t id = 0; id < m.size(); ++id)
+            m.set_velocity(id, Vec3(speed(rng), speed(rng), speed(rng)));
+        Run r;
+        m.steps(600, [&] {
+            r.contacts.push_back(m.counters().contacts * 1000 + m.counters().wall_contacts);
+        });
+        r.state = m.by_id();
+        r.counters = m.counters();
+        return r;
+    };
+    for (bool equal : {true, false}) {
+        SCOPED_TRACE(equal ? "equal spheres" : "polydisperse");
+        const Run one = run(equal, 1);
+        EXPECT_EQ(one.counters.grouped_steps, 0);
+        EXPECT_GT(one.contacts.front(), 1000 * 1000);  // > 1,000 contacts: batches of 256 fill
+        EXPECT_GE(one.counters.neighbor_builds, 4);    // slots move between the sweeps' lists
+        for (int k : {2, 3, kMaxStepsPerSweep}) {
+            SCOPED_TRACE(k);
+            const Run several = run(equal, k);
+            // Most steps ran grouped (the bound refuses only the steps just before a build).
+            EXPECT_GT(several.counters.grouped_steps, several.counters.steps / 2);
+            EXPECT_EQ(several.counters.steps, one.counters.steps);
+            EXPECT_EQ(several.counters.neighbor_builds, one.counters.neighbor_builds);
+            EXPECT_EQ(several.contacts, one.contacts);
+            const ParticlesById& a = several.state;
+            const ParticlesById& b = one.state;
+            EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
+            EXPECT_EQ((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 0.0);
+            EXPECT_EQ((a.angular_velocity - b.angular_velocity).cwiseAbs().maxCoeff(), 0.0);
+            EXPECT_EQ((a.force - b.force).cwiseAbs().maxCoeff(), 0.0);
+        }
+    }
+}
+
+// Violent impacts, where a step changes speeds by much of themselves: two lattices flying into
+// each other at 6 m/s with the wall's and each other's springs stiff (k_n = 1e5 N/m, at the
+// step limit's reach). The bound on the speeds (steps_for_one_sweep) must still hold (the model
+// throws if a particle outruns it) and leave fewer steps grouped, with the same numbers.
+TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
+    std::vector<Vec3> x;
+    const double spacing = 2.02 * kRadius;
+    for (int side = 0; side < 2; ++side)
+        for (int a = 0; a < 5; ++a)
+            for (int b = 0; b < 5; ++b)
+                for (int c = 0; c < 5; ++c)
+                    x.emplace_back(Vec3(0.0008 + (side ? 0.0052 : 0.0) + a * spacing,
+                                        0.004 + b * spacing, 0.004 + c * spacing));
+    auto run = [&](int steps_per_sweep) {
+        DemParameters p = params(2e-7);
+        p.contacts = {ContactParams(1e5, 0.9, 0.3), ContactParams(1e5, 0.9, 0.3)};
+        p.steps_per_sweep = steps_per_sweep;
+        DemModel m(p, particles(x), box_walls());
+        for (std::int64_t id = 0; id < m.size(); ++id)
+            m.set_velocity(id, Vec3(id < 125 ? 6.0 : -6.0, 0.0, 0.0));
+        m.steps(4000);
+        return std::make_pair(m.by_id(), m.counters());
+    };
+    const auto [one, one_counters] = run(1);
+    const auto [several, counters] = run(kMaxStepsPerSweep);
+    // They met: the left lattice's front rows fly back.
+    EXPECT_LT(one.velocity.row(0).head(125).minCoeff(), 0.0);
+    EXPECT_GE(one_counters.neighbor_builds, 10);
+    EXPECT_GT(counters.grouped_steps, 0);
+    EXPECT_LT(counters.grouped_steps, counters.steps);
+    EXPECT_EQ(counters.neighbor_builds, one_counters.neighbor_builds);
+    EXPECT_EQ((several.position - one.position).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((several.velocity - one.velocity).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// Where the bound does not apply, every step is a sweep of its own: a moving wall, fluid
+// forces (no fused kick), two threads; and a count outside 1-8 is refused naming the knob.
+TEST(DemModel, StepsPerSweepOnlyWhereTheyApply) {
+    const auto grouped = [](DemParameters p, std::vector<Wall> walls, bool fluid) {
+        if (fluid) p.fluid_force = FluidForceMode::fixed;
+        DemModel m(p, pour(300), std::move(walls));
+        if (fluid) m.set_fixed_fluid_force(Eigen::Matrix3Xd::Zero(3, m.size()));
+        m.steps(200);
+        return m.counters().grouped_steps;
+    };
+    EXPECT_GT(grouped(params(2e-6), box_walls(), false), 100);
+    EXPECT_EQ(grouped(params(2e-6), box_walls(), true), 0);
+    EXPECT_EQ(grouped(params(2e-6, 0, 2), box_walls(), false), 0);
+    std::vector<Wall> moving = box_walls();
+    moving[0].motion = geometry::Motion::constant_velocity(Vec3(0, 0, -0.01));
+    EXPECT_EQ(grouped(params(2e-6), moving, false), 0);
+    for (int bad : {0, kMaxStepsPerSweep + 1}) {
+        DemParameters p = params(2e-6);
+        p.steps_per_sweep = bad;
+        try {
+            DemModel m(p, pour(10), box_walls());
+            FAIL() << "expected an InputError for " << bad;
+        } catch (const core::InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("steps per sweep must be 1 to 8"),
+                      std::string::npos)
+                << e.what();
+        }
     }
 }
 
