@@ -204,6 +204,7 @@ void write_liggghts(const Options& o, const Setup& s) {
 struct RepResult {
     double seconds = 0;
     std::int64_t neighbor_builds = 0;
+    std::int64_t grouped_steps = 0;  // run in a sweep with others (DemParameters::steps_per_sweep)
     double mean_contacts = 0, mean_wall_contacts = 0;
     std::int64_t final_contacts = 0, final_wall_contacts = 0, pairs = 0;
     double kinetic_energy = 0;
@@ -238,6 +239,7 @@ RepResult run_once(const Options& o, const Setup& s) {
     model.steps(o.warmup);
     RepResult r;
     const std::int64_t builds0 = model.counters().neighbor_builds;
+    const std::int64_t grouped0 = model.counters().grouped_steps;
     double sum_c = 0, sum_w = 0;
     std::int64_t samples = 0;
     const auto t0 = Clock::now();
@@ -254,6 +256,7 @@ RepResult run_once(const Options& o, const Setup& s) {
     r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const auto& c = model.counters();
     r.neighbor_builds = c.neighbor_builds - builds0;
+    r.grouped_steps = c.grouped_steps - grouped0;
     r.final_contacts = c.contacts;
     r.final_wall_contacts = c.wall_contacts;
     r.pairs = c.pairs;
@@ -343,6 +346,7 @@ int main(int argc, char** argv) {
             {"particle_steps_per_s_per_thread", rate / std::max(1, o.threads)},
             {"ns_per_particle_step", 1e9 / rate},
             {"neighbor_builds", med.neighbor_builds},
+            {"grouped_steps", med.grouped_steps},
             {"pairs", med.pairs},
             {"contacts_mean", med.mean_contacts},
             {"contacts_final", med.final_contacts},
@@ -380,13 +384,16 @@ int main(int argc, char** argv) {
             j["seconds_all"].push_back(r.seconds);
         std::printf(
             "dem-node  N=%lld threads=%d steps=%lld (+%lld warmup) reps=%zu: %.3f s, %.3g "
-            "particle-steps/s (%.1f ns each), %lld neighbour builds, %.0f contacts (%.2f per "
-            "particle), %.0f wall contacts, peak RSS %.1f MiB (%.0f B/particle), state %s\n",
+            "particle-steps/s (%.1f ns each), %lld neighbour builds, %.0f %% of steps grouped, "
+            "%.0f contacts (%.2f per particle), %.0f wall contacts, peak RSS %.1f MiB (%.0f "
+            "B/particle), state %s\n",
             static_cast<long long>(o.particles), o.threads, static_cast<long long>(o.steps),
             static_cast<long long>(o.warmup), reps.size(), med.seconds, rate, 1e9 / rate,
-            static_cast<long long>(med.neighbor_builds), med.mean_contacts, med.mean_contacts / n,
-            med.mean_wall_contacts, static_cast<double>(peak) / (1 << 20),
-            static_cast<double>(peak - rss_start) / n, fmt_hash(med.state_hash).c_str());
+            static_cast<long long>(med.neighbor_builds),
+            100.0 * static_cast<double>(med.grouped_steps) / static_cast<double>(o.steps),
+            med.mean_contacts, med.mean_contacts / n, med.mean_wall_contacts,
+            static_cast<double>(peak) / (1 << 20), static_cast<double>(peak - rss_start) / n,
+            fmt_hash(med.state_hash).c_str());
         if (!o.json_path.empty()) std::ofstream(o.json_path) << j.dump(2) << "\n";
     } catch (const std::exception& e) {
         std::cerr << "dem_pour_bench: error: " << e.what() << "\n";

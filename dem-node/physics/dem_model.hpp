@@ -88,8 +88,8 @@ struct DemParameters {
     // over the particles where a bound on the speeds shows that no neighbour build can fall
     // between them: each trails the one before by the window of partners and finds its data in
     // cache. 1: a sweep per step. The same numbers bit for bit either way. On the pour bench
-    // (pinned A/B, ns per particle-step at 1e3 / 1e4 / 1e5 / 1e6 particles): 1: 23.6 / 21.3 /
-    // 24.0 / 26.7; 2: 21.9 / 20.6 / 23.0 / 24.2; 4: 21.7 / 20.9 / 22.8 / 23.7.
+    // (pinned A/B, ns per particle-step at 1e3 / 1e4 / 1e5 / 1e6 particles): before them 23.6 /
+    // 21.3 / 24.0 / 26.7; 2: 21.9 / 20.6 / 23.0 / 24.2; 4: 21.7 / 20.9 / 22.8 / 23.7.
     int steps_per_sweep = 4;
 };
 
