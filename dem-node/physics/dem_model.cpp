@@ -579,6 +579,18 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     if (radius_.maxCoeff() == radius_.minCoeff()) mono_sqrt_m_eff_ = std::sqrt(0.5 * mass_[0]);
     skin_ = params.skin > 0 ? params.skin : 0.2 * radius_.maxCoeff();
     threads_ = params.threads > 0 ? params.threads : omp_get_max_threads();
+    // The passes split their work into threads_ parts, one per thread of the team, so the team
+    // must be that large: OpenMP gives fewer under OMP_THREAD_LIMIT or inside another parallel
+    // region (nesting is off by default). Take the team it gives.
+    {
+        int team = 1;
+#pragma omp parallel num_threads(threads_)
+        {
+#pragma omp single
+            team = omp_get_num_threads();
+        }
+        threads_ = team;
+    }
     impl_ = std::make_unique<Impl>();
     // kRangesPerThread ranges per thread. A range writes only its own slots, and the forces it
     // defers to later ranges are added in a fixed order, so which thread runs a range changes
@@ -853,9 +865,11 @@ void DemModel::rebuild_neighbors(double wall_time) {
                                                 {0, 1, stride[a2], false},
                                                 {1, 1, stride[a2] + stride[a1], false}}};
     std::int64_t checks = 0;
+    int search_team = threads_;
 #pragma omp parallel num_threads(threads_) reduction(+ : checks)
     {
         const int t = omp_get_thread_num();
+        if (t == 0) search_team = omp_get_num_threads();
         // The thread's rows, list[0, used): each candidate is written at list[used] and kept
         // by advancing `used` by the distance test (no branch on it: it goes either way).
         std::vector<std::int32_t>& list = of_thread[t].rows;
@@ -942,6 +956,10 @@ void DemModel::rebuild_neighbors(double wall_time) {
         std::copy_n(list.begin(), used, neighbor_.begin() + of_thread[t].offset);
         std::fill_n(pair_touching_.begin() + of_thread[t].offset, used, 0);
     }
+
+    core::check(search_team == threads_, "the DEM neighbour search got ", search_team,
+                " OpenMP threads where the model was set up with ", threads_,
+                " (the team shrank after the start: OMP_DYNAMIC?)");
 
     // Tangential histories survive the rebuild. Only a touching pair's history is live (a
     // separated pair leaves a stale one behind: see compute_forces), so each pair that touched

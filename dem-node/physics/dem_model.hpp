@@ -68,7 +68,7 @@ struct DemParameters {
     double density = 0;                // kg/m^3, of every particle
     ContactSettings contacts{ContactParams(1, 1, 0), ContactParams(1, 1, 0)};
     double skin = 0;  // m, Verlet skin; 0: 0.1 x the largest diameter
-    int threads = 1;  // 0: every core (omp_get_max_threads)
+    int threads = 1;  // 0: every core (omp_get_max_threads); OpenMP may give fewer (threads())
     // With threads > 1, shift the slot ranges at each neighbour build towards the threads that
     // ran faster over the last interval (cores of a shared machine differ: on this VM one of
     // the two ran 1.2-1.4x slower). Then two runs differ at round-off (which slot's forces are
@@ -193,6 +193,9 @@ class DemModel {
     const std::vector<Wall>& walls() const { return walls_; }
     const DemCounters& counters() const { return counters_; }
     const DemParameters& parameters() const { return params_; }
+    // The threads the model runs on: DemParameters::threads, or fewer where OpenMP gives fewer
+    // (OMP_THREAD_LIMIT, a model built inside another parallel region).
+    int threads() const { return threads_; }
 
   private:
     struct Impl;  // per-thread scratch (dem_model.cpp)

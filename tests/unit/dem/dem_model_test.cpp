@@ -259,6 +259,34 @@ std::vector<Vec3> overlapping_lattice() {
     return lattice;
 }
 
+// A model built inside another parallel region gets a team of one (OpenMP nesting is off by
+// default): it runs on the threads it got, with the numbers of a one-thread model. (Its passes
+// split the work in one part per thread: with fewer threads than parts, rows of the list had
+// been left unbuilt.)
+TEST(DemModel, ModelInsideAParallelRegionRunsOnTheThreadsItGets) {
+    const auto run = [](int threads) {
+        DemParameters p = params(2e-6, 0, threads);
+        p.balance_by_speed = false;
+        p.start_overlap = 0.01;
+        DemModel m(p, particles(overlapping_lattice()), box_walls());
+        m.steps(200);
+        return std::make_pair(m.threads(), m.by_id().position);
+    };
+    const auto [one_threads, one] = run(1);
+    std::vector<std::pair<int, Eigen::Matrix3Xd>> inside(2);
+#pragma omp parallel num_threads(2)
+    {
+#pragma omp for
+        for (int k = 0; k < 2; ++k)
+            inside[static_cast<std::size_t>(k)] = run(2);
+    }
+    EXPECT_EQ(one_threads, 1);
+    for (const auto& [threads, position] : inside) {
+        EXPECT_EQ(threads, 1);
+        EXPECT_EQ((position - one).cwiseAbs().maxCoeff(), 0.0);
+    }
+}
+
 // The kick fused into the force pass (DemParameters::fuse_kick) does the separate kick pass's
 // operations on each particle, in the same order, once the particle's force is complete: the
 // same numbers bit for bit, on one and on two threads (where the slots an earlier range reaches
