@@ -254,7 +254,7 @@ struct PairSweep {
     ContactBatch* b = nullptr;           // the law's workspace
     PendingContacts* pending = nullptr;  // this sweep's touching pairs not yet flushed
     // The range's histories: those of the last step (read in order, one per pair that was in
-    // contact then; re-read at each flush, as the other sweep of compute_two_forces may be
+    // contact then; re-read at each flush, as the sweep of the step before may still be
     // appending to them) and this step's (appended in order, one per contact).
     const std::vector<TangentialHistory>* old_hist = nullptr;
     std::vector<TangentialHistory>* new_hist = nullptr;
@@ -617,7 +617,7 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
 
     for (const Wall& w : walls_) {
         wall_sdf_.push_back(is_at_rest(w.motion) ? w.shape : geometry::moving(w.shape, w.motion));
-        walls_at_rest_ = walls_at_rest_ && is_at_rest(w.motion);
+        walls_at_rest_ = walls_at_rest_ && is_at_rest(w.motion) && w.shape.is_static();
     }
 
     rebuild_neighbors(0.0);
@@ -1551,12 +1551,13 @@ DemModel::Drift DemModel::kick(double h, double drift) {
 // sweep. So the speed after each kick is bounded from what is known: the drift speed v_0 of the
 // last step and the deepest overlaps of the last force pass. Each step the overlaps deepen by at
 // most 2 dt v (a pair closes by at most twice the largest shift; a particle and a wall at rest
-// by the particle's, taken twice for a sampled SDF whose gradient may exceed 1), and the contact
+// by the particle's, taken twice as a margin for a sampled SDF's interpolation), and the contact
 // law's force there is at most |F_n| <= k_n delta + eta_n |v_n| (eq. 4) with |F_t| <= mu |F_n|
 // (eq. 6) on each of a particle's listed partners and wall candidates: v_k+1 <= v_k + dt a_k.
-// Steps are added while twice the bound's drifts, taken twice again, keep every pair inside the
-// skin: then each step's lists are the ones a step of its own would use (no build falls
-// between them), and so are the numbers.
+// Steps are added while twice travel_ plus the bound's drifts (a pair closes by both particles'
+// shifts) stays below the skin: needs_rebuild's test with the travel_ those drifts would give.
+// Then each step's lists are the ones a step of its own would use (no build falls between
+// them), and so are the numbers. run() checks the measured speeds against the bound.
 int DemModel::steps_for_one_sweep(double speed, int most) {
     const auto n = static_cast<std::int32_t>(size());
     if (sweep_limits_.reach < 0) {  // once per build: the window, the most partners of a slot
@@ -1589,7 +1590,8 @@ int DemModel::steps_for_one_sweep(double speed, int most) {
     // |F| = sqrt(F_n^2 + F_t^2) <= sqrt(1 + mu^2) |F_n|.
     const double coulomb_pair = std::sqrt(1.0 + pp.mu * pp.mu);
     const double coulomb_wall = std::sqrt(1.0 + pw.mu * pw.mu);
-    // The bounds are exact arithmetic; kRoundOff covers the steps' own (~1e-16 relative).
+    // The bounds hold in exact arithmetic; kRoundOff covers the rounding of the kicks and of the
+    // bound itself (~1e-16 relative).
     constexpr double kRoundOff = 1e-9;
     while (steps < most) {
         pair_overlap += 2.0 * dt * v;
@@ -1650,31 +1652,41 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
             std::array<Drift, kMaxStepsPerSweep> drifts{};
             fused_drift =
                 compute_forces(wall_next, false, true, group, move_clock ? dt : 0.0, drifts.data());
-            const std::int64_t contacts = counters_.contacts,
-                               wall_contacts = counters_.wall_contacts;
-            for (int k = 0; k < group; ++k) {
-                if (k > 0) {  // step s + k: its drift came from the sweep before
-                    const Drift& before = drifts[static_cast<std::size_t>(k - 1)];
-                    // The bound held (a non-finite speed is named at the next step's build).
-                    const double bound = sweep_limits_.speed_bound[static_cast<std::size_t>(k - 1)];
-                    core::check(before.non_finite > 0 || std::sqrt(before.max_speed2) <= bound,
-                                "internal error: a particle reached ", std::sqrt(before.max_speed2),
-                                " m/s in a sweep of ", group,
-                                " steps, above the bound of steps_for_one_sweep(), ", bound,
-                                " m/s (set steps_per_sweep = 1 and report this)");
-                    run_max_speed2_ = std::max(run_max_speed2_, before.max_speed2);
-                    if (move_clock) time_ += dt;
-                    travel_ += dt * std::sqrt(before.max_speed2);
-                }
-                // after_each sees each step's counters (the state is the last step's).
-                counters_.contacts = impl_->sweeps[static_cast<std::size_t>(k)].contacts;
-                counters_.wall_contacts = impl_->sweeps[static_cast<std::size_t>(k)].wall_contacts;
-                ++counters_.steps;
-                if (after_each) after_each();
+            // Steps s + 1 .. s + group - 1: their drifts came from the sweeps before. The state
+            // is the last step's, so the clock and the travel follow it first.
+            for (int k = 1; k < group; ++k) {
+                const Drift& before = drifts[static_cast<std::size_t>(k - 1)];
+                // The bound held (a non-finite speed is named at the next step's build).
+                const double bound = sweep_limits_.speed_bound[static_cast<std::size_t>(k - 1)];
+                core::check(before.non_finite > 0 || std::sqrt(before.max_speed2) <= bound,
+                            "internal error: a particle reached ", std::sqrt(before.max_speed2),
+                            " m/s in a sweep of ", group,
+                            " steps, above the bound of steps_for_one_sweep(), ", bound,
+                            " m/s (set steps_per_sweep = 1 and report this)");
+                run_max_speed2_ = std::max(run_max_speed2_, before.max_speed2);
+                if (move_clock) time_ += dt;
+                travel_ += dt * std::sqrt(before.max_speed2);
             }
-            counters_.contacts = contacts;
-            counters_.wall_contacts = wall_contacts;
+            const std::int64_t steps_before = counters_.steps;
+            counters_.steps += group;
             counters_.grouped_steps += group;
+            if (after_each) {
+                // after_each sees each step's counters; they are the last step's again after it,
+                // also if it throws (a cancelled run).
+                const DemCounters last = counters_;
+                struct Restore {
+                    DemCounters& counters;
+                    const DemCounters& last;
+                    ~Restore() { counters = last; }
+                } restore{counters_, last};
+                for (int k = 0; k < group; ++k) {
+                    const PairSweep& sweep = impl_->sweeps[static_cast<std::size_t>(k)];
+                    counters_.contacts = sweep.contacts;
+                    counters_.wall_contacts = sweep.wall_contacts;
+                    counters_.steps = steps_before + k + 1;
+                    after_each();
+                }
+            }
             s += group - 1;
             fused = true;  // s + 1 < count
             continue;

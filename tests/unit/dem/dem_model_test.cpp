@@ -280,7 +280,7 @@ TEST(DemModel, ModelInsideAParallelRegionRunsOnTheThreadsItGets) {
         for (int k = 0; k < 2; ++k)
             inside[static_cast<std::size_t>(k)] = run(2);
     }
-    EXPECT_EQ(one_threads, 1);
+    ASSERT_EQ(one_threads, 1);
     for (const auto& [threads, position] : inside) {
         EXPECT_EQ(threads, 1);
         EXPECT_EQ((position - one).cwiseAbs().maxCoeff(), 0.0);
@@ -290,7 +290,7 @@ TEST(DemModel, ModelInsideAParallelRegionRunsOnTheThreadsItGets) {
 // The kick fused into the force pass (DemParameters::fuse_kick) does the separate kick pass's
 // operations on each particle, in the same order, once the particle's force is complete: the
 // same numbers bit for bit, on one and on two threads (where the slots an earlier range reaches
-// wait for the barrier), across neighbour rebuilds, with contacts and a wall.
+// wait for the hand-over), across neighbour rebuilds, with contacts and a wall.
 TEST(DemModel, FusedKickGivesTheSeparateKickPassNumbersBitForBit) {
     const std::vector<Vec3> lattice = overlapping_lattice();
     auto run = [&](int threads, bool fuse) {
@@ -387,7 +387,8 @@ TEST(DemModel, SeveralStepsPerSweepGiveTheNumbersOfOneStepPerSweepBitForBit) {
 // Violent impacts, where a step changes speeds by much of themselves: two lattices flying into
 // each other at 6 m/s with the wall's and each other's springs stiff (k_n = 1e5 N/m, at the
 // step limit's reach). The bound on the speeds (steps_for_one_sweep) must still hold (the model
-// throws if a particle outruns it) and leave fewer steps grouped, with the same numbers.
+// throws if a particle outruns it) and leave fewer steps grouped than the same lattices meeting
+// at 0.3 m/s, with the same numbers as one step per sweep.
 TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
     std::vector<Vec3> x;
     const double spacing = 2.02 * kRadius;
@@ -397,23 +398,24 @@ TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
                 for (int c = 0; c < 5; ++c)
                     x.emplace_back(Vec3(0.0008 + (side ? 0.0052 : 0.0) + a * spacing,
                                         0.004 + b * spacing, 0.004 + c * spacing));
-    auto run = [&](int steps_per_sweep) {
+    auto run = [&](int steps_per_sweep, double speed) {
         DemParameters p = params(2e-7);
         p.contacts = {ContactParams(1e5, 0.9, 0.3), ContactParams(1e5, 0.9, 0.3)};
         p.steps_per_sweep = steps_per_sweep;
         DemModel m(p, particles(x), box_walls());
         for (std::int64_t id = 0; id < m.size(); ++id)
-            m.set_velocity(id, Vec3(id < 125 ? 6.0 : -6.0, 0.0, 0.0));
+            m.set_velocity(id, Vec3(id < 125 ? speed : -speed, 0.0, 0.0));
         m.steps(4000);
         return std::make_pair(m.by_id(), m.counters());
     };
-    const auto [one, one_counters] = run(1);
-    const auto [several, counters] = run(kMaxStepsPerSweep);
+    const auto [one, one_counters] = run(1, 6.0);
+    const auto [several, counters] = run(kMaxStepsPerSweep, 6.0);
+    const auto [calm, calm_counters] = run(kMaxStepsPerSweep, 0.3);
     // They met: the left lattice's front rows fly back.
     EXPECT_LT(one.velocity.row(0).head(125).minCoeff(), 0.0);
     EXPECT_GE(one_counters.neighbor_builds, 10);
     EXPECT_GT(counters.grouped_steps, 0);
-    EXPECT_LT(counters.grouped_steps, counters.steps);
+    EXPECT_LT(counters.grouped_steps, calm_counters.grouped_steps);
     EXPECT_EQ(counters.neighbor_builds, one_counters.neighbor_builds);
     EXPECT_EQ((several.position - one.position).cwiseAbs().maxCoeff(), 0.0);
     EXPECT_EQ((several.velocity - one.velocity).cwiseAbs().maxCoeff(), 0.0);
@@ -422,16 +424,22 @@ TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
 // Where the bound does not apply, every step is a sweep of its own: a moving wall, fluid
 // forces (no fused kick), two threads; and a count outside 1-8 is refused naming the knob.
 TEST(DemModel, StepsPerSweepOnlyWhereTheyApply) {
-    const auto grouped = [](DemParameters p, std::vector<Wall> walls, bool fluid) {
+    int threads = 0;  // that the last model got
+    const auto grouped = [&](DemParameters p, std::vector<Wall> walls, bool fluid) {
         if (fluid) p.fluid_force = FluidForceMode::fixed;
         DemModel m(p, pour(300), std::move(walls));
         if (fluid) m.set_fixed_fluid_force(Eigen::Matrix3Xd::Zero(3, m.size()));
         m.steps(200);
+        threads = m.threads();
         return m.counters().grouped_steps;
     };
     EXPECT_GT(grouped(params(2e-6), box_walls(), false), 100);
     EXPECT_EQ(grouped(params(2e-6), box_walls(), true), 0);
-    EXPECT_EQ(grouped(params(2e-6, 0, 2), box_walls(), false), 0);
+    const std::int64_t on_two = grouped(params(2e-6, 0, 2), box_walls(), false);
+    if (threads == 2)
+        EXPECT_EQ(on_two, 0);
+    else  // OpenMP gave one thread (OMP_THREAD_LIMIT): grouped as on one
+        EXPECT_GT(on_two, 100);
     std::vector<Wall> moving = box_walls();
     moving[0].motion = geometry::Motion::constant_velocity(Vec3(0, 0, -0.01));
     EXPECT_EQ(grouped(params(2e-6), moving, false), 0);
