@@ -38,6 +38,13 @@ constexpr std::int32_t kLeadPrefetchFrom = 50000;
 // Rows per chunk of the pair loop (compute_forces): its pairs run as one loop.
 constexpr std::int32_t kRowsPerChunk = 64;
 
+// Slot i's furthest listed partner in the CSR rows (a row lists higher slots, ascending, so its
+// last entry), or i for an empty row.
+inline std::int32_t furthest_partner(const std::int32_t* rows, const std::int32_t* neighbor,
+                                     std::int32_t i) {
+    return rows[i + 1] > rows[i] ? neighbor[rows[i + 1] - 1] : i;
+}
+
 // What follows slot i's kick in a pass that drifts: its force restarts from gravity, it moves
 // by drift v, and its squared speed enters the pass's largest and its non-finite count.
 inline void restart_and_drift(std::int32_t i, double* x, const double* v, double* f, double* t,
@@ -415,8 +422,7 @@ void PairSweep::chunk() {
     std::uint8_t* __restrict was_touching = touching;
     PendingContacts& q = *pending;
     for (std::int32_t i = c0; i < c1 && lead_prefetch; ++i) {
-        const std::int32_t far = row[i + 1] > row[i] ? list[row[i + 1] - 1] : i;
-        const std::int32_t p = std::min(far + kLeadAhead, n - 1);
+        const std::int32_t p = std::min(furthest_partner(row, list, i) + kLeadAhead, n - 1);
         // Not the radius: the distance test reads it for every listed partner, a dense stream
         // of 8 B per slot that the hardware prefetcher keeps up with (its prefetch left out:
         // 1e6 faster in 9 of 12 paired rounds, by ~0.15 ns).
@@ -1118,15 +1124,15 @@ void DemModel::rebuild_neighbors(double wall_time) {
         }
     }
     // The slots of each range that rows of earlier ranges reach: up to the furthest partner of
-    // any earlier row (rows ascend, so a row's last entry is its furthest).
+    // any earlier row.
     {
         std::vector<std::int32_t>& furthest = impl_->range_reach;  // per range, of its rows
         furthest.assign(static_cast<std::size_t>(ranges), -1);
 #pragma omp parallel for num_threads(threads_) schedule(static, 1)
         for (int r = 0; r < ranges - 1; ++r)  // the last range reaches no later one
             for (std::int32_t i = bounds[r]; i < bounds[r + 1]; ++i)
-                if (row_start_[i + 1] > row_start_[i])
-                    furthest[r] = std::max(furthest[r], neighbor_[row_start_[i + 1] - 1]);
+                furthest[r] =
+                    std::max(furthest[r], furthest_partner(row_start_.data(), neighbor_.data(), i));
         std::int32_t reach = -1;
         for (int r = 0; r < ranges; ++r) {
             impl_->fused_from[r] = std::clamp(reach + 1, bounds[r], bounds[r + 1]);
@@ -1566,7 +1572,7 @@ int DemModel::steps_for_one_sweep(double speed, int most) {
         std::int32_t reach = 0, walls = 0;
         for (std::int32_t i = 0; i < n; ++i) {
             const std::int32_t k0 = row_start_[i], k1 = row_start_[i + 1];
-            if (k1 > k0) reach = std::max(reach, neighbor_[k1 - 1] - i);
+            reach = std::max(reach, furthest_partner(row_start_.data(), neighbor_.data(), i) - i);
             degree[i] += k1 - k0;
             for (std::int32_t k = k0; k < k1; ++k)
                 ++degree[neighbor_[k]];
@@ -1594,8 +1600,9 @@ int DemModel::steps_for_one_sweep(double speed, int most) {
     // bound itself (~1e-16 relative).
     constexpr double kRoundOff = 1e-9;
     while (steps < most) {
-        pair_overlap += 2.0 * dt * v;
-        wall_overlap += 2.0 * (dt * v);
+        const double closing = 2.0 * dt * v;
+        pair_overlap += closing;
+        wall_overlap += closing;
         const double pair = coulomb_pair * (pp.k_n * pair_overlap + eta_pair * 2.0 * v);
         const double wall = coulomb_wall * (pw.k_n * wall_overlap + eta_wall * v);
         const double accel =
