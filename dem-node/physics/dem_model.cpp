@@ -283,7 +283,8 @@ struct PairSweep {
 
     // Results.
     std::int64_t contacts = 0, wall_contacts = 0, non_finite = 0;
-    double max_speed2 = 0;  // of the fused kick
+    std::int32_t first_non_finite = -1;  // the lowest slot the fused kick left non-finite
+    double max_speed2 = 0;               // of the fused kick
     // The deepest overlaps of this step (m), particle-particle and particle-wall.
     double max_overlap = 0, max_wall_overlap = 0;
 
@@ -305,6 +306,20 @@ struct PairSweep {
     void kick_below(std::int32_t end) {
         for (; kicked < end; ++kicked)
             (*fused)(kicked, max_speed2, non_finite);
+    }
+    // Records first_non_finite: the lowest of the slots [from, kicked) (kicked since `from` was
+    // read) with a non-finite speed (the kick's own test). Called where several steps run in
+    // one sweep, after each chunk() and finish() (not inside them: a branch in the chunk's
+    // kick cost 2 % of the step), before the sweep after this one has kicked those slots.
+    void note_non_finite(std::int32_t from) {
+        if (non_finite == 0 || first_non_finite >= 0) return;
+        for (std::int32_t i = from; i < kicked; ++i) {
+            const double* u = vel + 3 * i;
+            if (!std::isfinite(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])) {
+                first_non_finite = i;
+                return;
+            }
+        }
     }
     void hand_over_head(std::int32_t flushed_below) {
         if (head_handed || head_ready == nullptr || flushed_below < head_end) return;
@@ -674,6 +689,18 @@ void DemModel::fill_rows(const std::vector<std::int32_t>& start,
         std::fill(row_of.begin() + start[i], row_of.begin() + start[i + 1], i);
 }
 
+std::int32_t DemModel::first_non_finite_position() const {
+    Eigen::Index bad = 0;
+    (!position_.array().isFinite()).colwise().any().maxCoeff(&bad);
+    return static_cast<std::int32_t>(bad);
+}
+
+void DemModel::throw_non_finite(std::int32_t slot) const {
+    throw core::Error("particle " + std::to_string(id_[static_cast<std::size_t>(slot)]) +
+                      " has a non-finite position at t = " + std::to_string(time_) +
+                      " s: the DEM step is unstable (reduce dem.dt or the fluid forces)");
+}
+
 void DemModel::rebuild_neighbors(double wall_time) {
     sweep_limits_.reach = -1;  // the lists change
     const auto n = static_cast<std::int32_t>(size());
@@ -705,13 +732,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
         lo = Vec3(l0, l1, l2);
         hi = Vec3(h0, h1, h2);
     }
-    if (non_finite > 0) {
-        Eigen::Index bad = 0;
-        (!position_.array().isFinite()).colwise().any().maxCoeff(&bad);
-        throw core::Error("particle " + std::to_string(id_[static_cast<std::size_t>(bad)]) +
-                          " has a non-finite position at t = " + std::to_string(time_) +
-                          " s: the DEM step is unstable (reduce dem.dt or the fluid forces)");
-    }
+    if (non_finite > 0) throw_non_finite(first_non_finite_position());
     const Vec3 extent = (hi - lo).cwiseMax(cell);
     // At most ~4 cells per particle, so a few strays far away cannot blow up memory.
     const double budget = 4.0 * n + 64.0;
@@ -1280,22 +1301,32 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
                    sweeps[k - 1].kicked >=
                        std::min<std::int64_t>(n, sweeps[k].next + kRowsPerChunk + reach);
         };
+        // Each chunk() or finish() is followed by note_non_finite() for the slots it kicked.
+        const auto advance = [&](std::size_t k, bool finish) {
+            PairSweep& sw = sweeps[k];
+            const std::int32_t from = sw.kicked;
+            if (finish)
+                sw.finish();
+            else
+                sw.chunk();
+            sw.note_non_finite(from);
+        };
         while (!sweeps[0].done()) {
-            sweeps[0].chunk();
+            advance(0, false);
             for (std::size_t k = 1; k < k_steps; ++k)
                 while (ready(k))
-                    sweeps[k].chunk();
+                    advance(k, false);
         }
         for (std::size_t k = 0; k < k_steps; ++k) {
-            sweeps[k].finish();
+            advance(k, true);
             for (std::size_t q = k + 1; q < k_steps; ++q)
                 while (ready(q))
-                    sweeps[q].chunk();
+                    advance(q, false);
         }
         histories.live.swap(histories.next);
         for (std::size_t k = 0; k < k_steps; ++k) {
             const PairSweep& sw = sweeps[k];
-            drifts[k] = {sw.max_speed2, sw.non_finite};
+            drifts[k] = {sw.max_speed2, sw.non_finite, sw.first_non_finite};
         }
         const PairSweep& last = sweeps.back();
         counters_.contacts = last.contacts;
@@ -1661,9 +1692,14 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
                 compute_forces(wall_next, false, true, group, move_clock ? dt : 0.0, drifts.data());
             // Steps s + 1 .. s + group - 1: their drifts came from the sweeps before. The state
             // is the last step's, so the clock and the travel follow it first.
+            // A step whose kick left a speed non-finite: one step per sweep would name the
+            // particle at the next step's build, after `done` steps. The sweeps after it ran on
+            // (and may have left other particles non-finite), so the particle named is the one
+            // that step's sweep recorded, the clock and counters those of the `done` steps.
+            int done = group;
             for (int k = 1; k < group; ++k) {
                 const Drift& before = drifts[static_cast<std::size_t>(k - 1)];
-                // The bound held (a non-finite speed is named at the next step's build).
+                // The bound held.
                 const double bound = sweep_limits_.speed_bound[static_cast<std::size_t>(k - 1)];
                 core::check(before.non_finite > 0 || std::sqrt(before.max_speed2) <= bound,
                             "internal error: a particle reached ", std::sqrt(before.max_speed2),
@@ -1673,10 +1709,19 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
                 run_max_speed2_ = std::max(run_max_speed2_, before.max_speed2);
                 if (move_clock) time_ += dt;
                 travel_ += dt * std::sqrt(before.max_speed2);
+                if (before.non_finite > 0) {
+                    done = k;
+                    break;
+                }
             }
             const std::int64_t steps_before = counters_.steps;
-            counters_.steps += group;
-            counters_.grouped_steps += group;
+            counters_.steps += done;
+            counters_.grouped_steps += done;
+            if (done < group) {  // the counters of the last step done
+                const PairSweep& sweep = impl_->sweeps[static_cast<std::size_t>(done - 1)];
+                counters_.contacts = sweep.contacts;
+                counters_.wall_contacts = sweep.wall_contacts;
+            }
             if (after_each) {
                 // after_each sees each step's counters; they are the last step's again after it,
                 // also if it throws (a cancelled run).
@@ -1686,13 +1731,20 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
                     const DemCounters& last;
                     ~Restore() { counters = last; }
                 } restore{counters_, last};
-                for (int k = 0; k < group; ++k) {
+                for (int k = 0; k < done; ++k) {
                     const PairSweep& sweep = impl_->sweeps[static_cast<std::size_t>(k)];
                     counters_.contacts = sweep.contacts;
                     counters_.wall_contacts = sweep.wall_contacts;
                     counters_.steps = steps_before + k + 1;
                     after_each();
                 }
+            }
+            if (done < group) {
+                const std::int32_t slot =
+                    drifts[static_cast<std::size_t>(done - 1)].first_non_finite;
+                // Every kick of a sweep is followed by note_non_finite(), so it is recorded.
+                GRANAIR_ASSERT(slot >= 0);
+                throw_non_finite(slot >= 0 ? slot : first_non_finite_position());
             }
             s += group - 1;
             fused = true;  // s + 1 < count

@@ -6,13 +6,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <random>
+#include <string>
 #include <utility>
 
 #include "common/core/check.hpp"
 #include "common/geometry/csg.hpp"
 #include "common/geometry/primitives.hpp"
+#include "common/geometry/sdf.hpp"
 
 namespace granair::dem {
 namespace {
@@ -616,6 +619,87 @@ TEST(DemModel, UnstableStepIsReportedNotSilentlyNaN) {
                 m.step();
         },
         core::Error);
+}
+
+// A floor z = 0 (solid below) whose distance is NaN from x = edge on: a wall the speed bound of
+// several steps per sweep cannot foresee, so a particle gliding over the edge gets a non-finite
+// force inside a sweep of several steps.
+class PoisonedFloor final : public geometry::SdfNode {
+  public:
+    explicit PoisonedFloor(double edge) : edge_(edge) {}
+    double distance(const Vec3& x, double) const override {
+        return x.x() < edge_ ? x.z() : std::nan("");
+    }
+    geometry::SdfSample sample(const Vec3& x, double t) const override {
+        return {distance(x, t), Vec3::UnitZ(), Vec3::Zero()};
+    }
+
+  private:
+    double edge_;
+};
+
+// The error of an unstable step names the same particle and time, after the same steps, with
+// several steps per sweep as with one: the steps the sweep ran past it are not counted, and a
+// particle it left non-finite later in the sweep is not the one named, whichever slot it has.
+// Two spheres glide over the edge in parallel lanes, the second a step after the first.
+TEST(DemModel, UnstableStepInsideASweepIsNamedAsWithOneStepPerSweep) {
+    const double dt = 2e-6, speed = 0.5, skin = 2e-4;  // a build every ~100 steps
+    struct Outcome {
+        std::string error;
+        int calls = 0;
+        DemCounters counters;
+    };
+    // first_id: the first one's id; first_lane: its lane, 0 or 1 (slots follow the cells, so
+    // one of the lanes holds the lower slot).
+    const auto run = [&](int steps_per_sweep, int crossing_step, int first_id, int first_lane) {
+        DemParameters p = params(dt, skin);
+        p.gravity = Vec3::Zero();
+        p.steps_per_sweep = steps_per_sweep;
+        const double x0 = 0.003, z = kRadius + 0.5 * skin;  // wall candidates, not touching
+        // The first over the edge in the kick of step crossing_step (before the first build
+        // after the start), the second one step later.
+        const double edge = x0 + (crossing_step + 0.5) * dt * speed;
+        std::vector<Wall> walls{
+            {"floor", geometry::Sdf(std::make_shared<PoisonedFloor>(edge)), geometry::Motion()}};
+        const double lane[2] = {0.004, 0.0055};
+        std::vector<Vec3> x{Vec3(x0, lane[first_lane], z),
+                            Vec3(x0 - dt * speed, lane[1 - first_lane], z)};
+        if (first_id == 1) std::swap(x[0], x[1]);
+        DemModel m(p, particles(x), std::move(walls));
+        m.set_velocity(0, Vec3(speed, 0, 0));
+        m.set_velocity(1, Vec3(speed, 0, 0));
+        Outcome o;
+        try {
+            m.steps(200, [&] { ++o.calls; });
+        } catch (const core::Error& e) {
+            o.error = e.what();
+        }
+        o.counters = m.counters();
+        return o;
+    };
+    std::int64_t grouped = 0;
+    for (int first_id : {0, 1})
+        for (int first_lane : {0, 1})
+            // Eight steps in a row: the crossing falls at every place in the sweeps of 4 (and 8)
+            // steps that run from the start.
+            for (int crossing = 40; crossing < 48; ++crossing) {
+                const Outcome one = run(1, crossing, first_id, first_lane);
+                const std::string named =
+                    "particle " + std::to_string(first_id) + " has a non-finite position";
+                EXPECT_NE(one.error.find(named), std::string::npos) << one.error;
+                EXPECT_EQ(one.counters.grouped_steps, 0);
+                for (int k : {4, kMaxStepsPerSweep}) {
+                    const Outcome several = run(k, crossing, first_id, first_lane);
+                    EXPECT_EQ(several.error, one.error)
+                        << k << " steps per sweep, step " << crossing;
+                    EXPECT_EQ(several.calls, one.calls)
+                        << k << " steps per sweep, step " << crossing;
+                    EXPECT_EQ(several.counters.steps, one.counters.steps);
+                    EXPECT_EQ(several.counters.wall_contacts, one.counters.wall_contacts);
+                    grouped += several.counters.grouped_steps;
+                }
+            }
+    EXPECT_GT(grouped, 0);  // the steps before the edge ran grouped
 }
 
 }  // namespace
