@@ -638,7 +638,7 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
 
     for (const Wall& w : walls_) {
         wall_sdf_.push_back(is_at_rest(w.motion) ? w.shape : geometry::moving(w.shape, w.motion));
-        walls_at_rest_ = walls_at_rest_ && is_at_rest(w.motion) && w.shape.is_static();
+        wall_shapes_static_ = wall_shapes_static_ && w.shape.is_static();
     }
 
     rebuild_neighbors(0.0);
@@ -1193,12 +1193,27 @@ void DemModel::compress_histories() {
     }
 }
 
-bool DemModel::needs_rebuild(double wall_time) {
-    double wall_shift = 0;
+double DemModel::wall_shift(double wall_time) const {
+    double shift = 0;
     for (std::size_t w = 0; w < walls_.size(); ++w)
-        wall_shift =
-            std::max(wall_shift,
-                     (walls_[w].motion.displacement(wall_time) - wall_shift_at_build_[w]).norm());
+        shift = std::max(
+            shift, (walls_[w].motion.displacement(wall_time) - wall_shift_at_build_[w]).norm());
+    return shift;
+}
+
+double DemModel::max_wall_speed(double from, double to) const {
+    // A velocity linear between knots: |v| is largest at the ends or at a knot between.
+    double top = 0;
+    for (const Wall& w : walls_) {
+        top = std::max({top, w.motion.velocity(from).norm(), w.motion.velocity(to).norm()});
+        for (const geometry::VelocityKnot& k : w.motion.knots())
+            if (k.time > from && k.time < to) top = std::max(top, k.velocity.norm());
+    }
+    return top;
+}
+
+bool DemModel::needs_rebuild(double wall_time) {
+    const double wall_shift = this->wall_shift(wall_time);
     // A pair closes by at most twice the largest particle shift, a particle and a wall by the
     // particle's shift plus the wall's: both stay below the skin while this holds. travel_ (the
     // sum of dt times the top speed of each step) bounds the shift without reading the positions
@@ -1221,7 +1236,7 @@ bool DemModel::needs_rebuild(double wall_time) {
 // ---- Forces --------------------------------------------------------------------------------
 
 DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused_kick,
-                                         int sweep_steps, double wall_step, Drift* drifts) {
+                                         int sweep_steps, const double* wall_times, Drift* drifts) {
     const auto n = static_cast<std::int32_t>(size());
     const double dt = params_.dt;
     const Vec3 g = params_.gravity;
@@ -1281,8 +1296,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
         std::vector<PairSweep>& sweeps = impl_->sweeps;
         sweeps.clear();
         for (std::size_t k = 0; k < k_steps; ++k) {
-            PairSweep& sw = sweeps.emplace_back(
-                sweep_for(wall_time + static_cast<double>(k) * wall_step, &fused));
+            PairSweep& sw = sweeps.emplace_back(sweep_for(wall_times[k], &fused));
             sw.b = impl_->batch[0].get();
             sw.pending = impl_->pending[k].get();
             sw.old_hist = k == 0 ? &histories.live : &histories.between[k - 1];
@@ -1587,15 +1601,18 @@ DemModel::Drift DemModel::kick(double h, double drift) {
 // later ones need them to hold after the drifts before them, which are not known before the
 // sweep. So the speed after each kick is bounded from what is known: the drift speed v_0 of the
 // last step and the deepest overlaps of the last force pass. Each step the overlaps deepen by at
-// most 2 dt v (a pair closes by at most twice the largest shift; a particle and a wall at rest
-// by the particle's, taken twice as a margin for a sampled SDF's interpolation), and the contact
-// law's force there is at most |F_n| <= k_n delta + eta_n |v_n| (eq. 4) with |F_t| <= mu |F_n|
-// (eq. 6) on each of a particle's listed partners and wall candidates: v_k+1 <= v_k + dt a_k.
-// Steps are added while twice travel_ plus the bound's drifts (a pair closes by both particles'
-// shifts) stays below the skin: needs_rebuild's test with the travel_ those drifts would give.
-// Then each step's lists are the ones a step of its own would use (no build falls between
-// them), and so are the numbers. run() checks the measured speeds against the bound.
-int DemModel::steps_for_one_sweep(double speed, int most) {
+// most 2 dt v for a pair (it closes by at most twice the largest shift) and 2 dt (v + u) for a
+// particle and a wall (the particle's shift plus the wall's, u the walls' top speed over the
+// steps; taken twice as a margin for a sampled SDF's interpolation), and the contact law's force
+// there is at most |F_n| <= k_n delta + eta_n |v_n| (eq. 4; |v_n| <= 2 v, or v + u against a
+// wall) with |F_t| <= mu |F_n| (eq. 6) on each of a particle's listed partners and wall
+// candidates: v_k+1 <= v_k + dt a_k. Steps are added while twice travel_ plus the bound's drifts
+// (a pair closes by both particles' shifts), plus the walls' shift at that step's time, stays
+// below the skin: needs_rebuild's test with the travel_ those drifts would give. Then each
+// step's lists are the ones a step of its own would use (no build falls between them), and so
+// are the numbers. run() checks the measured speeds against the bound. wall_times[k]: the walls'
+// time at step k (the first: the one just checked), k < most.
+int DemModel::steps_for_one_sweep(double speed, int most, const double* wall_times) {
     const auto n = static_cast<std::int32_t>(size());
     if (sweep_limits_.reach < 0) {  // once per build: the window, the most partners of a slot
         std::vector<std::int32_t>& degree = impl_->degree;
@@ -1621,6 +1638,8 @@ int DemModel::steps_for_one_sweep(double speed, int most) {
     const double eta_wall = pw.damping_n * std::sqrt(max_mass_);
     double v = speed, pair_overlap = last_overlap_.pair, wall_overlap = last_overlap_.wall;
     double travel = travel_;
+    // The walls' top speed from the last pass (a step before the first) to the last step.
+    const double u = max_wall_speed(wall_times[0] - dt, wall_times[most - 1]);
     int steps = 1;
     std::vector<double>& bound = sweep_limits_.speed_bound;
     bound.clear();
@@ -1631,18 +1650,17 @@ int DemModel::steps_for_one_sweep(double speed, int most) {
     // bound itself (~1e-16 relative).
     constexpr double kRoundOff = 1e-9;
     while (steps < most) {
-        const double closing = 2.0 * dt * v;
-        pair_overlap += closing;
-        wall_overlap += closing;
+        pair_overlap += 2.0 * dt * v;
+        wall_overlap += 2.0 * dt * (v + u);
         const double pair = coulomb_pair * (pp.k_n * pair_overlap + eta_pair * 2.0 * v);
-        const double wall = coulomb_wall * (pw.k_n * wall_overlap + eta_wall * v);
+        const double wall = coulomb_wall * (pw.k_n * wall_overlap + eta_wall * (v + u));
         const double accel =
             params_.gravity.norm() +
             (sweep_limits_.max_degree * pair + sweep_limits_.max_walls * wall) / min_mass_;
         v = (v + dt * accel) * (1.0 + kRoundOff);  // bounds the speed after this step's kick
-        // needs_rebuild's test, with the travel_ this step's drift would give.
+        // needs_rebuild's test at the next step, with the travel_ this step's drift would give.
         travel += dt * v;
-        if (!(2.0 * travel < skin_)) break;
+        if (!(2.0 * travel + wall_shift(wall_times[steps]) < skin_)) break;
         bound.push_back(v);
         ++steps;
     }
@@ -1660,9 +1678,10 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
     // (DemParameters::fuse_kick): `fused` says the last pass did this step's kick.
     const bool can_fuse =
         params_.fuse_kick && !drag_ && grad_p_.empty() && fixed_force_.cols() == 0;
-    // Several steps per sweep (steps_for_one_sweep): one range, fused kicks, walls at rest.
-    const bool sweepable =
-        can_fuse && params_.steps_per_sweep > 1 && impl_->histories.size() == 1 && walls_at_rest_;
+    // Several steps per sweep (steps_for_one_sweep): one range, fused kicks, walls that are
+    // static shapes (moved, if at all, by their prescribed motion).
+    const bool sweepable = can_fuse && params_.steps_per_sweep > 1 &&
+                           impl_->histories.size() == 1 && wall_shapes_static_;
     bool fused = false;
     Drift fused_drift{0, 0};
     run_max_speed2_ = 0;
@@ -1681,15 +1700,21 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
         if (d.non_finite > 0 || needs_rebuild(wall_next)) rebuild_neighbors(wall_next);
         // Steps left after this one's pass: the run's last pass leaves its forces for the
         // closing half kick, so it is a pass of its own.
-        const int group = sweepable && d.non_finite == 0 && count - s > 2
-                              ? steps_for_one_sweep(std::sqrt(d.max_speed2),
-                                                    static_cast<int>(std::min<std::int64_t>(
-                                                        params_.steps_per_sweep, count - s - 1)))
-                              : 1;
+        int group = 1;
+        // The walls' time at the steps of a sweep: the clock's, advanced as the steps would.
+        std::array<double, kMaxStepsPerSweep> wall_times{};
+        if (sweepable && d.non_finite == 0 && count - s > 2) {
+            const auto most =
+                static_cast<int>(std::min<std::int64_t>(params_.steps_per_sweep, count - s - 1));
+            wall_times[0] = wall_next;
+            for (int k = 1; k < most; ++k)
+                wall_times[k] = move_clock ? wall_times[k - 1] + dt : 0.0;
+            group = steps_for_one_sweep(std::sqrt(d.max_speed2), most, wall_times.data());
+        }
         if (group > 1) {
             std::array<Drift, kMaxStepsPerSweep> drifts{};
             fused_drift =
-                compute_forces(wall_next, false, true, group, move_clock ? dt : 0.0, drifts.data());
+                compute_forces(wall_next, false, true, group, wall_times.data(), drifts.data());
             // Steps s + 1 .. s + group - 1: their drifts came from the sweeps before. The state
             // is the last step's, so the clock and the travel follow it first.
             // A step whose kick left a speed non-finite: one step per sweep would name the

@@ -84,7 +84,8 @@ struct DemParameters {
     // bench 0-5 % faster at 1e4 and 1e6 particles). false: a separate kick pass. Both give the
     // same numbers bit for bit.
     bool fuse_kick = true;
-    // With fused kicks on one thread and walls at rest, run up to this many steps in one sweep
+    // With fused kicks on one thread (walls at rest or moved by their Motion, not shapes that
+    // move of themselves), run up to this many steps in one sweep
     // over the particles where a bound on the speeds shows that no neighbour build can fall
     // between them: each trails the one before by the window of partners and finds its data in
     // cache. 1: a sweep per step. The same numbers bit for bit either way. On the pour bench
@@ -222,13 +223,17 @@ class DemModel {
     // gets the next step's kick of dt and drift of dt (what kick(dt, dt) does), and its force
     // restarts from gravity; returns that kick's Drift (zero without fused_kick).
     // With sweep_steps > 1 (fused_kick, one range; steps_for_one_sweep() said so): that many
-    // steps in one sweep, step k's walls at wall_time + k wall_step; drifts[k] is step k's
-    // Drift, and the last is returned.
+    // steps in one sweep, step k's walls at wall_times[k] (wall_times[0] = wall_time); drifts[k]
+    // is step k's Drift, and the last is returned.
     Drift compute_forces(double wall_time, bool init, bool fused_kick = false, int sweep_steps = 1,
-                         double wall_step = 0, Drift* drifts = nullptr);
+                         const double* wall_times = nullptr, Drift* drifts = nullptr);
     // How many of the next steps, 1 to `most`, may run in one sweep, given the last drift's top
-    // speed (m/s).
-    int steps_for_one_sweep(double speed, int most);
+    // speed (m/s) and the walls' time at each of them.
+    int steps_for_one_sweep(double speed, int most, const double* wall_times);
+    // The largest shift of a wall since the last build, at wall_time (needs_rebuild's).
+    double wall_shift(double wall_time) const;
+    // The walls' top speed (m/s) over [from, to].
+    double max_wall_speed(double from, double to) const;
     Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     // v += h F/m, w += h T/I (fluid forces and drag included); then x += drift v if drift > 0.
     Drift kick(double h, double drift);
@@ -277,7 +282,7 @@ class DemModel {
     double run_max_speed2_ = 0;  // the largest squared speed of any step of the last run()
     int threads_ = 1;
     double min_mass_ = 0, max_mass_ = 0;  // kg
-    bool walls_at_rest_ = true;
+    bool wall_shapes_static_ = true;      // no wall's shape moves of itself (Sdf::is_static)
     // The deepest overlaps (m) of the last force pass: particle-particle and particle-wall.
     struct {
         double pair = 0, wall = 0;

@@ -14,6 +14,7 @@
 
 #include "common/core/check.hpp"
 #include "common/geometry/csg.hpp"
+#include "common/geometry/motion.hpp"
 #include "common/geometry/primitives.hpp"
 #include "common/geometry/sdf.hpp"
 
@@ -387,11 +388,74 @@ TEST(DemModel, SeveralStepsPerSweepGiveTheNumbersOfOneStepPerSweepBitForBit) {
     }
 }
 
+// Walls that move by their prescribed motion (the shoe of die filling) group steps too: each
+// sweep samples them at its own step's time, and the bound counts their speed and their shift
+// since the build (needs_rebuild's test). A lid that accelerates down onto the dense lattice,
+// presses into it, and goes back up (a piecewise-linear profile with knots inside the run), and
+// a side wall sliding along its own plane (its velocity enters only the contacts' relative
+// velocity): the numbers of one step per sweep, bit for bit.
+TEST(DemModel, SeveralStepsPerSweepFollowMovingWalls) {
+    const std::vector<Vec3> lattice = overlapping_lattice();
+    const double top = lattice.back().z() + kRadius;  // the lattice's top surface
+    struct Run {
+        ParticlesById state;
+        DemCounters counters;
+        std::vector<std::int64_t> contacts, wall_contacts;  // per step
+    };
+    auto run = [&](int steps_per_sweep) {
+        DemParameters p = params(2e-6);
+        p.steps_per_sweep = steps_per_sweep;
+        p.start_overlap = 0.01;
+        std::vector<Wall> walls = box_walls();
+        walls.push_back({"lid", geometry::plane(Vec3(0, 0, top + 0.07e-3), -Vec3::UnitZ()),
+                         geometry::Motion::piecewise_linear({{0.0, Vec3::Zero()},
+                                                             {0.2e-3, Vec3(0, 0, -0.3)},
+                                                             {0.6e-3, Vec3(0, 0, -0.3)},
+                                                             {0.8e-3, Vec3(0, 0, 0.3)}})});
+        walls.push_back({"side", geometry::plane(Vec3(0.011995, 0, 0), -Vec3::UnitX()),
+                         geometry::Motion::constant_velocity(Vec3(0, 0.2, 0))});
+        DemModel m(p, particles(lattice), std::move(walls));
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> speed(-0.3, 0.3);
+        for (std::int64_t id = 0; id < m.size(); ++id)
+            m.set_velocity(id, Vec3(speed(rng), speed(rng), speed(rng)));
+        Run r;
+        m.steps(600, [&] {
+            r.contacts.push_back(m.counters().contacts);
+            r.wall_contacts.push_back(m.counters().wall_contacts);
+        });
+        r.state = m.by_id();
+        r.counters = m.counters();
+        return r;
+    };
+    const Run one = run(1);
+    EXPECT_EQ(one.counters.grouped_steps, 0);
+    EXPECT_GE(one.counters.neighbor_builds, 4);
+    // The lid reached the lattice: more wall contacts at its deepest than at the start.
+    EXPECT_GT(*std::max_element(one.wall_contacts.begin(), one.wall_contacts.end()),
+              one.wall_contacts.front() + 50);
+    for (int k : {2, 4, kMaxStepsPerSweep}) {
+        SCOPED_TRACE(k);
+        const Run several = run(k);
+        EXPECT_GT(several.counters.grouped_steps, several.counters.steps / 2);
+        EXPECT_EQ(several.counters.neighbor_builds, one.counters.neighbor_builds);
+        EXPECT_EQ(several.contacts, one.contacts);
+        EXPECT_EQ(several.wall_contacts, one.wall_contacts);
+        const ParticlesById& a = several.state;
+        const ParticlesById& b = one.state;
+        EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
+        EXPECT_EQ((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 0.0);
+        EXPECT_EQ((a.angular_velocity - b.angular_velocity).cwiseAbs().maxCoeff(), 0.0);
+        EXPECT_EQ((a.force - b.force).cwiseAbs().maxCoeff(), 0.0);
+    }
+}
+
 // Violent impacts, where a step changes speeds by much of themselves: two lattices flying into
 // each other at 6 m/s with the wall's and each other's springs stiff (k_n = 1e5 N/m, at the
 // step limit's reach). The bound on the speeds (steps_for_one_sweep) must still hold (the model
 // throws if a particle outruns it) and leave fewer steps grouped than the same lattices meeting
-// at 0.3 m/s, with the same numbers as one step per sweep.
+// at 0.3 m/s, with the same numbers as one step per sweep. And a piston at 6 m/s into one of the
+// lattices at rest, where the wall's speed alone makes the impact (the bound counts it).
 TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
     std::vector<Vec3> x;
     const double spacing = 2.02 * kRadius;
@@ -422,10 +486,31 @@ TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
     EXPECT_EQ(counters.neighbor_builds, one_counters.neighbor_builds);
     EXPECT_EQ((several.position - one.position).cwiseAbs().maxCoeff(), 0.0);
     EXPECT_EQ((several.velocity - one.velocity).cwiseAbs().maxCoeff(), 0.0);
+
+    const std::vector<Vec3> left(x.begin(), x.begin() + 125);  // its face at x = 0.3 mm
+    auto piston = [&](int steps_per_sweep) {
+        DemParameters p = params(2e-7);
+        p.contacts = {ContactParams(1e5, 0.9, 0.3), ContactParams(1e5, 0.9, 0.3)};
+        p.steps_per_sweep = steps_per_sweep;
+        std::vector<Wall> walls = box_walls();
+        walls.push_back({"piston", geometry::plane(Vec3(0.0002, 0, 0), Vec3::UnitX()),
+                         geometry::Motion::constant_velocity(Vec3(6.0, 0, 0))});
+        DemModel m(p, particles(left), std::move(walls));
+        m.steps(1000);  // the piston pushes the lattice ~1 mm
+        return std::make_pair(m.by_id(), m.counters());
+    };
+    const auto [pushed_one, pushed_one_counters] = piston(1);
+    const auto [pushed, pushed_counters] = piston(kMaxStepsPerSweep);
+    EXPECT_GT(pushed_one.velocity.row(0).maxCoeff(), 6.0);  // the front row flies off it
+    EXPECT_GT(pushed_counters.grouped_steps, 0);
+    EXPECT_EQ(pushed_counters.neighbor_builds, pushed_one_counters.neighbor_builds);
+    EXPECT_EQ((pushed.position - pushed_one.position).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((pushed.velocity - pushed_one.velocity).cwiseAbs().maxCoeff(), 0.0);
 }
 
-// Where the bound does not apply, every step is a sweep of its own: a moving wall, fluid
-// forces (no fused kick), two threads; and a count outside 1-8 is refused naming the knob.
+// Where the bound does not apply, every step is a sweep of its own: a wall whose shape moves
+// of itself (not by the wall's prescribed motion), fluid forces (no fused kick), two threads;
+// and a count outside 1-8 is refused naming the knob.
 TEST(DemModel, StepsPerSweepOnlyWhereTheyApply) {
     int threads = 0;  // that the last model got
     const auto grouped = [&](DemParameters p, std::vector<Wall> walls, bool fluid) {
@@ -445,6 +530,10 @@ TEST(DemModel, StepsPerSweepOnlyWhereTheyApply) {
         EXPECT_GT(on_two, 100);
     std::vector<Wall> moving = box_walls();
     moving[0].motion = geometry::Motion::constant_velocity(Vec3(0, 0, -0.01));
+    EXPECT_GT(grouped(params(2e-6), moving, false), 100);  // moved by its motion: grouped
+    moving[0].motion = geometry::Motion();
+    moving[0].shape =
+        geometry::moving(moving[0].shape, geometry::Motion::constant_velocity(Vec3(0, 0, -0.01)));
     EXPECT_EQ(grouped(params(2e-6), moving, false), 0);
     for (int bad : {0, kMaxStepsPerSweep + 1}) {
         DemParameters p = params(2e-6);
