@@ -1201,14 +1201,17 @@ double DemModel::wall_shift(double wall_time) const {
     return shift;
 }
 
-double DemModel::max_wall_speed(double from, double to) const {
-    // A velocity linear between knots: |v| is largest at the ends or at a knot between.
+double DemModel::max_wall_step(double from, double to) const {
+    double step = 0;
+    for (const Wall& w : walls_)
+        step = std::max(step, (w.motion.displacement(to) - w.motion.displacement(from)).norm());
+    return step;
+}
+
+double DemModel::max_wall_speed(double at) const {
     double top = 0;
-    for (const Wall& w : walls_) {
-        top = std::max({top, w.motion.velocity(from).norm(), w.motion.velocity(to).norm()});
-        for (const geometry::VelocityKnot& k : w.motion.knots())
-            if (k.time > from && k.time < to) top = std::max(top, k.velocity.norm());
-    }
+    for (const Wall& w : walls_)
+        top = std::max(top, w.motion.velocity(at).norm());
     return top;
 }
 
@@ -1287,7 +1290,8 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
         // by the window, so that every slot it reads has been kicked and moved by the one
         // before (and its force restarted), and reads what that one just wrote while it is in
         // cache. Each does what a pass of its own would, in the same order: the same numbers.
-        GRANAIR_ASSERT(fused_kick && !init && impl_->histories.size() == 1);
+        GRANAIR_ASSERT(fused_kick && !init && impl_->histories.size() == 1 &&
+                       wall_times[0] == wall_time);
         Impl::LiveHistories& histories = impl_->histories[0];
         const auto k_steps = static_cast<std::size_t>(sweep_steps);
         histories.between.resize(k_steps - 1);
@@ -1346,6 +1350,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
         counters_.contacts = last.contacts;
         counters_.wall_contacts = last.wall_contacts;
         last_overlap_ = {last.max_overlap, last.max_wall_overlap};
+        last_pass_wall_time_ = last.wall_time;
         return drifts[k_steps - 1];
     }
 
@@ -1439,6 +1444,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
     counters_.contacts = contacts;
     counters_.wall_contacts = wall_contacts;
     last_overlap_ = {max_overlap, max_wall_overlap};
+    last_pass_wall_time_ = wall_time;
     return {max_speed2, non_finite};
 }
 
@@ -1601,12 +1607,13 @@ DemModel::Drift DemModel::kick(double h, double drift) {
 // later ones need them to hold after the drifts before them, which are not known before the
 // sweep. So the speed after each kick is bounded from what is known: the drift speed v_0 of the
 // last step and the deepest overlaps of the last force pass. Each step the overlaps deepen by at
-// most 2 dt v for a pair (it closes by at most twice the largest shift) and 2 dt (v + u) for a
-// particle and a wall (the particle's shift plus the wall's, u the walls' top speed over the
-// steps; taken twice as a margin for a sampled SDF's interpolation), and the contact law's force
-// there is at most |F_n| <= k_n delta + eta_n |v_n| (eq. 4; |v_n| <= 2 v, or v + u against a
-// wall) with |F_t| <= mu |F_n| (eq. 6) on each of a particle's listed partners and wall
-// candidates: v_k+1 <= v_k + dt a_k. Steps are added while twice travel_ plus the bound's drifts
+// most 2 dt v for a pair (it closes by at most twice the largest shift) and 2 (dt v + s) for a
+// particle and a wall (the particle's shift plus the wall's, s, since the pass before: from the
+// walls' prescribed motion, exactly; taken twice as a margin for a sampled SDF's interpolation),
+// and the contact law's force there is at most |F_n| <= k_n delta + eta_n |v_n| (eq. 4;
+// |v_n| <= 2 v, or v + u against a wall whose velocity at that step's time is u) with
+// |F_t| <= mu |F_n| (eq. 6) on each of a particle's listed partners and wall candidates:
+// v_k+1 <= v_k + dt a_k. Steps are added while twice travel_ plus the bound's drifts
 // (a pair closes by both particles' shifts), plus the walls' shift at that step's time, stays
 // below the skin: needs_rebuild's test with the travel_ those drifts would give. Then each
 // step's lists are the ones a step of its own would use (no build falls between them), and so
@@ -1638,8 +1645,7 @@ int DemModel::steps_for_one_sweep(double speed, int most, const double* wall_tim
     const double eta_wall = pw.damping_n * std::sqrt(max_mass_);
     double v = speed, pair_overlap = last_overlap_.pair, wall_overlap = last_overlap_.wall;
     double travel = travel_;
-    // The walls' top speed from the last pass (a step before the first) to the last step.
-    const double u = max_wall_speed(wall_times[0] - dt, wall_times[most - 1]);
+    double wall_time_before = last_pass_wall_time_;  // the pass that measured the overlaps
     int steps = 1;
     std::vector<double>& bound = sweep_limits_.speed_bound;
     bound.clear();
@@ -1650,8 +1656,13 @@ int DemModel::steps_for_one_sweep(double speed, int most, const double* wall_tim
     // bound itself (~1e-16 relative).
     constexpr double kRoundOff = 1e-9;
     while (steps < most) {
+        // The walls at this step's pass: their shift since the pass before, and their speed.
+        const double wall_time = wall_times[steps - 1];
+        const double wall_step = max_wall_step(wall_time_before, wall_time);
+        const double u = max_wall_speed(wall_time);
+        wall_time_before = wall_time;
         pair_overlap += 2.0 * dt * v;
-        wall_overlap += 2.0 * dt * (v + u);
+        wall_overlap += 2.0 * (dt * v + wall_step);
         const double pair = coulomb_pair * (pp.k_n * pair_overlap + eta_pair * 2.0 * v);
         const double wall = coulomb_wall * (pw.k_n * wall_overlap + eta_wall * (v + u));
         const double accel =

@@ -232,8 +232,10 @@ class DemModel {
     int steps_for_one_sweep(double speed, int most, const double* wall_times);
     // The largest shift of a wall since the last build, at wall_time (needs_rebuild's).
     double wall_shift(double wall_time) const;
-    // The walls' top speed (m/s) over [from, to].
-    double max_wall_speed(double from, double to) const;
+    // The largest shift of a wall (m) from wall time `from` to `to`, and the walls' top speed
+    // (m/s) at `at`, from their prescribed motion.
+    double max_wall_step(double from, double to) const;
+    double max_wall_speed(double at) const;
     Vec3 fluid_force(std::int32_t slot) const;  // pressure gradient and fixed fluid force
     // v += h F/m, w += h T/I (fluid forces and drag included); then x += drift v if drift > 0.
     Drift kick(double h, double drift);
@@ -287,6 +289,7 @@ class DemModel {
     struct {
         double pair = 0, wall = 0;
     } last_overlap_;
+    double last_pass_wall_time_ = 0;  // s: the walls' time at the last force pass
     // Several steps per sweep: what steps_for_one_sweep() keeps per build (reach < 0: not yet
     // measured), and its last speed bounds (m/s; [k]: after step k's kick).
     struct {

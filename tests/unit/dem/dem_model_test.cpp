@@ -392,8 +392,10 @@ TEST(DemModel, SeveralStepsPerSweepGiveTheNumbersOfOneStepPerSweepBitForBit) {
 // sweep samples them at its own step's time, and the bound counts their speed and their shift
 // since the build (needs_rebuild's test). A lid that accelerates down onto the dense lattice,
 // presses into it, and goes back up (a piecewise-linear profile with knots inside the run), and
-// a side wall sliding along its own plane (its velocity enters only the contacts' relative
-// velocity): the numbers of one step per sweep, bit for bit.
+// a side wall sliding along its own plane (its velocity enters the contacts' relative velocity;
+// its shift counts towards the skin): the numbers of one step per sweep, bit for bit. Then a
+// settle() (the walls back at their t = 0 place, a jump of the lid) and more steps (the lid
+// jumps back): the bound counts each pass's wall shift from the pass before, jumps included.
 TEST(DemModel, SeveralStepsPerSweepFollowMovingWalls) {
     const std::vector<Vec3> lattice = overlapping_lattice();
     const double top = lattice.back().z() + kRadius;  // the lattice's top surface
@@ -420,10 +422,13 @@ TEST(DemModel, SeveralStepsPerSweepFollowMovingWalls) {
         for (std::int64_t id = 0; id < m.size(); ++id)
             m.set_velocity(id, Vec3(speed(rng), speed(rng), speed(rng)));
         Run r;
-        m.steps(600, [&] {
+        const auto record = [&] {
             r.contacts.push_back(m.counters().contacts);
             r.wall_contacts.push_back(m.counters().wall_contacts);
-        });
+        };
+        m.steps(600, record);
+        m.settle(100 * 2e-6, 0.0);
+        m.steps(200, record);
         r.state = m.by_id();
         r.counters = m.counters();
         return r;
@@ -455,7 +460,11 @@ TEST(DemModel, SeveralStepsPerSweepFollowMovingWalls) {
 // step limit's reach). The bound on the speeds (steps_for_one_sweep) must still hold (the model
 // throws if a particle outruns it) and leave fewer steps grouped than the same lattices meeting
 // at 0.3 m/s, with the same numbers as one step per sweep. And a piston at 6 m/s into one of the
-// lattices at rest, where the wall's speed alone makes the impact (the bound counts it).
+// lattices at rest, where the wall's speed alone makes the impact (the bound counts it). And a
+// floor sinking slowly (3 cm/s) with a lattice riding it down under gravity, then settle(),
+// which puts the walls back at their t = 0 place: the floor jumps 0.3 mm up into the slow
+// lattice between two passes (the bound counts a wall's shift since the pass before, not only
+// its speed, which is small).
 TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
     std::vector<Vec3> x;
     const double spacing = 2.02 * kRadius;
@@ -506,6 +515,29 @@ TEST(DemModel, SeveralStepsPerSweepHoldAcrossViolentImpacts) {
     EXPECT_EQ(pushed_counters.neighbor_builds, pushed_one_counters.neighbor_builds);
     EXPECT_EQ((pushed.position - pushed_one.position).cwiseAbs().maxCoeff(), 0.0);
     EXPECT_EQ((pushed.velocity - pushed_one.velocity).cwiseAbs().maxCoeff(), 0.0);
+
+    std::vector<Vec3> resting;  // on the floor at z = 0.02
+    for (const Vec3& c : left)
+        resting.push_back(Vec3(c.x(), c.y(), c.z() - 0.004 + 0.02 + 0.5 * spacing));
+    auto sinking = [&](int steps_per_sweep) {
+        DemParameters p = params(2e-6);
+        p.steps_per_sweep = steps_per_sweep;
+        std::vector<Wall> walls = box_walls();
+        walls.push_back({"floor", geometry::plane(Vec3(0, 0, 0.02), Vec3::UnitZ()),
+                         geometry::Motion::constant_velocity(Vec3(0, 0, -0.03))});
+        DemModel m(p, particles(resting), std::move(walls));
+        m.steps(5000);  // the floor 0.3 mm lower
+        m.settle(50 * 2e-6, 0.0);
+        m.steps(50);
+        return std::make_pair(m.by_id(), m.counters());
+    };
+    const auto [jumped_one, jumped_one_counters] = sinking(1);
+    const auto [jumped, jumped_counters] = sinking(kMaxStepsPerSweep);
+    EXPECT_GT(jumped_one.velocity.row(2).maxCoeff(), 0.3);  // thrown up by the floor's jump
+    EXPECT_GT(jumped_counters.grouped_steps, 0);
+    EXPECT_EQ(jumped_counters.neighbor_builds, jumped_one_counters.neighbor_builds);
+    EXPECT_EQ((jumped.position - jumped_one.position).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((jumped.velocity - jumped_one.velocity).cwiseAbs().maxCoeff(), 0.0);
 }
 
 // Where the bound does not apply, every step is a sweep of its own: a wall whose shape moves
