@@ -253,6 +253,14 @@ TEST(DemModel, TwoThreadsAgreeWithOne) {
 // A cubic lattice of 12^3 spheres whose neighbours overlap by 0.2 % of d, inside box_walls():
 // ~3 contacts per particle at the start, so the pair loop flushes many full batches (kicks in
 // mid-pass).
+// The same particles bit for bit: position, velocity, spin and force.
+void expect_same_particles(const ParticlesById& a, const ParticlesById& b) {
+    EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((a.angular_velocity - b.angular_velocity).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((a.force - b.force).cwiseAbs().maxCoeff(), 0.0);
+}
+
 std::vector<Vec3> overlapping_lattice() {
     std::vector<Vec3> lattice;
     const double spacing = 0.998 * 2 * kRadius;
@@ -378,12 +386,7 @@ TEST(DemModel, SeveralStepsPerSweepGiveTheNumbersOfOneStepPerSweepBitForBit) {
             EXPECT_EQ(several.counters.steps, one.counters.steps);
             EXPECT_EQ(several.counters.neighbor_builds, one.counters.neighbor_builds);
             EXPECT_EQ(several.contacts, one.contacts);
-            const ParticlesById& a = several.state;
-            const ParticlesById& b = one.state;
-            EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
-            EXPECT_EQ((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 0.0);
-            EXPECT_EQ((a.angular_velocity - b.angular_velocity).cwiseAbs().maxCoeff(), 0.0);
-            EXPECT_EQ((a.force - b.force).cwiseAbs().maxCoeff(), 0.0);
+            expect_same_particles(several.state, one.state);
         }
     }
 }
@@ -446,12 +449,7 @@ TEST(DemModel, SeveralStepsPerSweepFollowMovingWalls) {
         EXPECT_EQ(several.counters.neighbor_builds, one.counters.neighbor_builds);
         EXPECT_EQ(several.contacts, one.contacts);
         EXPECT_EQ(several.wall_contacts, one.wall_contacts);
-        const ParticlesById& a = several.state;
-        const ParticlesById& b = one.state;
-        EXPECT_EQ((a.position - b.position).cwiseAbs().maxCoeff(), 0.0);
-        EXPECT_EQ((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 0.0);
-        EXPECT_EQ((a.angular_velocity - b.angular_velocity).cwiseAbs().maxCoeff(), 0.0);
-        EXPECT_EQ((a.force - b.force).cwiseAbs().maxCoeff(), 0.0);
+        expect_same_particles(several.state, one.state);
     }
 }
 
