@@ -283,16 +283,21 @@ struct PairSweep {
 
     // Results.
     std::int64_t contacts = 0, wall_contacts = 0, non_finite = 0;
-    std::int32_t first_non_finite = -1;  // the lowest slot the fused kick left non-finite
-    double max_speed2 = 0;               // of the fused kick
+    // The lowest slot the fused kick left with a non-finite speed (< 0: none), recorded where
+    // several steps run in one sweep: the steps after it may leave others non-finite too; this
+    // is the particle one step per sweep would name.
+    std::int32_t first_non_finite = -1;
+    double max_speed2 = 0;  // of the fused kick
     // The deepest overlaps of this step (m), particle-particle and particle-wall.
     double max_overlap = 0, max_wall_overlap = 0;
 
-    void start(std::int32_t range_lo, std::int32_t range_hi, std::int32_t kick_from) {
+    // The head [range_lo, head_until) is kicked by the thread of range r - 1 (compute_forces).
+    void start(std::int32_t range_lo, std::int32_t range_hi, std::int32_t head_until) {
         lo = range_lo;
         hi = range_hi;
+        head_end = head_until;
         next = lo;
-        kicked = fused ? kick_from : hi;
+        kicked = fused ? head_end : hi;
         walled = wall_rows[lo];
         new_hist->clear();
     }
@@ -586,13 +591,12 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
     inv_inertia_ =
         (kSolidSphereInertia * mass_.array() * radius_.array().square()).inverse().matrix();
 
-    const double min_mass = mass_.minCoeff();
-    min_mass_ = min_mass;
+    min_mass_ = mass_.minCoeff();
     max_mass_ = mass_.maxCoeff();
-    const double t_c = shortest_contact_duration(params.contacts, min_mass);
+    const double t_c = shortest_contact_duration(params.contacts, min_mass_);
     core::check_input(params.dt <= t_c / kMaxStepFraction, "the DEM step ", params.dt,
                       " s exceeds t_c/", kMaxStepFraction, " = ", t_c / kMaxStepFraction,
-                      " s, the limit for the lightest particle (m = ", min_mass,
+                      " s, the limit for the lightest particle (m = ", min_mass_,
                       " kg; contact duration t_c = ", t_c, " s)");
 
     // Equal spheres share one sqrt(m_eff) (the pair loop's only per-contact square root besides
@@ -1216,13 +1220,13 @@ double DemModel::max_wall_speed(double at) const {
 }
 
 bool DemModel::needs_rebuild(double wall_time) {
-    const double wall_shift = this->wall_shift(wall_time);
+    const double walls = wall_shift(wall_time);
     // A pair closes by at most twice the largest particle shift, a particle and a wall by the
     // particle's shift plus the wall's: both stay below the skin while this holds. travel_ (the
     // sum of dt times the top speed of each step) bounds the shift without reading the positions
     // at the build; only when the bound reaches the skin are the true shifts measured (a
     // particle that rattles in place runs up travel_ but not its shift).
-    if (2.0 * travel_ + wall_shift < skin_) return false;
+    if (2.0 * travel_ + walls < skin_) return false;
     const auto n = static_cast<std::int32_t>(size());
     const double* __restrict x = position_.data();
     const double* __restrict x0 = position_at_build_.data();
@@ -1233,7 +1237,7 @@ bool DemModel::needs_rebuild(double wall_time) {
         shift2 = std::max(shift2, d0 * d0 + d1 * d1 + d2 * d2);
     }
     travel_ = std::sqrt(shift2);
-    return 2.0 * travel_ + wall_shift >= skin_;
+    return 2.0 * travel_ + walls >= skin_;
 }
 
 // ---- Forces --------------------------------------------------------------------------------
@@ -1344,7 +1348,7 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
         histories.live.swap(histories.next);
         for (std::size_t k = 0; k < k_steps; ++k) {
             const PairSweep& sw = sweeps[k];
-            drifts[k] = {sw.max_speed2, sw.non_finite, sw.first_non_finite};
+            drifts[k] = {sw.max_speed2, sw.non_finite};
         }
         const PairSweep& last = sweeps.back();
         counters_.contacts = last.contacts;
@@ -1391,7 +1395,6 @@ DemModel::Drift DemModel::compute_forces(double wall_time, bool init, bool fused
             sweep.later = later;
             sweep.head_ready = &impl_->head_ready[r];
             sweep.pass = pass;
-            sweep.head_end = impl_->fused_from[r];
             sweep.start(first[r], first[r + 1], impl_->fused_from[r]);
             while (!sweep.done())
                 sweep.chunk();
@@ -1777,7 +1780,7 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
             }
             if (done < group) {
                 const std::int32_t slot =
-                    drifts[static_cast<std::size_t>(done - 1)].first_non_finite;
+                    impl_->sweeps[static_cast<std::size_t>(done - 1)].first_non_finite;
                 // Every kick of a sweep is followed by note_non_finite(), so it is recorded.
                 GRANAIR_ASSERT(slot >= 0);
                 throw_non_finite(slot >= 0 ? slot : first_non_finite_position());

@@ -30,7 +30,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "common/core/grid.hpp"
@@ -210,10 +209,6 @@ class DemModel {
     struct Drift {
         double max_speed2;        // largest squared speed of the drift
         std::int64_t non_finite;  // particles with a non-finite speed
-        // Where several steps ran in one sweep: the lowest slot this step's kick left with a
-        // non-finite speed (< 0: none). The steps after it in the sweep may leave others
-        // non-finite too; this is the particle one step per sweep would name.
-        std::int32_t first_non_finite = -1;
     };
     // Throws the error of an unstable step, naming the particle in `slot` and the time.
     [[noreturn]] void throw_non_finite(std::int32_t slot) const;
