@@ -136,6 +136,12 @@ void Document::add_node(const std::string& path, const YAML::Node& value, const 
         if (!value.IsMap() && !value.IsNull()) {
             fail(place, path, "expected a section (a mapping of keys), got " + describe(value));
         }
+        // A null override of a section merges nothing: it would look like a change and do none.
+        if (!from_file && value.IsNull()) {
+            fail(place, path,
+                 "a section takes a mapping ({key: value, ...}) to merge; nothing (~ or null) "
+                 "changes nothing");
+        }
         auto existing = sections_.find(path);
         if (from_file && existing != sections_.end()) {
             fail(place, path,

@@ -20,6 +20,11 @@ std::vector<Vec3> read_positions(const Document& document, const ParticleSet& pa
     const Place place = document.place_of(key);
     std::filesystem::path path(particles.positions_file);
     if (path.is_relative()) path = std::filesystem::path(document.source()).parent_path() / path;
+    // Only a regular file: a directory reads as empty, and a device (/dev/zero) or a pipe
+    // could be read for ever.
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+        fail(place, key, "the positions file '" + path.string() + "' is not a regular file");
     std::ifstream file(path);
     if (!file.good()) fail(place, key, "cannot read the positions file '" + path.string() + "'");
     const std::string name = path.string();

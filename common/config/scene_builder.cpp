@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -41,6 +42,18 @@ void check_name(const Document& document, const std::string& key, const std::str
          "'" + name + "' is already the name of " + parent_of(first->second) +
              (where.line > 0 ? " (line " + std::to_string(where.line) + ")" : "") +
              "; names must be unique");
+}
+
+// A probe's name is the name of its HDF5 group /series/<name>: '/' would nest groups, '.' and
+// '..' name the group itself or its parent, and control characters print badly in messages.
+void check_series_name(const Document& document, const std::string& key, const std::string& name) {
+    const bool plain = std::all_of(name.begin(), name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+    });
+    if (plain && name != "." && name != "..") return;
+    fail(document.place_of(key), key,
+         "'" + name + "' is not a series name: use letters, digits, '_', '-' and '.' (not '.' "
+         "or '..' alone)");
 }
 
 void check_nonzero(const Document& document, const std::string& key, const Vec3& v) {
@@ -193,6 +206,7 @@ std::vector<ProbeScene> build_probes(const Document& document, const Values& val
         ProbeScene probe;
         probe.name = values.text(item + ".name");
         check_name(document, item + ".name", probe.name, names);
+        check_series_name(document, item + ".name", probe.name);
         probe.kind = values.choice<ProbeKind>(item + ".kind");
         if (probe.kind == ProbeKind::gas_pressure_in_box && !document.has_section("gas"))
             fail(document.place_of(item + ".kind"), item + ".kind",
@@ -287,6 +301,7 @@ Scene build_scene(const Document& document, const Values& values) {
     scene.source = document.source();
     scene.name = values.text("scene.name");
     scene.duration = values.number("scene.duration");
+    scene.on_lost_particles = values.choice<OnLostParticles>("scene.on_lost_particles");
 
     DemScene& dem = scene.dem;
     dem.gravity = values.vec("dem.gravity");

@@ -24,11 +24,21 @@ namespace granair::config {
 
 Scene load_scene_text(const std::string& text, const std::string& source,
                       const std::vector<std::string>& overrides) {
-    Document document = Document::parse(text, source, scene_schema());
-    for (const std::string& override_text : overrides)
-        document.apply_override(override_text);
-    const Values values = validate(document);
-    return build_scene(document, values);
+    // Every layer reports its errors as InputError with the place and key; anything else that
+    // escapes one (a library's std::exception on input no check foresaw) is still bad input
+    // of this file, reported as such instead of ending the process.
+    try {
+        Document document = Document::parse(text, source, scene_schema());
+        for (const std::string& override_text : overrides)
+            document.apply_override(override_text);
+        const Values values = validate(document);
+        return build_scene(document, values);
+    } catch (const core::InputError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw core::InputError(source + ": the scene (with its --set overrides) could not be "
+                               "loaded: " + e.what());
+    }
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {

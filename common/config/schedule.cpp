@@ -65,9 +65,23 @@ void resolve_time_step(const Document& document, Scene& scene) {
         core::shortest_contact({pp.stiffness, pp.restitution}, {pw.stiffness, pw.restitution}, m);
     const bool wall = shortest.against_wall;
     const double t_c = shortest.duration;
+    // A radius so small that the mass or the contact duration underflows (1e-200 m: m = 0 kg)
+    // leaves no time step to check or choose.
+    if (!(m > 0 && std::isfinite(m) && t_c > 0 && std::isfinite(t_c))) {
+        fail(document.place_of("dem.particles.radius"), "dem.particles.radius",
+             format_number(r) + " m with dem.particles.density = " + format_number(p.density) +
+                 " kg/m^3 gives a particle mass of " + format_number(m) +
+                 " kg and a contact duration of " + format_number(t_c) +
+                 " s: no time step can resolve it");
+    }
 
     if (scene.dem.dt_auto) {
         scene.dem.dt = std::min(core::auto_time_step(t_c), largest_dt());
+        if (!(scene.dem.dt > 0))
+            fail(document.place_of("dem.dt"), "dem.dt",
+                 "auto gives " + format_number(scene.dem.dt) + " s for t_c = " +
+                     format_number(t_c) + " s (dem.particles.radius " + format_number(r) +
+                     " m): not a usable step");
         return;
     }
     if (core::within_time_step_limit(scene.dem.dt, t_c)) return;
@@ -93,6 +107,16 @@ void check_schedule(const Document& document, Scene& scene) {
         fail(document.place_of_pair("scene.duration", "dem.dt"), "scene.duration",
              format_number(scene.duration) + " s is " + format_ratio(ticks) + " ticks of " +
                  dt_text(scene) + ", more than " + format_number(kMaxTicks));
+    }
+    // The settle runs settle_time / dem.dt DEM steps before tick 0, under the same bound as the
+    // run's ticks: 1e300 s would overflow the step counter and settle for nothing.
+    const double settle_steps = scene.dem.particles.settle_time / dt;
+    if (settle_steps > kMaxTicks) {
+        fail(document.place_of_pair("dem.particles.settle_time", "dem.dt"),
+             "dem.particles.settle_time",
+             format_number(scene.dem.particles.settle_time) + " s is " +
+                 format_ratio(settle_steps) + " steps of " + dt_text(scene) + ", more than " +
+                 format_number(kMaxTicks));
     }
     auto end_tick = whole_multiple(ticks);
     if (!end_tick) {

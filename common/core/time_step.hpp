@@ -25,6 +25,7 @@
 //
 // Preconditions (k > 0, m > 0, 0 < e <= 1, t_c > 0) are the callers' to check.
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "common/core/contact_time.hpp"
@@ -92,7 +93,10 @@ inline double round_down_125(double x) {
         mantissa *= 10;
     }
     const int step = mantissa * kSlack >= 5 ? 5 : mantissa * kSlack >= 2 ? 2 : 1;
-    return std::stod(std::to_string(step) + "e" + std::to_string(exponent));
+    // strtod, not stod: it never throws (a subnormal or zero x gives a subnormal or 0, which
+    // the scene loader refuses as a step).
+    const std::string text = std::to_string(step) + "e" + std::to_string(exponent);
+    return std::strtod(text.c_str(), nullptr);
 }
 
 // The step dem.dt: auto takes for contact duration `t_c`: t_c / 50 rounded down to 1, 2 or
