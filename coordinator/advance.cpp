@@ -5,6 +5,7 @@
 
 #include "common/core/check.hpp"
 #include "common/messaging/names.hpp"
+#include "coordinator/array_checks.hpp"
 #include "coordinator/fault.hpp"
 #include "granair/v1/exchange.pb.h"
 
@@ -39,6 +40,12 @@ void check_particle_state(Node& n, const Message& m, std::int64_t target,
 
 void check_fields(Node& n, const Message& m, std::int64_t target) {
     check_tick(n, "fields", m.parse<v1::GridFields>().tick(), target);
+}
+
+// The arrays' values (array_checks.hpp), once their shapes are known to be right.
+void check_values(Node& n, const Message& m, const char* what, std::int64_t target) {
+    if (auto bad = bad_array_value(m))
+        fail(n, concat(n.label(), " sent ", what, " of tick ", target, " with a bad value: ", *bad));
 }
 
 void check_fluid_forces(Node& n, const Message& m, std::int64_t target, const std::string& expected,
@@ -111,14 +118,17 @@ void advance(NodeLinks& links, const std::vector<Step>& batch, const ReplyRules&
             switch (m.type()) {
                 case v1::PARTICLE_STATE:
                     check_particle_state(n, m, target, expected);
+                    check_values(n, m, "its ParticleState", target);
                     n.particle_state = m;
                     break;
                 case v1::GRID_FIELDS:
                     check_fields(n, m, target);
+                    check_values(n, m, "its GridFields", target);
                     n.fields = m;
                     break;
                 case v1::PARTICLE_FLUID_FORCES:
                     check_fluid_forces(n, m, target, expected, rules);
+                    check_values(n, m, "its ParticleFluidForces", target);
                     n.fluid_forces = m;
                     break;
                 case v1::ADVANCED:

@@ -27,6 +27,9 @@ void install_interrupt_handlers() {
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
     std::signal(SIGPIPE, SIG_IGN);
+    // A write past the file-size limit (RLIMIT_FSIZE) then fails with EFBIG, which the
+    // recorder reports, instead of killing the coordinator without a word.
+    std::signal(SIGXFSZ, SIG_IGN);
 }
 
 }  // namespace granair::coordinator

@@ -14,7 +14,8 @@ namespace granair::coordinator {
 
 class RunError : public core::Error {
   public:
-    // status: "failed" or "interrupted" (summary.json status; exit code 3 or 4).
+    // status: "failed", "output_failed" (writing results.h5 failed) or "interrupted"
+    // (summary.json status; exit code 3, 3 or 4).
     explicit RunError(const std::string& message, std::string status = "failed")
         : core::Error(message), status_(std::move(status)) {}
     const std::string& status() const { return status_; }

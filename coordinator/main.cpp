@@ -5,10 +5,14 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "common/config/scene_loader.hpp"
 #include "common/core/log.hpp"
+#include "coordinator/memory_estimate.hpp"
+#include "coordinator/output_dir.hpp"
 #include "coordinator/session.hpp"
+#include "coordinator/stale_reclaim.hpp"
 
 namespace {
 std::string exe_dir() {
@@ -25,8 +29,9 @@ int main(int argc, char** argv) {
         "nodes the scene needs (a dem-node; a cfd-node only if the scene has a 'gas' section), "
         "drives them on the coupling schedule over ZeroMQ, and writes DIR/summary.json, "
         "DIR/results.h5 and DIR/results.xdmf (open it in ParaView).\n\n"
-        "Exit codes: 0 done; 2 bad scene or arguments (no node started); 3 a node or the "
-        "protocol failed; 4 interrupted (SIGINT/SIGTERM). The scene format is in "
+        "Exit codes: 0 done; 2 bad scene or arguments, a scene too large for this machine's "
+        "memory, or --out in use by another coordinator (no node started); 3 a node, the "
+        "protocol or writing the outputs failed; 4 interrupted (SIGINT/SIGTERM). The scene format is in "
         "docs/scene.md (or --scene-reference).",
         "coordinator"};
     std::string scene_path, out_dir = "out", trace_dir, progress = "auto";
@@ -41,7 +46,8 @@ int main(int argc, char** argv) {
                    "(repeatable; the value is YAML, so lists work: --set dem.gravity=[0,0,0])")
         ->allow_extra_args(false)  // one value per --set, so the scene can follow it
         ->take_all();
-    app.add_option("--out", out_dir, "output directory (created if missing)")
+    app.add_option("--out", out_dir,
+                   "output directory (created if missing; locked while the run lasts)")
         ->capture_default_str();
     app.add_option("--dem-node", opt.dem_command,
                    "the dem-node program, with arguments separated by spaces")
@@ -50,7 +56,8 @@ int main(int argc, char** argv) {
                    "the cfd-node program, with arguments separated by spaces")
         ->capture_default_str();
     app.add_option("--trace", trace_dir,
-                   "give each started node --trace DIR/<name>.trace (protocol trace, JSON lines)");
+                   "give each started node --trace DIR/<name>.trace (protocol trace, JSON lines; "
+                   "DIR is created if missing)");
     app.add_option("--progress", progress, "progress line: auto (on a terminal), always, never")
         ->check(CLI::IsMember({"auto", "always", "never"}))
         ->capture_default_str();
@@ -76,9 +83,17 @@ int main(int argc, char** argv) {
         return coordinator::exit_bad_input;
     }
     config::Scene scene;
+    // The output folders are made ready and --out locked before any node starts; the lock is
+    // held until the run ends (coordinator/output_dir.hpp).
+    std::optional<coordinator::OutputLock> lock;
     try {
         scene = config::load_scene(scene_path, overrides);
-    } catch (const core::InputError& e) {
+        coordinator::check_memory(scene);
+        if (!check_only) {
+            if (!trace_dir.empty()) coordinator::prepare_dir(trace_dir, "--trace");
+            lock.emplace(out_dir, "--out");
+        }
+    } catch (const std::exception& e) {  // InputError, or a library's on input none foresaw
         std::cerr << "coordinator: error: " << e.what() << "\n";
         return coordinator::exit_bad_input;
     }
@@ -93,6 +108,10 @@ int main(int argc, char** argv) {
     opt.progress = progress == "always"  ? coordinator::ProgressMode::always
                    : progress == "never" ? coordinator::ProgressMode::never
                                          : coordinator::ProgressMode::automatic;
+    // What runs killed with -9 left behind (stale_reclaim.hpp).
+    if (const auto r = coordinator::reclaim_stale(); r.ipc_dirs || r.segments)
+        core::log_info("reclaimed ", r.ipc_dirs, " ipc folders and ", r.segments,
+                       " shared-memory segments of dead runs");
     coordinator::install_interrupt_handlers();
     return coordinator::run_session(scene, opt);
 }

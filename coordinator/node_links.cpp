@@ -16,6 +16,7 @@
 #include "common/messaging/shm_pool.hpp"
 #include "coordinator/fault.hpp"
 #include "coordinator/handshake.hpp"
+#include "coordinator/stale_reclaim.hpp"
 
 namespace granair::coordinator {
 namespace {
@@ -48,6 +49,7 @@ void NodeLinks::open() {
         core::check(::mkdtemp(dir) != nullptr,
                     "cannot create a directory for the ipc endpoint: ", std::strerror(errno));
         ipc_dir_ = dir;
+        mark_ipc_dir(ipc_dir_);  // so that a later run can reclaim it if this one is killed
         ep = "ipc://" + ipc_dir_ + "/coordinator.sock";
     }
     endpoint_ = std::make_unique<messaging::Endpoint>(

@@ -50,6 +50,24 @@ double box_volume(const config::Output& output, const std::string& probe) {
 
 }  // namespace
 
+// A write to results.h5 that failed (a full disk: ENOSPC; the file-size limit: EFBIG) ends
+// the run as "output_failed"; what was flushed before stays readable.
+template <typename Write>
+void Recorder::write_results(std::int64_t tick, const char* what, Write&& write) {
+    core::check(!output_failed_, "results.h5 failed earlier; nothing more is written to it");
+    try {
+        write();
+    } catch (const RunError&) {
+        throw;
+    } catch (const std::exception& e) {
+        output_failed_ = true;
+        throw RunError(core::detail::concat("writing the ", what, " of tick ", tick, " to ",
+                                            out_dir_, "/results.h5 failed: ", e.what(),
+                                            " (the file keeps what was written before)"),
+                       "output_failed");
+    }
+}
+
 std::optional<SummaryData::FillRatio> fill_ratio(const config::Output& output,
                                                  const ProbeValue* die_latest,
                                                  const ProbeValue* bulk_first) {
@@ -83,13 +101,13 @@ io::ProbeSeriesSpec series_spec(const config::ProbeScene& probe) {
 }
 
 Recorder::Recorder(const config::Scene& scene, std::string out_dir)
-    : scene_(scene), out_dir_(std::move(out_dir)) {}
+    : scene_(scene), out_dir_(std::move(out_dir)), lost_(scene) {}
 
 void Recorder::open() {
     std::error_code ec;
     std::filesystem::create_directories(out_dir_, ec);
     core::check(!ec, "cannot create the output directory '", out_dir_, "': ", ec.message());
-    results_ = std::make_unique<io::ResultsWriter>(out_dir_);
+    write_results(0, "header", [&] { results_ = std::make_unique<io::ResultsWriter>(out_dir_); });
 }
 
 void Recorder::particles(std::int64_t tick, const Message& m, bool frame, bool probes,
@@ -107,8 +125,10 @@ void Recorder::particles(std::int64_t tick, const Message& m, bool frame, bool p
     f.radius = m.array(arrays::radius, v1::FLOAT64, 1, count).as_f64().data();
     if (m.find(arrays::force))
         f.force = m.array(arrays::force, v1::FLOAT64, 3, count).as_f64().data();
-    if (frame) results_->write_particles(f);
+    if (frame) write_results(tick, "particle frame", [&] { results_->write_particles(f); });
     last_state_ = m;
+    lost_.check(tick, f.time, m.array(arrays::id, v1::UINT64, 1, count).as_u64(),
+                m.array(arrays::position, v1::FLOAT64, 3, count).as_f64());
     if (probes) {
         const ParticleArrays state{m.array(arrays::id, v1::UINT64, 1, count).as_u64(),
                                    m.array(arrays::position, v1::FLOAT64, 3, count).as_f64(),
@@ -142,11 +162,15 @@ void Recorder::sample_probes(std::int64_t tick, double time, const ParticleArray
     }
     for (std::size_t i = 0; i < values.size(); ++i) {
         const auto& probe = scene_.output.probes[i];
-        results_->append_probe(series_spec(probe), probe_sample(tick, time, values[i]));
         probe_latest_[probe.name] = {probe.name, tick, time, values[i]};
         if (tick == 0) probe_first_[probe.name] = {probe.name, tick, time, values[i]};
     }
-    results_->flush();
+    write_results(tick, "probe samples", [&] {
+        for (std::size_t i = 0; i < values.size(); ++i)
+            results_->append_probe(series_spec(scene_.output.probes[i]),
+                                   probe_sample(tick, time, values[i]));
+        results_->flush();
+    });
 }
 
 void Recorder::fields(std::int64_t tick, const Message& gas_fields) {
@@ -164,11 +188,11 @@ void Recorder::fields(std::int64_t tick, const Message& gas_fields) {
             continue;
         f.fields.push_back({a.name(), static_cast<int>(a.components()), a.as_f64().data()});
     }
-    results_->write_fields(f);
+    write_results(tick, "field frame", [&] { results_->write_fields(f); });
 }
 
 void Recorder::close() {
-    if (!results_) return;
+    if (!results_ || output_failed_) return;  // after a failed write, flushing fails again
     try {
         results_->close();
     } catch (const std::exception& e) {
@@ -194,11 +218,12 @@ void Recorder::write_summary(SummaryData d) const {
         if (auto it = probe_latest_.find(probe.name); it != probe_latest_.end())
             d.probes.push_back(it->second);
     d.fill_ratio = fill_ratio();
+    d.lost_particles = lost_.summary();
     d.results_file = results_ ? results_->h5_path() : "";
     try {
         write_summary_json(out_dir_ + "/summary.json", d);
     } catch (const std::exception& e) {
-        core::log_error(e.what());
+        core::log_error("summary.json was not written: ", e.what());
     }
 }
 

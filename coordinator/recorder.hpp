@@ -17,6 +17,7 @@
 #include "common/config/scene.hpp"
 #include "common/io/results_writer.hpp"
 #include "common/messaging/message.hpp"
+#include "coordinator/lost_particles.hpp"
 #include "coordinator/probes.hpp"
 #include "coordinator/summary.hpp"
 
@@ -45,10 +46,10 @@ class Recorder {
     void open();
 
     // The DEM's ParticleState of `tick`: written as a particle frame if `frame`, then kept as
-    // the run's latest state, then, if `probes`, every probe sampled on it (gas probes on
+    // the run's latest state, checked for lost particles (lost_particles.hpp), then, if `probes`, every probe sampled on it (gas probes on
     // gas_fields, the CFD's GridFields of the same tick; null when none is due) and the
     // samples flushed. Throws RunError when a probe cannot be evaluated (naming it and the
-    // tick), core::Error on an I/O failure.
+    // tick), RunError with status "output_failed" when writing results.h5 fails.
     void particles(std::int64_t tick, const messaging::Message& state, bool frame, bool probes,
                    const messaging::Message* gas_fields);
     // The CFD's GridFields of `tick` as a field frame: every float64 array with one value per
@@ -65,12 +66,18 @@ class Recorder {
     void write_summary(SummaryData d) const;
 
   private:
+    // Runs `write` (a results.h5 write of `tick`); turns its failure into a RunError with status
+    // "output_failed" naming what, the tick and the file.
+    template <typename Write>
+    void write_results(std::int64_t tick, const char* what, Write&& write);
     void sample_probes(std::int64_t tick, double time, const ParticleArrays& state,
                        const messaging::Message* gas_fields);
 
     const config::Scene& scene_;
     std::string out_dir_;
     std::unique_ptr<io::ResultsWriter> results_;
+    LostParticles lost_;
+    bool output_failed_ = false;  // a write to results.h5 failed: no more are tried
     std::optional<messaging::Message> last_state_;
     std::map<std::string, ProbeSummary> probe_latest_;  // the latest sample of each probe
     std::map<std::string, ProbeSummary> probe_first_;   // the tick-0 sample of each probe

@@ -1,7 +1,9 @@
 // summary.json from a SummaryData (summary.hpp).
 #include "coordinator/summary.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -30,6 +32,12 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
         particles["mean_position"] = {d.mean_position->x(), d.mean_position->y(),
                                       d.mean_position->z()};
     j["particles"] = particles;
+    const LostSummary& lost = d.lost_particles;
+    j["lost_particles"] = {{"latest", lost.latest},
+                           {"most", lost.most},
+                           {"outside_domain", lost.outside_domain},
+                           {"inside_wall", lost.inside_wall}};
+    if (lost.first_tick >= 0) j["lost_particles"]["first_tick"] = lost.first_tick;
     j["results_file"] = d.results_file;
     const auto vec = [](const core::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); };
     json probes = json::object();
@@ -95,9 +103,14 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
     const std::string tmp = path + ".tmp";
     {
         std::ofstream out(tmp);
-        core::check(out.good(), "cannot write '", tmp, "'");
+        core::check(out.good(), "cannot write '", tmp, "': ", std::strerror(errno));
         out << j.dump(2) << "\n";
-        core::check(out.good(), "cannot write '", tmp, "'");
+        out.close();  // a full disk shows when the buffer is written out, here
+        if (out.fail()) {
+            const int err = errno;
+            std::remove(tmp.c_str());
+            throw core::Error("cannot write '" + tmp + "': " + std::strerror(err));
+        }
     }
     core::check(std::rename(tmp.c_str(), path.c_str()) == 0, "cannot rename '", tmp, "' to '", path,
                 "'");

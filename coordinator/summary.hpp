@@ -44,6 +44,15 @@ struct ProbeSummary {
     ProbeValue value;
 };
 
+// What summary.json says of the run's lost particles (lost_particles.hpp).
+struct LostSummary {
+    std::int64_t latest = 0;          // in the last state checked
+    std::int64_t most = 0;            // the most in any one state
+    std::int64_t first_tick = -1;     // the first state with any; -1: none
+    std::int64_t outside_domain = 0;  // of the state with the most
+    std::int64_t inside_wall = 0;
+};
+
 struct SummaryData {
     std::string status, error, run_id, scene, scene_file, coupling_order, results_file;
     double sim_time_target_s = 0, sim_time_reached_s = 0, wall_time_s = 0;
@@ -59,6 +68,7 @@ struct SummaryData {
         double value = 0, die_mass_kg = 0, die_volume_m3 = 0, bulk_density_kg_m3 = 0;
     };
     std::optional<FillRatio> fill_ratio;
+    LostSummary lost_particles;
 };
 
 // Writes atomically (temp file + rename). Throws core::Error naming the path.

@@ -169,8 +169,13 @@ struct Nodes {
     AutoSwitch shared_memory = AutoSwitch::automatic;
 };
 
+// What a run does when particles leave the gas domain or are found inside a wall
+// (scene.on_lost_particles, coordinator/lost_particles.hpp).
+enum class OnLostParticles { warn, fail };
+
 struct Scene {
     std::string name;
+    OnLostParticles on_lost_particles = OnLostParticles::warn;
     std::string source;   // the scene file's path, for messages
     double duration = 0;  // s of simulated time
     DemScene dem;

@@ -9,6 +9,7 @@
 //   walls[].shape            WallShape         nodes.transport           Transport
 //   gas.boundaries.*.type    GasBoundaryType   nodes.checksum_arrays,
 //   coupling.order           CouplingOrder       nodes.shared_memory     AutoSwitch
+//   scene.on_lost_particles  OnLostParticles
 #include <array>
 
 #include "common/config/scene.hpp"
@@ -24,6 +25,11 @@ inline constexpr std::array<const char*, 6> kGasFaces = {"x_min", "x_max", "y_mi
 
 namespace granair::core {
 
+template <>
+struct OptionNames<config::OnLostParticles> {
+    static constexpr std::array<OptionName<config::OnLostParticles>, 2> all{
+        {{config::OnLostParticles::warn, "warn"}, {config::OnLostParticles::fail, "fail"}}};
+};
 template <>
 struct OptionNames<config::FluidForce> {
     static constexpr std::array<OptionName<config::FluidForce>, 2> all{

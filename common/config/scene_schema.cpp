@@ -92,6 +92,12 @@ std::vector<KeySpec> make_listed_keys() {
          "Name of the run, used in logs and output file names."},
         {"scene.duration",          T::number,  "s",      std::nullopt,    above(0),             {},
          "Simulated time; a whole number of coupling intervals."},
+        {"scene.on_lost_particles", T::choice,  "",       "warn",          any(),
+         core::option_names<OnLostParticles>(),
+         "Particles lost: a particle centre outside the gas domain (with gas) or inside a wall's "
+         "solid (it passed through), counted in every particle state the coordinator records "
+         "(output and probe ticks, the end) and reported in summary.json. warn: logged; fail: "
+         "the run stops at the first."},
 
         {"dem.dt",                  T::number_or_auto, "s", std::nullopt,  open_closed(0, 0.01), {},
          "DEM time step: one tick, the unit of every interval below. At most t_c/20, t_c being "
@@ -247,7 +253,8 @@ std::vector<KeySpec> make_listed_keys() {
          "Ticks between probe samples; 0: none (then output.probes must be empty). A multiple "
          "of coupling.interval."},
         {"output.probes[].name",    T::string,  "",       std::nullopt,    any(),                {},
-         "Name of the probe's time series; unique, not empty."},
+         "Name of the probe's time series (the group /series/<name> in results.h5); unique, "
+         "of letters, digits, '_', '-' and '.'."},
         {"output.probes[].kind",    T::choice,  "",       std::nullopt,    any(),
          core::option_names<ProbeKind>(),
          "count_in_box: the number of particles whose centre is in the box; "

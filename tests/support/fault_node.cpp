@@ -9,6 +9,9 @@
 //   --fault unexpected@T    ... with a READY
 //   --fault hang@T          stops making progress at tick T (heartbeats go on)
 //   --fault exit@T          exits with code 7 when asked to advance to tick T
+//   --fault nan-position@T  its ParticleState of tick T has a NaN z at particle kBadIndex
+//   --fault zero-radius@T   ... a radius of 0 there
+//   --fault duplicate-id@T  ... the id of another particle there
 //   --fault no-capabilities says Hello without capabilities
 //   --setup-seconds S       takes S seconds over its Setup, reporting its progress (heartbeats
 //                           busy, substep rising every 50 ms: a dem-node settling its powder)
@@ -27,6 +30,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <random>
 #include <thread>
@@ -48,6 +52,9 @@ struct Options {
     double wait_s = 20;
     double setup_s = 0;
 };
+
+// The particle whose value the nan-position, zero-radius and duplicate-id faults spoil.
+constexpr std::size_t kBadIndex = 3;
 
 std::atomic<std::int64_t> g_tick{0}, g_substep{0}, g_total{0};
 std::atomic<bool> g_busy{false}, g_stop{false}, g_lost{false};
@@ -272,12 +279,27 @@ int main(int argc, char** argv) {
                     ps.set_time_s(time);
                     ps.set_count(particles);
                     std::vector<messaging::Array> arrays;
-                    arrays.push_back(id_array(particles));
-                    for (const char* n : {"position", "velocity", "angular_velocity"})
+                    std::vector<double> position(3 * particles, 0.0);
+                    std::vector<double> radius(particles, 1e-4);
+                    // The bad value is put at particle kBadIndex (or the last one).
+                    const std::size_t bad = std::min<std::size_t>(kBadIndex, particles - 1);
+                    if (fault_now && kind == "nan-position")
+                        position[3 * bad + 2] = std::numeric_limits<double>::quiet_NaN();
+                    if (fault_now && kind == "zero-radius") radius[bad] = 0.0;
+                    if (fault_now && kind == "duplicate-id" && particles > 1) {
+                        std::vector<std::uint64_t> ids(particles);
+                        for (std::size_t i = 0; i < particles; ++i)
+                            ids[i] = i;
+                        ids[bad] = ids[bad == 0 ? 1 : 0];
+                        arrays.push_back(messaging::Array::u64("id", std::move(ids)));
+                    } else {
+                        arrays.push_back(id_array(particles));
+                    }
+                    arrays.push_back(messaging::Array::f64("position", std::move(position), 3));
+                    for (const char* n : {"velocity", "angular_velocity"})
                         arrays.push_back(
                             messaging::Array::f64(n, std::vector<double>(3 * particles, 0.0), 3));
-                    arrays.push_back(
-                        messaging::Array::f64("radius", std::vector<double>(particles, 1e-4), 1));
+                    arrays.push_back(messaging::Array::f64("radius", std::move(radius), 1));
                     ep.send(v1::PARTICLE_STATE, ps, tick, std::move(arrays));
                 }
                 if (a.send_fluid_forces()) {

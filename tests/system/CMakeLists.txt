@@ -28,3 +28,12 @@ target_link_libraries(probe_system_tests PRIVATE test_support granair_io GTest::
                       granair_warnings)
 add_dependencies(probe_system_tests coordinator dem-node fault_node)
 gtest_discover_tests(probe_system_tests PROPERTIES LABELS system TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+
+# Output that is never destroyed and bounded, validated input: the --out lock, write errors,
+# a killed coordinator's leftovers, bad paths, oversized scenes, bad arrays, lost particles.
+add_executable(robustness_system_tests robustness_system_test.cpp)
+target_link_libraries(robustness_system_tests PRIVATE test_support granair_io GTest::gmock
+                      GTest::gtest_main granair_warnings)
+add_dependencies(robustness_system_tests coordinator dem-node fault_node)
+gtest_discover_tests(robustness_system_tests PROPERTIES LABELS system TIMEOUT 300
+                     DISCOVERY_TIMEOUT 30)
