@@ -45,7 +45,8 @@ void check_fields(Node& n, const Message& m, std::int64_t target) {
 // The arrays' values (array_checks.hpp), once their shapes are known to be right.
 void check_values(Node& n, const Message& m, const char* what, std::int64_t target) {
     if (auto bad = bad_array_value(m))
-        fail(n, concat(n.label(), " sent ", what, " of tick ", target, " with a bad value: ", *bad));
+        fail(n,
+             concat(n.label(), " sent ", what, " of tick ", target, " with a bad value: ", *bad));
 }
 
 void check_fluid_forces(Node& n, const Message& m, std::int64_t target, const std::string& expected,

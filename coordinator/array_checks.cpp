@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <vector>
 
 #include "common/config/format.hpp"
@@ -14,10 +13,11 @@ namespace granair::coordinator {
 
 namespace arrays = messaging::arrays;
 
-std::optional<std::string> non_finite_value(const std::string& array, std::span<const double> values,
+std::optional<std::string> non_finite_value(const std::string& array,
+                                            std::span<const double> values,
                                             std::size_t components) {
-    const auto it = std::find_if(values.begin(), values.end(),
-                                 [](double v) { return !std::isfinite(v); });
+    const auto it =
+        std::find_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); });
     if (it == values.end()) return std::nullopt;
     const auto i = static_cast<std::size_t>(it - values.begin());
     const std::size_t c = components ? components : 1;
@@ -27,16 +27,32 @@ std::optional<std::string> non_finite_value(const std::string& array, std::span<
 }
 
 std::optional<std::string> duplicate_id(std::span<const std::uint64_t> ids) {
-    std::vector<std::uint32_t> order(ids.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return ids[a] != ids[b] ? ids[a] < ids[b] : a < b;
-    });
-    for (std::size_t k = 1; k < order.size(); ++k)
-        if (ids[order[k]] == ids[order[k - 1]])
-            return "array 'id' index " + std::to_string(order[k]) + ": id " +
-                   std::to_string(ids[order[k]]) + " is also at index " +
-                   std::to_string(order[k - 1]);
+    const auto at = [&](std::size_t second) -> std::optional<std::string> {
+        const auto first =
+            static_cast<std::size_t>(std::find(ids.begin(), ids.end(), ids[second]) - ids.begin());
+        return "array 'id' index " + std::to_string(second) + ": id " +
+               std::to_string(ids[second]) + " is also at index " + std::to_string(first);
+    };
+    if (ids.empty()) return std::nullopt;
+    // The DEM numbers its particles 0..N-1 (or from a positions file, densely): one pass over
+    // a table of seen ids. Sparse ids (above 4 N) are sorted instead.
+    const std::uint64_t top = *std::max_element(ids.begin(), ids.end());
+    if (top < 4 * static_cast<std::uint64_t>(ids.size())) {
+        std::vector<std::uint8_t> seen(top + 1, 0);
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            if (seen[ids[i]]) return at(i);
+            seen[ids[i]] = 1;
+        }
+        return std::nullopt;
+    }
+    std::vector<std::uint64_t> sorted(ids.begin(), ids.end());
+    std::sort(sorted.begin(), sorted.end());
+    const auto dup = std::adjacent_find(sorted.begin(), sorted.end());
+    if (dup == sorted.end()) return std::nullopt;
+    // The second place of that id, in the order the node sent them.
+    std::size_t seen = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        if (ids[i] == *dup && seen++ == 1) return at(i);
     return std::nullopt;
 }
 

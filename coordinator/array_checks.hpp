@@ -4,8 +4,8 @@
 // float64 array, a radius that is not positive, an id that two particles share. Each check
 // says what is wrong, with the array and the index, so that the run stops naming the node and
 // the tick (advance.cpp) before the value reaches results.h5, a probe or the other node.
-// Cost: one pass over each array, plus a sort of a copy of the ids (bench figure in
-// docs/architecture.md, "Bounded input").
+// Cost: one pass over each array (and a table of the ids seen, or a sort of a copy of them when
+// they are sparse); the figure is in docs/architecture.md, "Bounded input".
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -17,8 +17,8 @@ namespace granair::coordinator {
 
 // "array 'position' index 3 (particle 3, component z): nan", or nullopt when every value is
 // finite. `components` values per row.
-std::optional<std::string> non_finite_value(const std::string& array, std::span<const double> values,
-                                            std::size_t components);
+std::optional<std::string> non_finite_value(const std::string& array,
+                                            std::span<const double> values, std::size_t components);
 
 // Ids: "array 'id' index 3: id 0 is also at index 0", or nullopt when all are distinct.
 std::optional<std::string> duplicate_id(std::span<const std::uint64_t> ids);

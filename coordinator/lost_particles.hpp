@@ -23,7 +23,8 @@ namespace granair::coordinator {
 struct LostCount {
     std::int64_t outside_domain = 0, inside_wall = 0;
     std::int64_t total() const { return outside_domain + inside_wall; }
-    std::string first;  // the first lost particle: "particle 12 at [0, 0, -3] is inside wall 'floor'"
+    std::string
+        first;  // the first lost particle: "particle 12 at [0, 0, -3] is inside wall 'floor'"
 };
 
 class LostParticles {

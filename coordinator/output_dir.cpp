@@ -52,11 +52,10 @@ void prepare_dir(const std::string& dir, const std::string& option) {
         throw core::InputError(option + " " + dir + ": exists and is not a folder");
     fs::create_directories(dir, ec);
     if (ec)
-        throw core::InputError(option + " " + dir + ": cannot create the folder: " +
-                               ec.message());
+        throw core::InputError(option + " " + dir + ": cannot create the folder: " + ec.message());
     if (access(dir.c_str(), W_OK | X_OK) != 0)
-        throw core::InputError(option + " " + dir + ": cannot write in the folder: " +
-                               std::strerror(errno));
+        throw core::InputError(option + " " + dir +
+                               ": cannot write in the folder: " + std::strerror(errno));
 }
 
 OutputLock::OutputLock(const std::string& dir, const std::string& option) {
@@ -72,8 +71,8 @@ OutputLock::OutputLock(const std::string& dir, const std::string& option) {
         ::close(fd_);
         fd_ = -1;
         if (err == EWOULDBLOCK)
-            throw core::InputError(option + " " + dir + ": in use by another coordinator (" +
-                                   who + "; lock file " + path +
+            throw core::InputError(option + " " + dir + ": in use by another coordinator (" + who +
+                                   "; lock file " + path +
                                    "); wait for it to end, or choose another folder");
         throw core::InputError(option + " " + dir + ": cannot lock " + path + ": " +
                                std::strerror(err));

@@ -46,10 +46,11 @@ class Recorder {
     void open();
 
     // The DEM's ParticleState of `tick`: written as a particle frame if `frame`, then kept as
-    // the run's latest state, checked for lost particles (lost_particles.hpp), then, if `probes`, every probe sampled on it (gas probes on
-    // gas_fields, the CFD's GridFields of the same tick; null when none is due) and the
-    // samples flushed. Throws RunError when a probe cannot be evaluated (naming it and the
-    // tick), RunError with status "output_failed" when writing results.h5 fails.
+    // the run's latest state, checked for lost particles (lost_particles.hpp), then, if `probes`,
+    // every probe sampled on it (gas probes on gas_fields, the CFD's GridFields of the same tick;
+    // null when none is due) and the samples flushed. Throws RunError when a probe cannot be
+    // evaluated (naming it and the tick), RunError with status "output_failed" when writing
+    // results.h5 fails.
     void particles(std::int64_t tick, const messaging::Message& state, bool frame, bool probes,
                    const messaging::Message* gas_fields);
     // The CFD's GridFields of `tick` as a field frame: every float64 array with one value per

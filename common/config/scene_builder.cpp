@@ -52,8 +52,9 @@ void check_series_name(const Document& document, const std::string& key, const s
     });
     if (plain && name != "." && name != "..") return;
     fail(document.place_of(key), key,
-         "'" + name + "' is not a series name: use letters, digits, '_', '-' and '.' (not '.' "
-         "or '..' alone)");
+         "'" + name +
+             "' is not a series name: use letters, digits, '_', '-' and '.' (not '.' "
+             "or '..' alone)");
 }
 
 void check_nonzero(const Document& document, const std::string& key, const Vec3& v) {

@@ -36,8 +36,10 @@ Scene load_scene_text(const std::string& text, const std::string& source,
     } catch (const core::InputError&) {
         throw;
     } catch (const std::exception& e) {
-        throw core::InputError(source + ": the scene (with its --set overrides) could not be "
-                               "loaded: " + e.what());
+        throw core::InputError(source +
+                               ": the scene (with its --set overrides) could not be "
+                               "loaded: " +
+                               e.what());
     }
 }
 

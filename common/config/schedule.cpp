@@ -79,9 +79,9 @@ void resolve_time_step(const Document& document, Scene& scene) {
         scene.dem.dt = std::min(core::auto_time_step(t_c), largest_dt());
         if (!(scene.dem.dt > 0))
             fail(document.place_of("dem.dt"), "dem.dt",
-                 "auto gives " + format_number(scene.dem.dt) + " s for t_c = " +
-                     format_number(t_c) + " s (dem.particles.radius " + format_number(r) +
-                     " m): not a usable step");
+                 "auto gives " + format_number(scene.dem.dt) +
+                     " s for t_c = " + format_number(t_c) + " s (dem.particles.radius " +
+                     format_number(r) + " m): not a usable step");
         return;
     }
     if (core::within_time_step_limit(scene.dem.dt, t_c)) return;

@@ -29,8 +29,8 @@ const std::string kVacuum = "tests/system/scenes/free_fall_vacuum.yaml";
 // The coordinator's command line on `scene` with its outputs in `out`.
 std::vector<std::string> coordinator_argv(const std::string& scene, const std::string& out,
                                           const std::vector<std::string>& args) {
-    std::vector<std::string> argv = {bin("coordinator"), scene, "--out", out, "--progress",
-                                     "never"};
+    std::vector<std::string> argv = {bin("coordinator"), scene,  "--out", out,
+                                     "--progress",       "never"};
     argv.insert(argv.end(), args.begin(), args.end());
     return argv;
 }
@@ -101,7 +101,8 @@ TEST(OutputPaths, BadOutOrTracePathsExitTwoBeforeAnyNodeStarts) {
     const std::vector<Case> cases = {
         {dir / "a_file", {}, "--out " + dir / "a_file" + ": exists and is not a folder"},
         {dir / "a_file/sub", {}, "--out " + dir / "a_file/sub" + ": cannot create the folder"},
-        {dir / "out", {"--trace", dir / "a_file"},
+        {dir / "out",
+         {"--trace", dir / "a_file"},
          "--trace " + dir / "a_file" + ": exists and is not a folder"},
         {"", {}, "--out: the folder name is empty"},
     };
@@ -129,9 +130,9 @@ TEST(OutputPaths, TraceDirIsCreatedLikeOut) {
 // frames through and stops a later one; summary.json and the log stay far below it.
 TEST(WriteErrors, AFileSizeLimitEndsTheRunAsOutputFailedAndKeepsTheFramesBefore) {
     TempDir dir;
-    const auto argv = coordinator_argv(
-        source(kVacuum), dir / "out",
-        set_args({"dem.particles.count=500", "output.particle_interval=100"}));
+    const auto argv =
+        coordinator_argv(source(kVacuum), dir / "out",
+                         set_args({"dem.particles.count=500", "output.particle_interval=100"}));
     std::string command = "ulimit -f 300; exec";
     for (const auto& a : argv)
         command += " '" + a + "'";
@@ -154,10 +155,10 @@ TEST(WriteErrors, AFullDiskEndsTheRunAsOutputFailedAndSaysSo) {
     if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=160k") != 0)
         GTEST_SKIP() << "cannot mount a tmpfs here (needs CAP_SYS_ADMIN): " << std::strerror(errno);
     const auto r = [&] {
-        Process p(coordinator_argv(source(kVacuum), mnt + "/out",
-                                   set_args({"dem.particles.count=500",
-                                             "output.particle_interval=100"})),
-                  dir / "coordinator.log");
+        Process p(
+            coordinator_argv(source(kVacuum), mnt + "/out",
+                             set_args({"dem.particles.count=500", "output.particle_interval=100"})),
+            dir / "coordinator.log");
         SceneRun run;
         run.code = p.wait(60s);
         run.log = p.log();
@@ -192,12 +193,12 @@ TEST(KilledCoordinator, ItsIpcFolderAndItsNodesSegmentsAreReclaimedByTheNextRun)
     TempDir dir;
     // 20000 particles: their positions (480 KB) go through shared memory (arrays of 256 KiB
     // or more); a state every interval, for long enough to be killed mid-run.
-    Process first(coordinator_argv(
-                      source(kVacuum), dir / "out",
-                      set_args({"dem.particles.count=20000",
-                                "dem.particles.region={min: [0, 0, 0], max: [0.02, 0.02, 0.02]}",
-                                "scene.duration=1", "output.particle_interval=10"})),
-                  dir / "first.log");
+    Process first(
+        coordinator_argv(source(kVacuum), dir / "out",
+                         set_args({"dem.particles.count=20000",
+                                   "dem.particles.region={min: [0, 0, 0], max: [0.02, 0.02, 0.02]}",
+                                   "scene.duration=1", "output.particle_interval=10"})),
+        dir / "first.log");
     std::smatch m;
     std::string log;
     ASSERT_TRUE(wait_until(
@@ -248,11 +249,12 @@ TEST(KilledCoordinator, ALiveProcesssSegmentIsNeverReclaimed) {
 
 // `coordinator --check` on the vacuum scene with `sets`.
 SceneRun check_scene(const TempDir& dir, const std::vector<std::string>& sets) {
-    Process p(coordinator_argv(source(kVacuum), dir / "out", [&] {
-                  auto a = set_args(sets);
-                  a.push_back("--check");
-                  return a;
-              }()),
+    Process p(coordinator_argv(source(kVacuum), dir / "out",
+                               [&] {
+                                   auto a = set_args(sets);
+                                   a.push_back("--check");
+                                   return a;
+                               }()),
               dir / "check.log");
     SceneRun r;
     r.code = p.wait(20s);
@@ -322,7 +324,8 @@ TEST(NodeArrays, BadValuesAreRefusedNamingTheNodeTheTickTheArrayAndTheIndex) {
         ASSERT_FALSE(r.summary.is_null()) << r.log;
         const std::string error = r.summary["error"];
         EXPECT_THAT(error, HasSubstr("node 'dem'")) << c.fault;
-        EXPECT_THAT(error, HasSubstr("sent its ParticleState of tick 20 with a bad value: " + c.what))
+        EXPECT_THAT(error,
+                    HasSubstr("sent its ParticleState of tick 20 with a bad value: " + c.what))
             << c.fault;
         // Frames before tick 20 were written; the bad state was not.
         io::ResultsReader results(dir / "out/results.h5");
