@@ -1,6 +1,7 @@
 // results.h5 frames and probe series, summary.json and the fill ratio (recorder.hpp).
 #include "coordinator/recorder.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "common/core/check.hpp"
@@ -61,8 +62,10 @@ void Recorder::write_results(std::int64_t tick, const char* what, Write&& write)
         throw;
     } catch (const std::exception& e) {
         output_failed_ = true;
+        std::string reason = e.what();  // HDF5's message of a failed write spans lines
+        std::replace(reason.begin(), reason.end(), '\n', ' ');
         throw RunError(core::detail::concat("writing the ", what, " of tick ", tick, " to ",
-                                            out_dir_, "/results.h5 failed: ", e.what(),
+                                            out_dir_, "/results.h5 failed: ", reason,
                                             " (the file keeps what was written before)"),
                        "output_failed");
     }
