@@ -282,21 +282,28 @@ double mem_available() {
 TEST(BoundedInputCheck, AScenePastTheMachinesMemoryIsRefusedWithTheEstimate) {
     TempDir dir;
     // 1e8 particles at 800 B each (coordinator/memory_estimate.hpp) = 80 GB in vacuum; a
-    // 1000^3 grid at 800 B per cell = 800 GB. Refused only where they do not fit.
+    // 1000^3 grid at 800 B per cell = 800 GB. Each is refused where it does not fit.
     const double available = mem_available();
     ASSERT_GT(available, 0);
-    if (available > 8e10) GTEST_SKIP() << "this machine has " << available << " B available";
-    for (const auto& sets : std::vector<std::vector<std::string>>{
-             {"dem.particles.count=100000000"},
-             {"gas={dt: 5.0e-5, grid: {cells: [1000, 1000, 1000], min: [0, 0, 0], "
-              "max: [0.004, 0.004, 0.016]}}"}}) {
-        const auto r = check_scene(dir, sets);
+    struct Case {
+        std::string set;
+        double bytes;  // the estimate's size, without its base
+    };
+    int refused = 0;
+    for (const Case& c : {Case{"dem.particles.count=100000000", 1e8 * 800},
+                          Case{"gas={dt: 5.0e-5, grid: {cells: [1000, 1000, 1000], min: [0, 0, 0], "
+                               "max: [0.004, 0.004, 0.016]}}",
+                               1e9 * 800}}) {
+        if (c.bytes < available) continue;  // it fits this machine
+        const auto r = check_scene(dir, {c.set});
         EXPECT_EQ(r.code, 2) << r.log;
         EXPECT_THAT(r.log, HasSubstr("MiB available (MemAvailable)"));
         EXPECT_THAT(r.log, HasSubstr("the run needs about "));
+        ++refused;
     }
     // The shipped size fits.
     EXPECT_EQ(check_scene(dir, {}).code, 0);
+    if (refused == 0) GTEST_SKIP() << "this machine has " << available << " B available";
 }
 
 // fault_node as the DEM, with one bad value in its ParticleState of tick 20.
