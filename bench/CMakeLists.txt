@@ -24,3 +24,8 @@ target_link_libraries(memory_probe PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_
 add_executable(branch_probe branch_probe.cpp)
 target_link_libraries(branch_probe PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
                       granair_warnings)
+
+# The coordinator's checks of a node's array values, ns per particle (docs/architecture.md,
+# "Output safety and bounded input").
+add_executable(array_check_bench array_check_bench.cpp)
+target_link_libraries(array_check_bench PRIVATE coordinator_lib CLI11::CLI11 granair_warnings)

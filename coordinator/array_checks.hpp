@@ -5,7 +5,8 @@
 // says what is wrong, with the array and the index, so that the run stops naming the node and
 // the tick (advance.cpp) before the value reaches results.h5, a probe or the other node.
 // Cost: one pass over each array (and a table of the ids seen, or a sort of a copy of them when
-// they are sparse); the figure is in docs/architecture.md, "Bounded input".
+// they are sparse); bench/array_check_bench measures it (docs/architecture.md, "Output safety
+// and bounded input").
 #include <cstdint>
 #include <optional>
 #include <span>

@@ -10,7 +10,7 @@
 //   with gas, per particle: 2502 B measured (2e4 and 8e4 particles: the DEM, the CFD's
 //                           mapping and the coordinator's forwarded states) -> kBytesPerGasParticle
 //   per gas cell:            742 B measured (32^3 and 64^3 cells)      -> kBytesPerCell
-// (docs/architecture.md, "Bounded input"). A node started elsewhere (nodes.launch: external)
+// (bench/peak_rss.py; docs/architecture.md, "Output safety and bounded input"). A node started elsewhere (nodes.launch: external)
 // uses another machine's memory, so only the coordinator's share would be here; the check is
 // then skipped.
 #include <cstdint>
