@@ -31,9 +31,8 @@ int main(int argc, char** argv) {
         "DIR/results.h5 and DIR/results.xdmf (open it in ParaView).\n\n"
         "Exit codes: 0 done; 2 bad scene or arguments, a scene too large for this machine's "
         "memory, or --out in use by another coordinator (no node started); 3 a node, the "
-        "protocol or writing the outputs failed; 4 interrupted (SIGINT/SIGTERM). The scene format "
-        "is in "
-        "docs/scene.md (or --scene-reference).",
+        "protocol or writing the outputs failed; 4 interrupted (SIGINT/SIGTERM). The scene "
+        "format is in docs/scene.md (or --scene-reference).",
         "coordinator"};
     std::string scene_path, out_dir = "out", trace_dir, progress = "auto";
     std::vector<std::string> overrides;
