@@ -11,7 +11,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -199,19 +198,25 @@ TEST(KilledCoordinator, ItsIpcFolderAndItsNodesSegmentsAreReclaimedByTheNextRun)
                                    "dem.particles.region={min: [0, 0, 0], max: [0.02, 0.02, 0.02]}",
                                    "scene.duration=1", "output.particle_interval=10"})),
         dir / "first.log");
-    std::smatch m;
-    std::string log;
+    // From the log: "coordinator at ipc:///tmp/granair-XXXXXX/coordinator.sock" and
+    // "started dem node: ... (pid N)".
+    std::string log, ipc_dir;
+    pid_t dem = -1;
     ASSERT_TRUE(wait_until(
         [&] {
             log = first.log();
-            return std::regex_search(log, m, std::regex("ipc://(/tmp/granair-[^/]+)/")) &&
-                   log.find("(pid ") != std::string::npos;
+            const auto at = log.find("ipc:///tmp/granair-");
+            const auto started = log.find("started dem node: ");
+            if (at == std::string::npos || started == std::string::npos) return false;
+            const auto pid_at = log.find("(pid ", started);
+            if (pid_at == std::string::npos) return false;
+            ipc_dir = log.substr(at + 6, log.find('/', at + 19) - (at + 6));
+            dem = static_cast<pid_t>(std::stol(log.substr(pid_at + 5)));
+            return true;
         },
         20s))
         << log;
-    const std::string ipc_dir = m[1];
-    std::regex_search(log, m, std::regex("started dem node: .* \\(pid ([0-9]+)\\)"));
-    const pid_t dem = std::stoi(m[1]);
+    ASSERT_EQ(ipc_dir.size(), std::string("/tmp/granair-XXXXXX").size()) << ipc_dir;
     ASSERT_TRUE(wait_until([&] { return !segments_of(dem).empty(); }, 20s)) << first.log();
     first.signal(SIGKILL);
     ASSERT_EQ(first.wait(10s), 128 + SIGKILL);
