@@ -10,9 +10,9 @@
 //   with gas, per particle: 2502 B measured (2e4 and 8e4 particles: the DEM, the CFD's
 //                           mapping and the coordinator's forwarded states) -> kBytesPerGasParticle
 //   per gas cell:            742 B measured (32^3 and 64^3 cells)      -> kBytesPerCell
-// (bench/peak_rss.py; docs/architecture.md, "Output safety and bounded input"). A node started elsewhere (nodes.launch: external)
-// uses another machine's memory, so only the coordinator's share would be here; the check is
-// then skipped.
+// (bench/peak_rss.py; docs/architecture.md, "Output safety and bounded input"). A node started
+// elsewhere (nodes.launch: external) uses another machine's memory, so only the coordinator's
+// share would be here; the check is then skipped.
 #include <cstdint>
 #include <optional>
 #include <string>
