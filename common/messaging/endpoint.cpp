@@ -91,6 +91,7 @@ Endpoint& Endpoint::operator=(Endpoint&& o) noexcept {
         releases_ = std::move(o.releases_);
         sent_seq_ = std::move(o.sent_seq_);
         received_seq_ = std::move(o.received_seq_);
+        shm_prefixes_ = std::move(o.shm_prefixes_);
         stats_ = o.stats_;
     }
     return *this;
@@ -118,9 +119,10 @@ void* make_socket(Context& context, int type) {
 }  // namespace
 
 Endpoint Endpoint::bind_router(Context& context, const std::string& endpoint,
-                               std::string sender_name) {
+                               std::string sender_name, const SocketLimits& limits) {
     void* s = make_socket(context, ZMQ_ROUTER);
     ref(s).set(zmq::sockopt::router_mandatory, 1);  // sending to a gone peer is an error
+    ref(s).set(zmq::sockopt::maxmsgsize, limits.max_frame_bytes);
     if (zmq_bind(s, endpoint.c_str()) != 0) {
         std::string why = zmq_strerror(zmq_errno());
         zmq_close(s);
@@ -145,6 +147,7 @@ Endpoint Endpoint::connect_dealer(Context& context, const std::string& endpoint,
 void Endpoint::forget_peer(const std::string& peer) {
     sent_seq_.erase(peer);
     received_seq_.erase(peer);
+    shm_prefixes_.erase(peer);
 }
 
 bool Endpoint::send(v1::MessageType type, const google::protobuf::MessageLite& payload,
@@ -344,15 +347,35 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
                                               "envelope declares ",
                                               env.arrays_size()));
     m.payload = frames[first + 1].to_string();
+    // Segments of the peer's own that it may name (shm_prefix_): a peer not admitted maps
+    // nothing, whatever its descriptors say.
+    const auto prefix = router_ ? shm_prefixes_.find(r.peer) : shm_prefixes_.end();
     for (int i = 0; i < env.arrays_size(); ++i) {
         const auto& d = env.arrays(i);
         auto& f = frames[first + 2 + static_cast<std::size_t>(i)];
         const std::size_t esize = Array::element_size(d.dtype());
-        const std::size_t want = d.count() * d.components() * esize;
+        // count x components x size without overflow: a descriptor whose product wraps
+        // around would otherwise pass for a short (or empty) frame.
+        std::uint64_t want = 0;
+        const bool wraps = __builtin_mul_overflow(d.count(), std::uint64_t{d.components()}, &want) ||
+                           __builtin_mul_overflow(want, std::uint64_t{esize}, &want);
+        if (wraps)
+            return malformed(core::detail::concat(what, ": array '", d.name(), "' declares ",
+                                                  d.count(), " x ", d.components(),
+                                                  " elements, more bytes than can be addressed"));
         if (d.has_shared()) {
             const auto& sh = d.shared();
-            if (f.size() != 0 || esize == 0 || d.components() == 0 ||
-                sh.offset() + want > sh.size())
+            if (router_ && (prefix == shm_prefixes_.end() ||
+                            !sh.segment().starts_with(prefix->second)))
+                return malformed(core::detail::concat(
+                    what, ": shared array '", d.name(), "' names segment '", sh.segment(),
+                    "', which is not one this peer may share (",
+                    prefix == shm_prefixes_.end() ? std::string("it may share none")
+                                                  : "its own are " + prefix->second + "*",
+                    ")"));
+            // offset + want <= size, written so that it cannot wrap around.
+            if (f.size() != 0 || esize == 0 || d.components() == 0 || sh.offset() > sh.size() ||
+                want > sh.size() - sh.offset())
                 return malformed(core::detail::concat(
                     what, ": shared array '", d.name(), "' (", want, " bytes at offset ",
                     sh.offset(), " of segment '", sh.segment(), "', ", sh.size(),
@@ -385,9 +408,16 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
         return malformed(core::detail::concat(what, " at tick ", env.tick(),
                                               " fails its checksum (corrupted bytes)"));
     auto& last = received_seq_[r.peer];
+    if (env.sequence() <= last)
+        return malformed(core::detail::concat(what, " has sequence number ", env.sequence(),
+                                              ", expected ", last + 1,
+                                              " (a duplicated message: number ", env.sequence(),
+                                              " was already received)"));
     if (env.sequence() != last + 1)
         return malformed(core::detail::concat(what, " has sequence number ", env.sequence(),
-                                              ", expected ", last + 1, " (a message was lost)"));
+                                              ", expected ", last + 1, " (",
+                                              env.sequence() - last - 1,
+                                              " message(s) were lost)"));
     last = env.sequence();
     stats_.serialization_s += seconds_since(t1);
     r.status = ReceiveStatus::message;

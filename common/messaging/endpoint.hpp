@@ -4,7 +4,8 @@
 // The coordinator binds one ROUTER; each node connects DEALERs (one for commands and data,
 // one for heartbeats). send() frames a payload and its arrays (envelope.proto), numbering
 // messages per peer; receive() waits up to a timeout and returns a message, a timeout, or a
-// malformed message with the reason (bad frames, envelope, length, checksum, sequence gap) —
+// malformed message with the reason (bad frames, envelope, length, checksum, a sequence
+// number repeated (duplicated) or skipped (lost)) —
 // expected communication outcomes are values, not exceptions.
 // An Endpoint belongs to one thread. Linger is always set, so closing never blocks for long.
 #include <chrono>
@@ -52,6 +53,14 @@ void keep_large_buffers();
 // (session.proto).
 inline constexpr std::string_view kHeartbeatSuffix = ".hb";
 
+// Options of a socket that guard it against a hostile peer.
+struct SocketLimits {
+    // Every inbound frame at most this many bytes (ZMQ_MAXMSGSIZE): ZeroMQ drops the
+    // connection of a peer that announces a larger one, before reading it into memory.
+    // -1: no limit.
+    std::int64_t max_frame_bytes = -1;
+};
+
 // One ZeroMQ context per process.
 class Context {
   public:
@@ -70,8 +79,9 @@ class Endpoint {
   public:
     // Binds a ROUTER at `endpoint` ("ipc:///tmp/x/c.sock", "tcp://127.0.0.1:*" for an
     // ephemeral port). Throws core::Error naming the endpoint if it cannot bind.
+    // `limits` are set before binding, as ZeroMQ copies a listener's options when it binds.
     static Endpoint bind_router(Context& context, const std::string& endpoint,
-                                std::string sender_name);
+                                std::string sender_name, const SocketLimits& limits = {});
     // Connects a DEALER with routing id `identity`. ZeroMQ reconnects by itself, so the
     // peer may bind before or after.
     static Endpoint connect_dealer(Context& context, const std::string& endpoint,
@@ -120,6 +130,15 @@ class Endpoint {
     // Forgets the sequence counters of a peer (it reconnected under a new identity).
     void forget_peer(const std::string& peer);
 
+    // ROUTER: lets `peer` send shared arrays in segments whose names start with `prefix`
+    // ("/granair-<pid>-"). A shared array from any other peer, or naming another segment, makes
+    // its message malformed before anything is mapped. A DEALER maps what its one peer (the
+    // coordinator it connected to) names.
+    void allow_shared_memory(const std::string& peer, std::string prefix) {
+        shm_prefixes_[peer] = std::move(prefix);
+    }
+
+
   private:
     Endpoint(void* socket, bool router, std::string endpoint, std::string sender);
     void close();
@@ -142,6 +161,7 @@ class Endpoint {
     bool flushing_ = false;
     std::map<std::string, std::uint64_t> sent_seq_;      // per peer
     std::map<std::string, std::uint64_t> received_seq_;  // per peer
+    std::map<std::string, std::string> shm_prefixes_;    // ROUTER: allow_shared_memory()
     ChannelStats stats_;
 };
 

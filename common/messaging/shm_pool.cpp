@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -97,6 +98,15 @@ const void* ShmMaps::map(const std::string& name, std::size_t size) {
         return it->second.first;
     const int fd = ::shm_open(name.c_str(), O_RDONLY, 0);
     core::check(fd >= 0, "cannot open shared memory '", name, "': ", std::strerror(errno));
+    // Pages past the segment's end raise SIGBUS when read: a size larger than the segment is
+    // refused here, before anything is mapped.
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || st.st_size < 0 || static_cast<std::uint64_t>(st.st_size) < size) {
+        const long long actual = st.st_size;
+        ::close(fd);
+        throw core::Error(core::detail::concat("shared memory '", name, "' is ", actual,
+                                               " bytes, the descriptor says ", size));
+    }
     void* base = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
     ::close(fd);
     core::check(base != MAP_FAILED, "cannot map shared memory '", name, "' (", size,

@@ -1,6 +1,8 @@
 // The envelope protocol over a real ipc socket pair: what arrives is what was sent, and every
 // kind of damage is refused with a message that says what was wrong.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -20,7 +22,28 @@ class EndpointTest : public ::testing::Test {
   protected:
     EndpointTest()
         : router_(Endpoint::bind_router(ctx_, "ipc://" + (dir_ / "e.sock"), "coordinator")),
-          dealer_(Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-1", "dem")) {}
+          dealer_(Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-1", "dem")) {
+        // node-1 may name any granair segment; node-2 (the tests of a stranger) none.
+        router_.allow_shared_memory("node-1", "/granair-");
+    }
+
+    // frames() with its array moved into shared memory: the descriptor names `segment` of
+    // `size` bytes at `offset`, declares `count` float64 values, and the frame is empty.
+    std::vector<std::string> shared_frames(const std::string& segment, std::uint64_t size,
+                                           std::uint64_t offset, std::uint64_t count) {
+        auto f = frames(true);
+        v1::Envelope env;
+        EXPECT_TRUE(env.ParseFromString(f[0]));
+        auto* d = env.mutable_arrays(0);
+        d->set_count(count);
+        d->set_components(1);
+        d->mutable_shared()->set_segment(segment);
+        d->mutable_shared()->set_size(size);
+        d->mutable_shared()->set_offset(offset);
+        f[0] = env.SerializeAsString();
+        f[2].clear();
+        return f;
+    }
 
     Received receive() {
         auto r = router_.receive(5s);
@@ -138,6 +161,34 @@ TEST_F(EndpointTest, SequenceGapIsReportedAsALostMessage) {
     auto r = receive();
     ASSERT_EQ(r.status, ReceiveStatus::malformed);
     EXPECT_NE(r.error.find("sequence number 3, expected 1"), std::string::npos) << r.error;
+}
+
+TEST_F(EndpointTest, RepeatedSequenceNumberIsReportedAsADuplicateNotALoss) {
+    dealer_.send_raw(frames(true, 1));
+    ASSERT_EQ(receive().status, ReceiveStatus::message);
+    dealer_.send_raw(frames(true, 1));  // the same message again
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_NE(r.error.find("a duplicated message: number 1 was already received"),
+              std::string::npos)
+        << r.error;
+    EXPECT_EQ(r.error.find("lost"), std::string::npos) << r.error;
+}
+
+TEST_F(EndpointTest, ArrayWhoseByteCountWrapsAroundIsRefused) {
+    // 2^61 float64 values are 2^64 bytes, which wraps around to 0: an empty frame must not
+    // pass for them (a reader would trust the count).
+    auto f = frames(false);
+    v1::Envelope env;
+    ASSERT_TRUE(env.ParseFromString(f[0]));
+    env.mutable_arrays(0)->set_count(std::uint64_t{1} << 61);
+    env.mutable_arrays(0)->set_components(1);
+    f[0] = env.SerializeAsString();
+    f[2].clear();
+    dealer_.send_raw(f);
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_NE(r.error.find("more bytes than can be addressed"), std::string::npos) << r.error;
 }
 
 TEST_F(EndpointTest, OtherMajorVersionIsRefusedNamingBoth) {
@@ -273,6 +324,62 @@ TEST_F(EndpointTest, MissingSegmentIsRefusedNamingIt) {
     EXPECT_NE(r.error.find("cannot open shared memory '/granair-test-no-such-segment'"),
               std::string::npos)
         << r.error;
+}
+
+// A segment this test owns, of `bytes` bytes, unlinked at the end.
+class OwnSegment {
+  public:
+    explicit OwnSegment(std::size_t bytes)
+        : name_("/granair-test-" + std::to_string(::getpid()) + "-" + std::to_string(bytes)) {
+        const int fd = ::shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
+        EXPECT_GE(fd, 0) << name_;
+        EXPECT_EQ(::ftruncate(fd, static_cast<off_t>(bytes)), 0);
+        ::close(fd);
+    }
+    ~OwnSegment() { ::shm_unlink(name_.c_str()); }
+    const std::string& name() const { return name_; }
+
+  private:
+    std::string name_;
+};
+
+// A descriptor that claims more bytes than its segment has would be mapped past the segment's
+// end, where reading raises SIGBUS: refused against the segment's real size before mapping.
+TEST_F(EndpointTest, SharedArrayLargerThanItsSegmentIsRefusedBeforeItIsRead) {
+    OwnSegment seg(4096);
+    dealer_.send_raw(shared_frames(seg.name(), 1 << 20, 0, (1 << 20) / 8));
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_NE(r.error.find("is 4096 bytes, the descriptor says 1048576"), std::string::npos)
+        << r.error;
+}
+
+// offset + bytes wraps around 2^64 to a small number: the bounds check must not be fooled.
+TEST_F(EndpointTest, SharedArrayAtAnOffsetNearTwoToThe64IsRefused) {
+    OwnSegment seg(1 << 20);
+    dealer_.send_raw(shared_frames(seg.name(), 1 << 20, ~std::uint64_t{0} - 15, 6));
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_NE(r.error.find("does not fit"), std::string::npos) << r.error;
+}
+
+// A peer not allowed shared memory (not an admitted node) maps nothing, even a segment that
+// exists and fits; an allowed one only its own segments.
+TEST_F(EndpointTest, SharedArrayOfAPeerNotAllowedItIsRefusedBeforeMapping) {
+    OwnSegment seg(1 << 20);
+    auto stranger = Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-2", "dem");
+    stranger.send_raw(shared_frames(seg.name(), 1 << 20, 0, 6));
+    auto r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_EQ(r.peer, "node-2");
+    EXPECT_NE(r.error.find("which is not one this peer may share (it may share none)"),
+              std::string::npos)
+        << r.error;
+    router_.allow_shared_memory("node-1", "/granair-1-");
+    dealer_.send_raw(shared_frames(seg.name(), 1 << 20, 0, 6));
+    r = receive();
+    ASSERT_EQ(r.status, ReceiveStatus::malformed);
+    EXPECT_NE(r.error.find("its own are /granair-1-*"), std::string::npos) << r.error;
 }
 
 TEST_F(EndpointTest, RandomlyDamagedMessagesAreRefusedNeverMisread) {
