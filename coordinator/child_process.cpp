@@ -6,21 +6,36 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <string_view>
 #include <thread>
 
 #include "common/core/check.hpp"
 
 namespace granair::coordinator {
 
-ChildProcess::ChildProcess(std::vector<std::string> argv) : argv_(std::move(argv)) {
+ChildProcess::ChildProcess(std::vector<std::string> argv, std::vector<std::string> env)
+    : argv_(std::move(argv)) {
     core::check(!argv_.empty(), "no program to start");
     std::vector<char*> args;
     for (auto& a : argv_)
         args.push_back(a.data());
     args.push_back(nullptr);
+    // The environment is built before fork: the child of a threaded process may not allocate.
+    std::vector<char*> envp;
+    for (auto& e : env)
+        envp.push_back(e.data());
+    for (char** e = environ; *e; ++e) {
+        const std::string_view var(*e);
+        const auto name = var.substr(0, var.find('=') + 1);
+        if (std::none_of(env.begin(), env.end(),
+                         [&](const std::string& x) { return x.starts_with(name); }))
+            envp.push_back(*e);
+    }
+    envp.push_back(nullptr);
     // A pipe with close-on-exec tells the parent whether exec succeeded.
     int fds[2];
     core::check(::pipe2(fds, O_CLOEXEC) == 0, "pipe: ", std::strerror(errno));
@@ -31,7 +46,7 @@ ChildProcess::ChildProcess(std::vector<std::string> argv) : argv_(std::move(argv
         ::close(fds[0]);
         ::prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
-        ::execv(args[0], args.data());
+        ::execve(args[0], args.data(), envp.data());
         const int err = errno;
         [[maybe_unused]] auto n = ::write(fds[1], &err, sizeof err);
         ::_exit(127);

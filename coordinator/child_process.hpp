@@ -13,7 +13,8 @@ namespace granair::coordinator {
 class ChildProcess {
   public:
     // Starts argv[0] (a path) with argv. Throws core::Error naming the program if it cannot.
-    explicit ChildProcess(std::vector<std::string> argv);
+    // `env`: NAME=VALUE entries set on top of this process's environment.
+    explicit ChildProcess(std::vector<std::string> argv, std::vector<std::string> env = {});
     ~ChildProcess();
     ChildProcess(const ChildProcess&) = delete;
     ChildProcess& operator=(const ChildProcess&) = delete;

@@ -62,6 +62,7 @@ void Node::start_advance(std::int64_t target, std::int64_t substeps) {
     target_ = target;
     substeps_ = substeps;
     last_progress = Clock::now();
+    idle_in_advance.reset();
     particle_state.reset();
     fields.reset();
     fluid_forces.reset();

@@ -60,6 +60,9 @@ struct Node {
     // step), and whether it said busy.
     std::int64_t hb_tick = -1, hb_substep = -1, hb_total = 0;
     bool hb_busy = false;
+    // Inside an Advance: since when its heartbeats say it is idle and its command connection
+    // has been silent (the Advance or its Advanced was lost); unset while it works or sends.
+    std::optional<Clock::time_point> idle_in_advance;
 
     std::int64_t tick = 0;  // the tick it reached (its last Advanced)
     // Data received during the current Advance (reset when one is sent).

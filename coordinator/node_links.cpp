@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -14,8 +15,10 @@
 #include "common/core/check.hpp"
 #include "common/core/log.hpp"
 #include "common/messaging/shm_pool.hpp"
+#include "common/messaging/spawn_secret.hpp"
 #include "coordinator/fault.hpp"
 #include "coordinator/handshake.hpp"
+#include "coordinator/wire_guard.hpp"
 
 namespace granair::coordinator {
 namespace {
@@ -28,6 +31,22 @@ std::string host_name() {
     char buf[256] = {};
     ::gethostname(buf, sizeof buf - 1);
     return buf;
+}
+
+// A routing id as a log can show it: as is when printable, else in hex (ZeroMQ gives an
+// anonymous peer 5 binary bytes).
+std::string printable(const std::string& id) {
+    const bool text = !id.empty() && std::all_of(id.begin(), id.end(), [](unsigned char c) {
+        return c >= 0x20 && c < 0x7f;
+    });
+    if (text) return id.size() <= 64 ? id : id.substr(0, 64) + "...";
+    std::string hex = "0x";
+    for (std::size_t i = 0; i < std::min<std::size_t>(id.size(), 32); ++i) {
+        static const char* digits = "0123456789abcdef";
+        hex += digits[static_cast<unsigned char>(id[i]) >> 4];
+        hex += digits[static_cast<unsigned char>(id[i]) & 15];
+    }
+    return hex;
 }
 
 }  // namespace
@@ -50,8 +69,10 @@ void NodeLinks::open() {
         ipc_dir_ = dir;
         ep = "ipc://" + ipc_dir_ + "/coordinator.sock";
     }
+    messaging::SocketLimits limits;
+    limits.max_frame_bytes = max_frame_bytes(scene_);
     endpoint_ = std::make_unique<messaging::Endpoint>(
-        messaging::Endpoint::bind_router(context_, ep, "coordinator"));
+        messaging::Endpoint::bind_router(context_, ep, "coordinator", limits));
     endpoint_->set_run_id(run_id_);
     endpoint_->expect_run_id(run_id_);
     endpoint_->set_checksum_arrays(checksum_arrays(scene_.nodes.checksum_arrays, ep));
@@ -66,7 +87,12 @@ messaging::ChannelStats NodeLinks::stats() const {
 }
 
 pid_t NodeLinks::spawn(const std::vector<std::string>& argv) {
-    spawned_.push_back(std::make_unique<ChildProcess>(argv));
+    // Each child gets its own secret: the Hello that repeats it is that child's, whatever pid
+    // it claims.
+    std::string secret = make_spawn_secret();
+    spawned_.push_back(std::make_unique<ChildProcess>(
+        argv, std::vector<std::string>{std::string(messaging::kSpawnSecretVariable) + "=" + secret}));
+    secrets_[spawned_.back()->pid()] = std::move(secret);
     return spawned_.back()->pid();
 }
 
@@ -116,6 +142,23 @@ void NodeLinks::check_liveness() {
                                       seconds(now - n->last_heard), " s (nodes.heartbeat_timeout ",
                                       scene_.nodes.heartbeat_timeout, " s) at tick ", n->tick,
                                       ", while ", n->doing(), ": it is dead or frozen"));
+        // Idle by its heartbeats and silent on its command connection while the coordinator
+        // waits on it: the Advance never reached it, or its Advanced never came. Half the
+        // heartbeat timeout leaves room for a heartbeat sent before the Advance arrived, and
+        // for data still streaming in.
+        if (n->state() == NodeState::advancing && n->idle_in_advance &&
+            now - *n->idle_in_advance > silence / 2) {
+            // Its tick tells which was lost, unless the Advance does not move it (tick 0).
+            const char* lost = n->target() == n->tick    ? "the ADVANCE to it or its ADVANCED"
+                               : n->hb_tick >= n->target() ? "its ADVANCED"
+                                                           : "the ADVANCE to it";
+            fail(*n, core::detail::concat(
+                         n->label(), "'s heartbeats have said for ",
+                         seconds(now - *n->idle_in_advance), " s that it is idle at tick ",
+                         n->hb_tick, " while the coordinator waits for its ADVANCED to tick ",
+                         n->target(), ": ", lost, " was lost (nodes.heartbeat_timeout ",
+                         scene_.nodes.heartbeat_timeout, " s)"));
+        }
         if (n->busy() && now - n->last_progress > stall)
             fail(*n, core::detail::concat(
                          n->label(), " made no progress for ", seconds(now - n->last_progress),
@@ -141,6 +184,10 @@ namespace {
 void on_heartbeat(Node& n, const Message& m) {
     const auto hb = m.parse<v1::Heartbeat>();
     n.hb_busy = hb.busy();
+    if (n.state() != NodeState::advancing || hb.busy())
+        n.idle_in_advance.reset();
+    else if (!n.idle_in_advance)
+        n.idle_in_advance = Clock::now();
     n.hb_total = hb.substeps_total();
     if (hb.tick() != n.hb_tick || hb.substep() != n.hb_substep) {
         n.hb_tick = hb.tick();
@@ -169,7 +216,8 @@ Event NodeLinks::next_event(std::optional<Clock::time_point> deadline) {
         Node* n = by_identity(hb_peer ? r.peer.substr(0, r.peer.size() - suffix.size()) : r.peer);
         if (r.status == messaging::ReceiveStatus::malformed) {
             if (!n) {
-                core::log_warn("ignored a malformed message from an unknown peer: ", r.error);
+                strangers_.dropped("a malformed message from peer " + printable(r.peer) +
+                                   ", not a node of this run: " + r.error);
                 continue;
             }
             // It broke the protocol: it is not asked to shut down politely.
@@ -179,6 +227,7 @@ Event NodeLinks::next_event(std::optional<Clock::time_point> deadline) {
         if (n) {
             n->last_heard = Clock::now();
             ++n->messages_from;
+            if (!hb_peer) n->idle_in_advance.reset();  // it is sending
         }
         if (hb_peer) {
             if (n && r.message.type() == v1::HEARTBEAT) {
@@ -191,12 +240,12 @@ Event NodeLinks::next_event(std::optional<Clock::time_point> deadline) {
             continue;
         }
         if (r.message.type() == v1::HELLO) {
-            on_hello(r.peer, r.message);
+            if (!on_hello(r.peer, r.message)) continue;
             return {Event::Kind::hello, nullptr, {}};
         }
         if (!n) {
-            core::log_warn("ignored a ", type_name(r.message.type()), " from unknown peer '",
-                           r.peer, "'");
+            strangers_.dropped("a " + type_name(r.message.type()) + " from peer " +
+                               printable(r.peer) + ", not a node of this run");
             continue;
         }
         if (r.message.type() == v1::ERROR) {
@@ -208,8 +257,54 @@ Event NodeLinks::next_event(std::optional<Clock::time_point> deadline) {
     }
 }
 
-void NodeLinks::on_hello(const std::string& peer, const Message& m) {
-    const auto hello = m.parse<v1::Hello>();
+bool NodeLinks::on_hello(const std::string& peer, const Message& m) {
+    const std::string from = "a HELLO from peer " + printable(peer);
+    if (by_identity(peer)) {
+        Node& n = *by_identity(peer);
+        fail(n, n.label() + " said HELLO again at tick " + std::to_string(n.tick) + ", while " +
+                    n.doing());
+    }
+    v1::Hello hello;
+    try {
+        hello = m.parse<v1::Hello>();
+    } catch (const messaging::ProtocolError& e) {
+        strangers_.dropped(from + " whose payload does not parse");
+        return false;
+    }
+    const std::string claims = from + " (claiming node '" + hello.node_name() + "', pid " +
+                               std::to_string(hello.pid()) + ")";
+    // Hello is the first message: it has no arrays, and a segment it names is never mapped.
+    if (!m.arrays.empty()) {
+        strangers_.dropped(claims + " with array frames, which a HELLO never has");
+        return false;
+    }
+    // A spawned run admits only the processes it started, each by its own secret.
+    const bool spawning = scene_.nodes.launch == config::Launch::spawn;
+    ChildProcess* child = nullptr;
+    for (auto& c : spawned_) {
+        const auto it = secrets_.find(c->pid());
+        if (it != secrets_.end() && secrets_match(hello.spawn_secret(), it->second))
+            child = c.get();
+    }
+    if (spawning && !child) {
+        strangers_.dropped(claims + (hello.spawn_secret().empty() ? " without" : " with a wrong") +
+                           " secret: it is not a node this coordinator spawned");
+        v1::Reject rj;
+        rj.set_reason("not a node this coordinator spawned (no matching " +
+                      std::string(messaging::kSpawnSecretVariable) + ")");
+        endpoint_->send(v1::REJECT, rj, clock_tick_, {}, peer);
+        endpoint_->forget_peer(peer);
+        return false;
+    }
+    if (handshake_done_ && !spawning) {
+        // An external run cannot tell a late node from a stranger: neither may end the run.
+        strangers_.dropped(claims + ": the run has already started");
+        v1::Reject rj;
+        rj.set_reason("the run has already started");
+        endpoint_->send(v1::REJECT, rj, clock_tick_, {}, peer);
+        endpoint_->forget_peer(peer);
+        return false;
+    }
     std::map<v1::Role, std::string> joined;
     for (auto& n : nodes_)
         joined.emplace(n->role, n->name);
@@ -222,7 +317,7 @@ void NodeLinks::on_hello(const std::string& peer, const Message& m) {
         endpoint_->forget_peer(peer);
         core::log_warn("refused node '", hello.node_name(), "': ", a.reason);
         if (a.verdict == Admission::Verdict::refuse_and_end) throw RunError(a.reason);
-        return;
+        return true;
     }
     auto node = std::make_unique<Node>();
     node->role = hello.role();
@@ -231,19 +326,29 @@ void NodeLinks::on_hello(const std::string& peer, const Message& m) {
     node->pid = hello.pid();
     node->host = hello.host();
     node->software = hello.software();
-    for (auto& c : spawned_)
-        if (c->pid() == hello.pid() && !c->exited()) {
-            // Adopt the child: its exit is now this node's.
-            node->child = std::move(c);
-        }
-    std::erase_if(spawned_, [](const auto& c) { return !c; });
+    if (child) {
+        // Adopt the child: its exit is now this node's, and its pid is the one known for
+        // certain (the Hello's is only claimed).
+        if (hello.pid() != child->pid())
+            core::log_warn("node '", hello.node_name(), "' claims pid ", hello.pid(),
+                           "; it is the child with pid ", child->pid());
+        node->pid = child->pid();
+        secrets_.erase(child->pid());  // one Hello per secret
+        for (auto& c : spawned_)
+            if (c.get() == child) node->child = std::move(c);
+        std::erase_if(spawned_, [](const auto& c) { return !c; });
+    }
     node->last_heard = node->last_progress = Clock::now();
     ++node->messages_from;  // the Hello
     core::log_info(node->label(), " joined: ", node->software, " on ", node->host);
     Node& ref = *node;
     nodes_.push_back(std::move(node));
-    send(ref, v1::WELCOME,
-         welcome(scene_, run_id_, endpoint_->endpoint(), hello.host() == host_name()));
+    const auto w = welcome(scene_, run_id_, endpoint_->endpoint(), hello.host() == host_name());
+    // It may share its own segments only ("/granair-<pid>-<n>", shm_pool.hpp).
+    if (w.shared_memory())
+        endpoint_->allow_shared_memory(peer, "/granair-" + std::to_string(ref.pid) + "-");
+    send(ref, v1::WELCOME, w);
+    return true;
 }
 
 // The peer's connection is gone: if its process ended, say how (it is being reaped while its
@@ -305,12 +410,14 @@ void NodeLinks::shutdown(const std::string& reason, Clock::duration grace) {
 void NodeLinks::reap() {
     for (auto& n : nodes_) {
         if (n->child) n->child->wait_or_kill(n->counters ? 2000ms : 300ms);
-        // A node that did not end cleanly may have left shared-memory segments.
-        if (!n->counters && n->pid > 0 && (!n->child || n->child->exited()))
-            messaging::remove_segments_of(n->pid);
+        // A node that did not end cleanly may have left shared-memory segments. Only a child's
+        // pid is known for certain: an external node's Hello only claims one, which may be
+        // another process's, whose segments are not the coordinator's to remove.
+        if (!n->counters && n->child && n->child->exited()) messaging::remove_segments_of(n->pid);
     }
     for (auto& c : spawned_)
         c->wait_or_kill(500ms);
+    strangers_.flush();
     if (!ipc_dir_.empty()) {
         std::error_code ec;
         std::filesystem::remove_all(ipc_dir_, ec);

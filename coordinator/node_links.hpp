@@ -14,6 +14,7 @@
 // Faults end the run: they throw RunError naming the node, its pid, the tick and what it was
 // doing, after marking the node gone. A deadline that passes is not a fault of this layer: it
 // is an event, and the caller says what it means.
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -24,6 +25,7 @@
 #include "common/messaging/endpoint.hpp"
 #include "coordinator/child_process.hpp"
 #include "coordinator/node.hpp"
+#include "coordinator/wire_guard.hpp"
 
 namespace google::protobuf {
 class MessageLite;
@@ -99,11 +101,14 @@ class NodeLinks {
     void check_children();
     void check_liveness();
     void send_heartbeats();
-    void on_hello(const std::string& peer, const messaging::Message& m);
+    // Admits or refuses a Hello; false when it was dropped as a stranger's (logged, bounded).
+    bool on_hello(const std::string& peer, const messaging::Message& m);
     [[noreturn]] void disconnected(Node& n, const std::string& doing);
 
     const config::Scene& scene_;
     std::string run_id_;
+    std::map<pid_t, std::string> secrets_;  // of the spawned children not yet joined, by pid
+    StrangerLog strangers_;
     messaging::Context context_;
     std::unique_ptr<messaging::Endpoint> endpoint_;
     std::string ipc_dir_;

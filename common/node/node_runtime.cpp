@@ -10,6 +10,7 @@
 
 #include "common/core/log.hpp"
 #include "common/messaging/endpoint.hpp"
+#include "common/messaging/spawn_secret.hpp"
 #include "common/node/trace.hpp"
 
 namespace granair::node {
@@ -150,6 +151,7 @@ class Runner {
         hello.set_pid(::getpid());
         hello.set_host(host_name());
         hello.set_software(opt_.software);
+        hello.set_spawn_secret(messaging::take_spawn_secret());
         send(v1::HELLO, hello, {});
         const auto deadline = Clock::now() + std::chrono::duration<double>(opt_.wait_s);
         while (Clock::now() < deadline) {

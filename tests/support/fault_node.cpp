@@ -9,11 +9,16 @@
 //   --fault unexpected@T    ... with a READY
 //   --fault hang@T          stops making progress at tick T (heartbeats go on)
 //   --fault exit@T          exits with code 7 when asked to advance to tick T
+//   --fault duplicate@T     sends its Advanced to tick T twice, the same frames (sequence too)
+//   --fault drop-advance@T  ignores the Advance to tick T, as if it was lost on the way
+//   --fault drop-advanced@T advances to tick T but never sends its Advanced (lost on the way)
 //   --fault no-capabilities says Hello without capabilities
 //   --setup-seconds S       takes S seconds over its Setup, reporting its progress (heartbeats
 //                           busy, substep rising every 50 ms: a dem-node settling its powder)
 //   --fault setup-quiet     ... without reporting it (heartbeats idle, as an older node)
 //   --fault setup-hang      reports one step of its Setup, then none (heartbeats go on)
+//   --hello-delay S         waits S seconds before it says Hello
+//   --claim-pid P           says Hello with pid P instead of its own
 //   --protocol-major K      says Hello with protocol major version K
 //   --protocol-minor K      ... and minor version K (default: this build's, or 0 for another
 //                           major)
@@ -33,6 +38,7 @@
 
 #include "common/messaging/endpoint.hpp"
 #include "common/messaging/grid_spec.hpp"
+#include "common/messaging/spawn_secret.hpp"
 #include "granair/v1/exchange.pb.h"
 #include "granair/v1/session.pb.h"
 
@@ -47,6 +53,8 @@ struct Options {
     std::optional<std::uint32_t> minor;
     double wait_s = 20;
     double setup_s = 0;
+    double hello_delay_s = 0;
+    std::optional<long> claim_pid;
 };
 
 std::atomic<std::int64_t> g_tick{0}, g_substep{0}, g_total{0};
@@ -99,6 +107,8 @@ int main(int argc, char** argv) {
     app.add_option("--protocol-minor", o.minor);
     app.add_option("--wait", o.wait_s);
     app.add_option("--setup-seconds", o.setup_s);
+    app.add_option("--hello-delay", o.hello_delay_s);
+    app.add_option("--claim-pid", o.claim_pid);
     std::string trace;
     app.add_option("--trace", trace);  // accepted for command-line compatibility; unused
     bool quiet = false;
@@ -123,8 +133,9 @@ int main(int argc, char** argv) {
     hello.set_protocol_minor(o.minor                                ? *o.minor
                              : o.major == messaging::kProtocolMajor ? messaging::kProtocolMinor
                                                                     : 0);
-    hello.set_pid(::getpid());
+    hello.set_pid(o.claim_pid ? *o.claim_pid : ::getpid());
     hello.set_software("granair fault_node");
+    hello.set_spawn_secret(messaging::take_spawn_secret());
     // What it sends (see below); --fault no-capabilities declares nothing.
     if (kind != "no-capabilities") {
         auto* caps = hello.mutable_capabilities();
@@ -144,6 +155,7 @@ int main(int argc, char** argv) {
                 caps->add_models(m);
         }
     }
+    std::this_thread::sleep_for(std::chrono::duration<double>(o.hello_delay_s));
     ep.send(v1::HELLO, hello, 0);
 
     v1::Welcome welcome;
@@ -222,6 +234,7 @@ int main(int argc, char** argv) {
                 const std::int64_t target = a.target_tick();
                 const bool fault_now = target == at;
                 if (fault_now && kind == "exit") std::_Exit(7);  // abrupt, like a crash
+                if (fault_now && kind == "drop-advance") break;
                 g_busy = true;
                 g_substep = 0;
                 for (std::int64_t s = 0; s < a.substeps(); ++s) {
@@ -243,12 +256,15 @@ int main(int argc, char** argv) {
                     ep.send_raw({junk, junk});
                     break;
                 }
-                if (fault_now && (kind == "checksum" || kind == "truncated")) {
+                // An Advanced framed by hand, to damage or repeat its bytes.
+                auto raw_advanced = [&](bool bad_checksum) {
                     v1::Advanced done;
                     done.set_tick_reached(target);
-                    std::string body = done.SerializeAsString();
+                    done.set_substeps_done(a.substeps());
+                    const std::string body = done.SerializeAsString();
                     v1::Envelope env;
                     env.set_protocol_major(messaging::kProtocolMajor);
+                    env.set_protocol_minor(messaging::kProtocolMinor);
                     env.set_type(v1::ADVANCED);
                     env.set_sender(o.name);
                     env.set_run_id(welcome.run_id());
@@ -256,9 +272,13 @@ int main(int argc, char** argv) {
                     env.set_sequence(ep.stats().messages_sent + 1);
                     env.set_payload_length(body.size());
                     env.set_payload_checksum(messaging::checksum(body, {}) ^
-                                             (kind == "checksum" ? 1u : 0u));
-                    if (kind == "truncated") body.resize(body.size() / 2);
-                    ep.send_raw({env.SerializeAsString(), body});
+                                             (bad_checksum ? 1u : 0u));
+                    return std::vector<std::string>{env.SerializeAsString(), body};
+                };
+                if (fault_now && (kind == "checksum" || kind == "truncated")) {
+                    auto frames = raw_advanced(kind == "checksum");
+                    if (kind == "truncated") frames[1].resize(frames[1].size() / 2);
+                    ep.send_raw(frames);
                     break;
                 }
                 if (fault_now && kind == "unexpected") {
@@ -321,6 +341,13 @@ int main(int argc, char** argv) {
                 v1::Advanced done;
                 done.set_tick_reached(fault_now && kind == "wrong-tick" ? target + 1 : target);
                 done.set_substeps_done(a.substeps());
+                if (fault_now && kind == "drop-advanced") break;
+                if (fault_now && kind == "duplicate") {
+                    const auto frames = raw_advanced(false);
+                    ep.send_raw(frames);
+                    ep.send_raw(frames);
+                    break;
+                }
                 ep.send(v1::ADVANCED, done, tick);
                 break;
             }

@@ -1,0 +1,317 @@
+// The coordinator's socket against peers that are not its nodes, and against a node whose
+// messages are lost or repeated on the way (docs/protocol.md, "Security"; docs/architecture.md,
+// "Fault handling"). The strangers are ZeroMQ DEALERs of this test process, speaking to the
+// coordinator's real ROUTER; the nodes are fault_node processes.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <regex>
+#include <sstream>
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include "common/messaging/message.hpp"
+#include "granair/v1/envelope.pb.h"
+#include "granair/v1/session.pb.h"
+#include "tests/support/test_support.hpp"
+
+namespace granair::testing {
+namespace {
+
+// 64 particles in vacuum, a DEM node only, interval 10, 60 ticks; heartbeats every 0.1 s.
+std::string scene_text(const std::string& nodes = "") {
+    return R"(scene:
+  name: wire
+  duration: 0.0006
+dem:
+  dt: 1.0e-5
+  contact:
+    particle_particle: {stiffness: 1, restitution: 0.5, friction: 0.5}
+    particle_wall: {stiffness: 1, restitution: 0.5, friction: 0.5}
+  particles:
+    count: 64
+    radius: 1.0e-4
+    density: 2500
+    region: {min: [0, 0, 0.002], max: [0.002, 0.002, 0.004]}
+coupling:
+  interval: 10
+nodes: {heartbeat_interval: 0.1)" +
+           nodes + "}\n";
+}
+
+// A peer of the coordinator's ROUTER that is none of its nodes.
+class Stranger {
+  public:
+    Stranger(zmq::context_t& ctx, const std::string& endpoint)
+        : socket_(ctx, zmq::socket_type::dealer) {
+        socket_.set(zmq::sockopt::linger, 0);
+        socket_.connect(endpoint);
+    }
+    void send(const std::vector<std::string>& frames) {
+        for (std::size_t i = 0; i < frames.size(); ++i)
+            socket_.send(zmq::buffer(frames[i]), i + 1 < frames.size() ? zmq::send_flags::sndmore
+                                                                       : zmq::send_flags::none);
+    }
+    // The type of the next message it is sent, within `timeout` (UNSPECIFIED: none came).
+    v1::MessageType receive_type(std::chrono::milliseconds timeout, std::string* payload) {
+        zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+        if (zmq::poll(&item, 1, timeout) == 0) return v1::MESSAGE_TYPE_UNSPECIFIED;
+        std::vector<zmq::message_t> frames;
+        (void)zmq::recv_multipart(socket_, std::back_inserter(frames));
+        v1::Envelope env;
+        if (frames.size() < 2 || !env.ParseFromArray(frames[0].data(), int(frames[0].size())))
+            return v1::MESSAGE_TYPE_UNSPECIFIED;
+        *payload = frames[1].to_string();
+        return env.type();
+    }
+    zmq::socket_t& socket() { return socket_; }
+
+  private:
+    zmq::socket_t socket_;
+};
+
+// A Hello as a dem-node says it (without a secret), framed by hand; `edit` may change the
+// envelope before it is written. Its checksum covers `arrays` when any are declared.
+std::vector<std::string> hello_frames(const std::function<void(v1::Envelope&)>& edit = {},
+                                      std::uint32_t major = messaging::kProtocolMajor,
+                                      const std::string* payload = nullptr) {
+    v1::Hello h;
+    h.set_role(v1::ROLE_DEM);
+    h.set_node_name("dem");
+    h.set_protocol_major(major);
+    h.set_protocol_minor(messaging::kProtocolMinor);
+    for (const char* a : {"id", "position", "velocity", "angular_velocity", "radius"})
+        h.mutable_capabilities()->add_provides(a);
+    h.set_pid(::getpid());
+    const std::string body = payload ? *payload : h.SerializeAsString();
+    v1::Envelope env;
+    env.set_protocol_major(major);
+    env.set_protocol_minor(messaging::kProtocolMinor);
+    env.set_type(v1::HELLO);
+    env.set_sender("dem");
+    env.set_sequence(1);
+    env.set_payload_length(body.size());
+    env.set_payload_checksum(messaging::checksum(body, {}));
+    if (edit) edit(env);
+    std::vector<std::string> frames = {env.SerializeAsString(), body};
+    for (int i = 0; i < env.arrays_size(); ++i)
+        frames.emplace_back();  // shared arrays: empty frames
+    return frames;
+}
+
+// A shared array descriptor on a Hello: `count` float64 values in `segment` of `size` bytes
+// at `offset`, covered by the checksum (so that a receiver that maps it reads it).
+std::function<void(v1::Envelope&)> shared_array(std::string segment, std::uint64_t size,
+                                                std::uint64_t offset, std::uint64_t count) {
+    return [=](v1::Envelope& env) {
+        auto* d = env.add_arrays();
+        d->set_name("position");
+        d->set_dtype(v1::FLOAT64);
+        d->set_components(1);
+        d->set_count(count);
+        d->mutable_shared()->set_segment(segment);
+        d->mutable_shared()->set_size(size);
+        d->mutable_shared()->set_offset(offset);
+        env.set_arrays_checksummed(true);
+    };
+}
+
+// A POSIX shared-memory segment of this test, unlinked at the end unless already gone.
+class Segment {
+  public:
+    Segment(std::string name, std::size_t bytes) : name_(std::move(name)) {
+        const int fd = ::shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
+        EXPECT_GE(fd, 0) << name_;
+        EXPECT_EQ(::ftruncate(fd, static_cast<off_t>(bytes)), 0);
+        ::close(fd);
+    }
+    ~Segment() { ::shm_unlink(name_.c_str()); }
+    const std::string& name() const { return name_; }
+    bool exists() const {
+        const int fd = ::shm_open(name_.c_str(), O_RDONLY, 0);
+        if (fd >= 0) ::close(fd);
+        return fd >= 0;
+    }
+
+  private:
+    std::string name_;
+};
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+    std::size_t n = 0;
+    for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
+        ++n;
+    return n;
+}
+
+class WireTest : public ::testing::Test {
+  protected:
+    // Starts the coordinator on `scene` with fault_node as its DEM node (`node_args` added).
+    Process start(const std::string& scene, const std::string& node_args) {
+        return start_coordinator(dir_, write_scene(dir_, scene),
+                                 {"--dem-node", bin("fault_node") + " --role dem " + node_args});
+    }
+    std::string log() const { return read_file(dir_ / "coordinator.log"); }
+    // Waits until the coordinator's log shows `text`.
+    bool log_shows(const std::string& text, std::chrono::milliseconds timeout = 10s) const {
+        return wait_until([&] { return log().find(text) != std::string::npos; }, timeout);
+    }
+    // The endpoint the coordinator bound, from its log.
+    std::string endpoint() const {
+        std::smatch m;
+        const std::string l = log();
+        return std::regex_search(l, m, std::regex("coordinator at (\\S+)")) ? m[1].str() : "";
+    }
+
+    TempDir dir_;
+    zmq::context_t ctx_;
+};
+
+// A Hello whose arrays name shared memory (a segment smaller than claimed, an offset that
+// wraps around 2^64, another process's segment) is refused before anything is mapped: the run
+// it arrives in goes on and ends well. The fault_node's 3 s setup keeps the run open meanwhile.
+TEST_F(WireTest, HelloNamingSharedMemoryCannotCrashTheCoordinator) {
+    Segment small("/granair-wire-" + std::to_string(::getpid()) + "-small", 4096);
+    Segment theirs("/granair-" + std::to_string(::getpid()) + "-0", 1 << 20);
+    Process coord = start(scene_text(), "--setup-seconds 3");
+    ASSERT_TRUE(log_shows("node 'dem'")) << log();
+    Stranger s(ctx_, endpoint());
+    s.send(hello_frames(shared_array(small.name(), 1 << 20, 0, (1 << 20) / 8)));
+    s.send(hello_frames(shared_array(theirs.name(), 1 << 20, ~std::uint64_t{0} - 15, 6)));
+    s.send(hello_frames(shared_array(theirs.name(), 1 << 20, 0, 6)));
+    ASSERT_TRUE(wait_until([&] { return count_of(log(), "from peer 0x") >= 3; }, 10s)) << log();
+    const auto r = finish_run(coord, dir_, 30s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(count_of(r.log, "which is not one this peer may share (it may share none)"), 3u)
+        << r.log;
+    EXPECT_TRUE(theirs.exists());
+}
+
+// After the handshake, a Hello of another protocol major, one whose payload does not parse,
+// and one of the right role without the spawned node's secret are a stranger's: dropped and
+// logged, and the run goes on to its end (exit 0).
+TEST_F(WireTest, StrangersHelloAfterTheHandshakeDoesNotEndTheRun) {
+    Process coord = start(scene_text(), "--setup-seconds 3");
+    ASSERT_TRUE(log_shows("node 'dem'")) << log();
+    Stranger a(ctx_, endpoint()), b(ctx_, endpoint()), c(ctx_, endpoint());
+    const std::string junk = "\xff\xff\xff\xff not a protobuf";
+    a.send(hello_frames({}, 2));
+    b.send(hello_frames({}, messaging::kProtocolMajor, &junk));
+    c.send(hello_frames());
+    const auto r = finish_run(coord, dir_, 30s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(r.summary["status"], "done");
+    EXPECT_EQ(count_of(r.log, "without secret: it is not a node this coordinator spawned"), 2u)
+        << r.log;  // the Hellos of major 2 and of major 1
+    EXPECT_EQ(count_of(r.log, "whose payload does not parse"), 1u) << r.log;
+}
+
+// A stranger that says Hello before the spawned node (here 1.5 s late) gets a Reject, not the
+// Welcome; the spawned node still joins and the run ends well. tcp: the endpoint any local
+// process can reach.
+TEST_F(WireTest, StrangerCannotTakeTheSpawnedNodesPlace) {
+    Process coord = start(scene_text(), "--hello-delay 1.5");
+    ASSERT_TRUE(log_shows("coordinator at ")) << log();
+    Stranger s(ctx_, endpoint());
+    s.send(hello_frames());
+    std::string payload;
+    ASSERT_EQ(s.receive_type(10s, &payload), v1::REJECT) << log();
+    v1::Reject rj;
+    ASSERT_TRUE(rj.ParseFromString(payload));
+    EXPECT_NE(rj.reason().find("not a node this coordinator spawned"), std::string::npos)
+        << rj.reason();
+    const auto r = finish_run(coord, dir_, 30s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.log, m, std::regex("started dem node: .* \\(pid (\\d+)\\)")));
+    ASSERT_EQ(r.summary["nodes"].size(), 1u);
+    EXPECT_EQ(r.summary["nodes"][0]["pid"].get<long>(), std::stol(m[1].str()));
+}
+
+// 1000 messages of garbage give at most StrangerLog::kFirstLines lines, a notice, and one
+// summary line per 5 s (the run lasts about 3 s: at most one, plus the final one), which
+// counts all 1000.
+TEST_F(WireTest, GarbageFloodGivesABoundedNumberOfLogLines) {
+    Process coord = start(scene_text(), "--setup-seconds 3");
+    ASSERT_TRUE(log_shows("node 'dem'")) << log();
+    Stranger s(ctx_, endpoint());
+    for (int i = 0; i < 1000; ++i)
+        s.send({"garbage " + std::to_string(i), "more garbage"});
+    const auto r = finish_run(coord, dir_, 30s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_NE(r.log.find("(1000 in all)"), std::string::npos) << r.log;
+    EXPECT_LE(count_of(r.log, "ignored"), 5u + 1 + 2) << r.log;
+}
+
+// A frame larger than the scene's largest (64 particles: 64 x 3 x 8 bytes + 1 MiB) ends the
+// sender's connection before it is read: the stranger's socket sees it disconnected.
+TEST_F(WireTest, OversizedFrameEndsTheSendersConnection) {
+    Process coord = start(scene_text(), "--setup-seconds 3");
+    ASSERT_TRUE(log_shows("node 'dem'")) << log();
+    Stranger s(ctx_, endpoint());
+    zmq::socket_t events(ctx_, zmq::socket_type::pair);
+    ASSERT_EQ(zmq_socket_monitor(s.socket().handle(), "inproc://stranger-events",
+                                 ZMQ_EVENT_DISCONNECTED),
+              0);
+    events.connect("inproc://stranger-events");
+    s.send({std::string(4 << 20, 'x'), "x"});
+    zmq::pollitem_t item{events.handle(), 0, ZMQ_POLLIN, 0};
+    EXPECT_EQ(zmq::poll(&item, 1, std::chrono::milliseconds(10000)), 1)
+        << "the coordinator kept the connection";
+    const auto r = finish_run(coord, dir_, 30s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(r.log.find("4194304 bytes"), std::string::npos) << r.log;  // never read
+}
+
+// A node's claimed pid (here this test's) never leads the coordinator to remove that process's
+// segments: only its child's, whose pid it knows. The node exits abruptly at tick 20.
+TEST_F(WireTest, ClaimedPidNeverRemovesAnotherProcesssSegments) {
+    Segment mine("/granair-" + std::to_string(::getpid()) + "-77", 4096);
+    Process coord = start(scene_text(), "--fault exit@20 --claim-pid " + std::to_string(::getpid()));
+    const auto r = finish_run(coord, dir_, 30s);
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("exited with code 7"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("claims pid " + std::to_string(::getpid())), std::string::npos) << r.log;
+    EXPECT_TRUE(mine.exists());
+}
+
+// ------------------------------------------------ lost and repeated messages of a real node
+
+// heartbeat_timeout 1 s, progress_timeout 20 s: a loss must be named within the first.
+constexpr double kHeartbeatTimeout = 1.0;
+constexpr double kMargin = 3.0;  // process start and teardown on a loaded 2-core machine
+
+struct LossCase {
+    std::string name, fault, said;
+};
+
+void PrintTo(const LossCase& c, std::ostream* os) {
+    *os << "--fault " << c.fault;
+}
+
+class LostMessage : public WireTest, public ::testing::WithParamInterface<LossCase> {};
+
+TEST_P(LostMessage, IsReportedForWhatItIsWithinTheHeartbeatTimeout) {
+    const auto& c = GetParam();
+    std::ostringstream nodes;
+    nodes << ", heartbeat_timeout: " << kHeartbeatTimeout << ", progress_timeout: 20";
+    Process coord = start(scene_text(nodes.str()), "--fault " + c.fault);
+    const auto r = finish_run(coord, dir_, 40s);
+    ASSERT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find(c.said), std::string::npos) << r.log;
+    EXPECT_EQ(r.log.find("hung"), std::string::npos) << r.log;
+    EXPECT_LT(r.seconds, kHeartbeatTimeout + kMargin) << r.log;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Wire, LostMessage,
+    ::testing::Values(LossCase{"DuplicatedAdvanced", "duplicate@20",
+                               "(a duplicated message: number"},
+                      LossCase{"DroppedAdvance", "drop-advance@20", "the ADVANCE to it was lost"},
+                      LossCase{"DroppedAdvanced", "drop-advanced@20", "its ADVANCED was lost"}),
+    [](const auto& param_info) { return param_info.param.name; });
+
+}  // namespace
+}  // namespace granair::testing
