@@ -9,6 +9,7 @@
 #include "common/config/scene_loader.hpp"
 #include "common/core/log.hpp"
 #include "coordinator/session.hpp"
+#include "coordinator/wire_guard.hpp"
 
 namespace {
 std::string exe_dir() {
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     opt.dem_command = exe_dir() + "/dem-node";
     opt.cfd_command = exe_dir() + "/cfd-node";
     bool check_only = false, reference = false, quiet = false;
+    std::string make_keys;
     app.add_option("scene", scene_path, "the scene file (YAML), e.g. configs/die_filling.yaml");
     app.add_option("--set", overrides,
                    "override a scene key: --set dem.dt=1e-6 --set coupling.order=parallel "
@@ -58,6 +60,10 @@ int main(int argc, char** argv) {
     app.add_flag("--check", check_only, "validate the scene (and --set overrides) and exit");
     app.add_flag("--scene-reference", reference,
                  "print the scene reference (every key, unit, default, range) as Markdown");
+    app.add_option("--make-keys", make_keys,
+                   "write a CURVE key pair, NAME.key (the secret key, mode 0600) and NAME.pub, "
+                   "and exit: one for the coordinator (nodes.curve.secret_key) and one per node on "
+                   "another host (its --curve-key; its NAME.pub into nodes.curve.authorized_keys)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -70,6 +76,16 @@ int main(int argc, char** argv) {
         std::cout << config::scene_reference_markdown();
         return 0;
     }
+    if (!make_keys.empty()) {
+        try {
+            messaging::write_key_pair(make_keys, messaging::make_key_pair());
+        } catch (const core::Error& e) {
+            std::cerr << "coordinator: error: " << e.what() << "\n";
+            return coordinator::exit_bad_input;
+        }
+        std::cout << "wrote " << make_keys << ".key (secret) and " << make_keys << ".pub\n";
+        return 0;
+    }
     if (scene_path.empty()) {
         std::cerr << "coordinator: error: no scene file given (try configs/die_filling.yaml, "
                      "or --help)\n";
@@ -78,6 +94,7 @@ int main(int argc, char** argv) {
     config::Scene scene;
     try {
         scene = config::load_scene(scene_path, overrides);
+        if (!scene.nodes.curve_secret_key.empty()) (void)coordinator::load_curve_keys(scene.nodes);
     } catch (const core::InputError& e) {
         std::cerr << "coordinator: error: " << e.what() << "\n";
         return coordinator::exit_bad_input;

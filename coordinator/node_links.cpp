@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -14,6 +15,7 @@
 
 #include "common/core/check.hpp"
 #include "common/core/log.hpp"
+#include "common/messaging/curve.hpp"
 #include "common/messaging/shm_pool.hpp"
 #include "common/messaging/spawn_secret.hpp"
 #include "coordinator/fault.hpp"
@@ -69,10 +71,26 @@ void NodeLinks::open() {
         ipc_dir_ = dir;
         ep = "ipc://" + ipc_dir_ + "/coordinator.sock";
     }
-    messaging::SocketLimits limits;
-    limits.max_frame_bytes = max_frame_bytes(scene_);
+    messaging::SocketOptions options;
+    options.max_frame_bytes = max_frame_bytes(scene_);
+    if (!scene_.nodes.curve_secret_key.empty()) {
+        // Every connection is authenticated by its client key (the ZAP handler, bound before
+        // the socket) and encrypted.
+        const auto keys = load_curve_keys(scene_.nodes);
+        options.curve_secret_key = keys.server.secret_key;
+        zap_ = std::make_unique<messaging::ZapHandler>(
+            context_, keys.authorized, [](const std::string& what) {
+                static std::atomic<std::uint64_t> refused{0};
+                const auto n = ++refused;
+                // Bounded: the first few, then every 100th.
+                if (n <= StrangerLog::kFirstLines || n % 100 == 0)
+                    core::log_warn("refused ", what, " (", n, " refused so far)");
+            });
+        core::log_info("CURVE: ", keys.authorized.size(), " authorized node key(s) from ",
+                       scene_.nodes.curve_authorized_keys);
+    }
     endpoint_ = std::make_unique<messaging::Endpoint>(
-        messaging::Endpoint::bind_router(context_, ep, "coordinator", limits));
+        messaging::Endpoint::bind_router(context_, ep, "coordinator", options));
     endpoint_->set_run_id(run_id_);
     endpoint_->expect_run_id(run_id_);
     endpoint_->set_checksum_arrays(checksum_arrays(scene_.nodes.checksum_arrays, ep));

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "common/config/scene.hpp"
+#include "common/messaging/curve.hpp"
 #include "common/messaging/endpoint.hpp"
 #include "coordinator/child_process.hpp"
 #include "coordinator/node.hpp"
@@ -110,6 +111,7 @@ class NodeLinks {
     std::map<pid_t, std::string> secrets_;  // of the spawned children not yet joined, by pid
     StrangerLog strangers_;
     messaging::Context context_;
+    std::unique_ptr<messaging::ZapHandler> zap_;  // with nodes.curve; outlives endpoint_
     std::unique_ptr<messaging::Endpoint> endpoint_;
     std::string ipc_dir_;
     std::set<v1::Role> expected_;

@@ -39,6 +39,13 @@ std::int64_t max_frame_bytes(const config::Scene& scene) {
     return rows * 3 * 8 + (std::int64_t{1} << 20);
 }
 
+CurveKeys load_curve_keys(const config::Nodes& nodes) {
+    core::check(messaging::curve_available(), "nodes.curve: this libzmq has no CURVE (it was "
+                "built without libsodium)");
+    return {messaging::read_secret_key(nodes.curve_secret_key),
+            messaging::read_authorized_keys(nodes.curve_authorized_keys)};
+}
+
 void StrangerLog::dropped(const std::string& what) {
     ++total_;
     const auto now = std::chrono::steady_clock::now();

@@ -4,9 +4,11 @@
 // bounded log of what strangers sent.
 #include <chrono>
 #include <cstdint>
+#include <set>
 #include <string>
 
 #include "common/config/scene.hpp"
+#include "common/messaging/curve.hpp"
 
 namespace granair::coordinator {
 
@@ -21,6 +23,15 @@ bool secrets_match(const std::string& a, const std::string& b);
 // socket): the largest array (3 float64 components per particle or per gas cell) plus
 // 1 MiB for the envelope and payload frames, which are far smaller.
 std::int64_t max_frame_bytes(const config::Scene& scene);
+
+// The keys of nodes.curve: the coordinator's pair and the nodes' authorized public keys.
+// Throws core::InputError naming the file that is missing or holds no key, and core::Error if
+// this libzmq has no CURVE.
+struct CurveKeys {
+    messaging::KeyPair server;
+    std::set<std::string> authorized;
+};
+CurveKeys load_curve_keys(const config::Nodes& nodes);
 
 // Log lines about messages from peers that are not nodes of the run, bounded: the first
 // kFirstLines in full, then one line every kSummaryEvery with how many were dropped since.

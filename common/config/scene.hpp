@@ -167,6 +167,9 @@ struct Nodes {
     AutoSwitch checksum_arrays = AutoSwitch::automatic;
     // Large arrays through shared memory; automatic: for nodes on the coordinator's host.
     AutoSwitch shared_memory = AutoSwitch::automatic;
+    // nodes.curve (external nodes): the coordinator's secret key file and the nodes' authorized
+    // keys (file or directory), resolved against the scene file's directory; "": no CURVE.
+    std::string curve_secret_key, curve_authorized_keys;
 };
 
 struct Scene {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -252,6 +253,39 @@ Output build_output(const Document& document, const Values& values, std::int64_t
 
 // ---- nodes ---------------------------------------------------------------------------------
 
+// nodes.curve: both keys or neither, only for external nodes, and required where the endpoint
+// is reachable from other hosts (docs/protocol.md, "Security").
+void check_curve(const Document& document, const Values& values, Nodes& nodes) {
+    const std::string dir = std::filesystem::path(document.source()).parent_path().string();
+    auto resolved = [&](const std::string& key) {
+        std::filesystem::path p(values.text(key));
+        if (!p.empty() && p.is_relative() && !dir.empty()) p = std::filesystem::path(dir) / p;
+        return p.string();
+    };
+    nodes.curve_secret_key = resolved("nodes.curve.secret_key");
+    nodes.curve_authorized_keys = resolved("nodes.curve.authorized_keys");
+    const bool secret = !nodes.curve_secret_key.empty();
+    if (secret != !nodes.curve_authorized_keys.empty()) {
+        const std::string missing =
+            secret ? "nodes.curve.authorized_keys" : "nodes.curve.secret_key";
+        fail(document.place_of(secret ? "nodes.curve.secret_key" : "nodes.curve.authorized_keys"),
+             missing, "required with " + std::string(secret ? "nodes.curve.secret_key"
+                                                            : "nodes.curve.authorized_keys"));
+    }
+    if (secret && nodes.launch != Launch::external)
+        fail(document.place_of("nodes.curve.secret_key"), "nodes.curve.secret_key",
+             "only for nodes.launch: external (spawned nodes prove themselves by a secret of "
+             "their own)");
+    const std::string& ep = nodes.endpoint;
+    const bool loopback = ep.starts_with("ipc://") || ep.starts_with("tcp://127.") ||
+                          ep.starts_with("tcp://localhost:") || ep.starts_with("tcp://[::1]:");
+    if (nodes.launch == Launch::external && !secret && !loopback)
+        fail(document.place_of("nodes.endpoint"), "nodes.endpoint",
+             "'" + ep + "' may be reached from other hosts: it needs nodes.curve (secret_key "
+             "and authorized_keys; coordinator --make-keys NAME writes a key pair), or a "
+             "loopback or ipc:// endpoint");
+}
+
 Nodes build_nodes(const Document& document, const Values& values) {
     Nodes nodes;
     nodes.launch = values.choice<Launch>("nodes.launch");
@@ -271,6 +305,7 @@ Nodes build_nodes(const Document& document, const Values& values) {
         fail(place, "nodes.endpoint",
              "required when nodes.launch is 'external' (where the coordinator binds)");
     }
+    check_curve(document, values, nodes);
     if (!(nodes.heartbeat_timeout > nodes.heartbeat_interval)) {
         fail(document.place_of_pair("nodes.heartbeat_timeout", "nodes.heartbeat_interval"),
              "nodes.heartbeat_timeout",

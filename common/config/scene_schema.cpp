@@ -296,6 +296,14 @@ std::vector<KeySpec> make_listed_keys() {
          core::option_names<AutoSwitch>(),
          "Send large arrays (particle states) through shared memory instead of the socket. "
          "auto: for nodes on the coordinator's host."},
+        {"nodes.curve.secret_key",  T::string,  "",       "\"\"",          any(),                {},
+         "nodes.launch external: the coordinator's CURVE secret key file (coordinator "
+         "--make-keys NAME writes NAME.key and NAME.pub); its nodes connect with --curve-key and "
+         "--server-key NAME.pub, and every connection is authenticated and encrypted. Required "
+         "for a tcp endpoint that is not loopback; a path relative to the scene file."},
+        {"nodes.curve.authorized_keys", T::string, "",    "\"\"",          any(),                {},
+         "The public keys of the nodes that may join: a file (one key a line) or a directory "
+         "(its *.pub files); required with nodes.curve.secret_key."},
     };
     // clang-format on
 }

@@ -108,21 +108,26 @@ void Endpoint::close() {
 }
 
 namespace {
-void* make_socket(Context& context, int type) {
+void* make_socket(Context& context, int type, const SocketOptions& options) {
     void* s = zmq_socket(context.handle(), type);
     core::check(s != nullptr, "cannot create a ZeroMQ socket: ", zmq_strerror(zmq_errno()));
     // Linger bounds how long closing waits to deliver what is queued (a final Bye).
     ref(s).set(zmq::sockopt::linger, 2000);
+    ref(s).set(zmq::sockopt::maxmsgsize, options.max_frame_bytes);
 
     return s;
 }
 }  // namespace
 
 Endpoint Endpoint::bind_router(Context& context, const std::string& endpoint,
-                               std::string sender_name, const SocketLimits& limits) {
-    void* s = make_socket(context, ZMQ_ROUTER);
+                               std::string sender_name, const SocketOptions& options) {
+    void* s = make_socket(context, ZMQ_ROUTER, options);
     ref(s).set(zmq::sockopt::router_mandatory, 1);  // sending to a gone peer is an error
-    ref(s).set(zmq::sockopt::maxmsgsize, limits.max_frame_bytes);
+    if (!options.curve_secret_key.empty()) {
+        ref(s).set(zmq::sockopt::curve_server, 1);
+        ref(s).set(zmq::sockopt::curve_secretkey, options.curve_secret_key);
+        ref(s).set(zmq::sockopt::zap_domain, "granair");
+    }
     if (zmq_bind(s, endpoint.c_str()) != 0) {
         std::string why = zmq_strerror(zmq_errno());
         zmq_close(s);
@@ -133,8 +138,14 @@ Endpoint Endpoint::bind_router(Context& context, const std::string& endpoint,
 }
 
 Endpoint Endpoint::connect_dealer(Context& context, const std::string& endpoint,
-                                  const std::string& identity, std::string sender_name) {
-    void* s = make_socket(context, ZMQ_DEALER);
+                                  const std::string& identity, std::string sender_name,
+                                  const SocketOptions& options) {
+    void* s = make_socket(context, ZMQ_DEALER, options);
+    if (!options.curve_server_key.empty()) {
+        ref(s).set(zmq::sockopt::curve_serverkey, options.curve_server_key);
+        ref(s).set(zmq::sockopt::curve_publickey, options.curve_public_key);
+        ref(s).set(zmq::sockopt::curve_secretkey, options.curve_secret_key);
+    }
     ref(s).set(zmq::sockopt::routing_id, identity);
     if (zmq_connect(s, endpoint.c_str()) != 0) {
         std::string why = zmq_strerror(zmq_errno());

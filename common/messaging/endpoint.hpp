@@ -54,11 +54,15 @@ void keep_large_buffers();
 inline constexpr std::string_view kHeartbeatSuffix = ".hb";
 
 // Options of a socket that guard it against a hostile peer.
-struct SocketLimits {
+struct SocketOptions {
     // Every inbound frame at most this many bytes (ZMQ_MAXMSGSIZE): ZeroMQ drops the
     // connection of a peer that announces a larger one, before reading it into memory.
     // -1: no limit.
     std::int64_t max_frame_bytes = -1;
+    // CURVE (curve.hpp), Z85 keys; empty: none. A ROUTER with curve_secret_key is a CURVE
+    // server (its clients are checked by a ZapHandler); a DEALER with curve_server_key is a
+    // client with the pair curve_public_key / curve_secret_key.
+    std::string curve_secret_key, curve_public_key, curve_server_key;
 };
 
 // One ZeroMQ context per process.
@@ -79,13 +83,14 @@ class Endpoint {
   public:
     // Binds a ROUTER at `endpoint` ("ipc:///tmp/x/c.sock", "tcp://127.0.0.1:*" for an
     // ephemeral port). Throws core::Error naming the endpoint if it cannot bind.
-    // `limits` are set before binding, as ZeroMQ copies a listener's options when it binds.
+    // `options` are set before binding, as ZeroMQ copies a listener's options when it binds.
     static Endpoint bind_router(Context& context, const std::string& endpoint,
-                                std::string sender_name, const SocketLimits& limits = {});
+                                std::string sender_name, const SocketOptions& options = {});
     // Connects a DEALER with routing id `identity`. ZeroMQ reconnects by itself, so the
     // peer may bind before or after.
     static Endpoint connect_dealer(Context& context, const std::string& endpoint,
-                                   const std::string& identity, std::string sender_name);
+                                   const std::string& identity, std::string sender_name,
+                                   const SocketOptions& options = {});
 
     Endpoint(Endpoint&&) noexcept;
     Endpoint& operator=(Endpoint&&) noexcept;

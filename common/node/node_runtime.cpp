@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/core/log.hpp"
+#include "common/messaging/curve.hpp"
 #include "common/messaging/endpoint.hpp"
 #include "common/messaging/spawn_secret.hpp"
 #include "common/node/trace.hpp"
@@ -30,6 +31,19 @@ std::string host_name() {
     return buf;
 }
 
+// Both connections' options: CURVE when the node was given keys.
+messaging::SocketOptions socket_options(const NodeOptions& opt) {
+    messaging::SocketOptions o;
+    if (opt.curve_key.empty() && opt.server_key.empty()) return o;
+    core::check(!opt.curve_key.empty() && !opt.server_key.empty(),
+                "--curve-key and --server-key go together");
+    const auto keys = messaging::read_secret_key(opt.curve_key);
+    o.curve_secret_key = keys.secret_key;
+    o.curve_public_key = keys.public_key;
+    o.curve_server_key = messaging::read_public_key(opt.server_key);
+    return o;
+}
+
 // The heartbeat connection: sends the node's progress every interval and watches that the
 // coordinator is still there (it sends heartbeats too). Owns its own socket and thread.
 class HeartbeatThread {
@@ -38,7 +52,8 @@ class HeartbeatThread {
                     const std::string& run_id, const v1::Welcome& welcome, Progress& progress)
         : progress_(progress) {
         endpoint_ = std::make_unique<messaging::Endpoint>(messaging::Endpoint::connect_dealer(
-            ctx, opt.endpoint, identity + std::string(messaging::kHeartbeatSuffix), opt.name));
+            ctx, opt.endpoint, identity + std::string(messaging::kHeartbeatSuffix), opt.name,
+            socket_options(opt)));
         endpoint_->set_run_id(run_id);
         interval_ = std::chrono::duration<double>(welcome.heartbeat_interval_s());
         timeout_ = std::chrono::duration<double>(welcome.coordinator_timeout_s());
@@ -95,7 +110,8 @@ class Runner {
             trace_->header(::getpid());
         }
         endpoint_ = std::make_unique<messaging::Endpoint>(
-            messaging::Endpoint::connect_dealer(ctx_, opt_.endpoint, identity_, opt_.name));
+            messaging::Endpoint::connect_dealer(ctx_, opt_.endpoint, identity_, opt_.name,
+                                                socket_options(opt_)));
         int code = handshake();
         if (code != exit_ok) return code;
         heartbeat_ =
@@ -321,6 +337,13 @@ int node_main(int argc, char** argv, const std::string& program, const std::stri
                    "seconds to wait for the coordinator to answer the handshake")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
+    app.add_option("--curve-key", opt.curve_key,
+                   "this node's CURVE secret key file (coordinator --make-keys NAME writes "
+                   "NAME.key), for a coordinator with nodes.curve")
+        ->check(CLI::ExistingFile);
+    app.add_option("--server-key", opt.server_key,
+                   "the coordinator's CURVE public key file (its NAME.pub)")
+        ->check(CLI::ExistingFile);
     bool quiet = false;
     app.add_flag("--quiet", quiet, "log only warnings and errors");
     try {

@@ -18,6 +18,9 @@ struct NodeOptions {
     std::string trace_path;  // "" = no trace
     double wait_s = 60;      // how long to wait for the coordinator's Welcome
     std::string software;    // "granair dem-node 0.1.0"
+    // CURVE (--curve-key, --server-key): this node's secret key file and the coordinator's
+    // public key file; "": a plain connection.
+    std::string curve_key, server_key;
 };
 
 // Exit codes of a node process.

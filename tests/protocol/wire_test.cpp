@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <regex>
@@ -275,6 +276,97 @@ TEST_F(WireTest, ClaimedPidNeverRemovesAnotherProcesssSegments) {
     EXPECT_NE(r.log.find("exited with code 7"), std::string::npos) << r.log;
     EXPECT_NE(r.log.find("claims pid " + std::to_string(::getpid())), std::string::npos) << r.log;
     EXPECT_TRUE(mine.exists());
+}
+
+// ------------------------------------------------ CURVE: nodes on other hosts
+
+// Key pairs written by `coordinator --make-keys`, and the scene of an external run that admits
+// the key "dem" only.
+class CurveTest : public WireTest {
+  protected:
+    void SetUp() override {
+        for (const char* name : {"coordinator", "dem", "intruder"}) {
+            Process p({bin("coordinator"), "--make-keys", dir_ / name}, dir_ / "keys.log");
+            ASSERT_EQ(p.wait(10s), 0) << p.log();
+        }
+    }
+    std::string scene(const std::string& endpoint) {
+        return scene_text(", launch: external, endpoint: '" + endpoint +
+                          "', handshake_timeout: 20, curve: {secret_key: coordinator.key, "
+                          "authorized_keys: dem.pub}");
+    }
+    // A dem-node connecting to `endpoint` with the key pair `key` (prefix: a command that
+    // runs it elsewhere, e.g. in another network namespace).
+    Process dem_node(const std::string& endpoint, const std::string& key,
+                     std::vector<std::string> prefix = {}) {
+        prefix.insert(prefix.end(), {bin("dem-node"), "--connect", endpoint, "--curve-key",
+                                     dir_ / (key + ".key"), "--server-key", dir_ / "coordinator.pub",
+                                     "--wait", "3"});
+        return Process(prefix, dir_ / (key + ".log"));
+    }
+};
+
+TEST_F(CurveTest, MakeKeysWritesASecretOnlyItsOwnerCanRead) {
+    struct stat st {};
+    ASSERT_EQ(::stat((dir_ / "dem.key").c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0600u);
+    // One Z85 key of 32 bytes: 40 characters and a newline.
+    EXPECT_EQ(read_file(dir_ / "dem.key").size(), 41u);
+    EXPECT_EQ(read_file(dir_ / "dem.pub").size(), 41u);
+    EXPECT_NE(read_file(dir_ / "dem.pub"), read_file(dir_ / "intruder.pub"));
+    Process again({bin("coordinator"), "--make-keys", dir_ / "dem"}, dir_ / "again.log");
+    EXPECT_EQ(again.wait(10s), 2);  // never overwrites a key
+    EXPECT_NE(again.log().find("File exists"), std::string::npos) << again.log();
+}
+
+// Bad input before any node starts (exit 2, naming the key): an endpoint other hosts can reach
+// without nodes.curve, half of nodes.curve, or a key file that holds no key.
+TEST_F(CurveTest, SceneWithoutTheKeysItNeedsIsBadInput) {
+    write_file(dir_ / "bad.pub", "not a key\n");
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {", launch: external, endpoint: 'tcp://0.0.0.0:5555'",
+         "nodes.endpoint: 'tcp://0.0.0.0:5555' may be reached from other hosts: it needs "
+         "nodes.curve"},
+        {", launch: external, endpoint: 'tcp://0.0.0.0:5555', curve: {secret_key: "
+         "coordinator.key}",
+         "nodes.curve.authorized_keys: required with nodes.curve.secret_key"},
+        {", launch: external, endpoint: 'tcp://0.0.0.0:5555', curve: {secret_key: "
+         "coordinator.key, authorized_keys: bad.pub}",
+         "bad.pub:1: 'not' is not a CURVE key"},
+    };
+    for (const auto& [nodes, said] : cases) {
+        Process p({bin("coordinator"), write_scene(dir_, scene_text(nodes)), "--check"},
+                  dir_ / "check.log");
+        const auto code = p.wait(10s);
+        EXPECT_EQ(code, 2) << nodes << "\n" << p.log();
+        EXPECT_NE(p.log().find(said), std::string::npos) << said << " in\n" << p.log();
+    }
+}
+
+// With nodes.curve, a plain ZeroMQ peer and a CURVE peer whose key is not authorized cannot
+// join: the Hello of the first (another major, which would end the run if it were read) never
+// reaches the coordinator; the second's connection is refused and logged. The node with the
+// authorized key joins and the run ends well.
+TEST_F(CurveTest, OnlyAnAuthorizedKeyJoins) {
+    Process coord = start_coordinator(dir_, write_scene(dir_, scene("tcp://127.0.0.1:*")));
+    ASSERT_TRUE(log_shows("coordinator at ")) << log();
+    const std::string ep = endpoint();
+    Stranger plain(ctx_, ep);
+    plain.send(hello_frames({}, 2));
+    Process intruder = dem_node(ep, "intruder");
+    ASSERT_TRUE(log_shows("with CURVE key " + read_file(dir_ / "intruder.pub").substr(0, 40) +
+                          ": key not authorized"))
+        << log();
+    EXPECT_EQ(intruder.wait(20s), 4) << intruder.log();  // never welcomed
+    Process dem = dem_node(ep, "dem");
+    const auto r = finish_run(coord, dir_, 60s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(dem.wait(10s), 0) << dem.log();
+    ASSERT_EQ(r.summary["nodes"].size(), 1u);
+    EXPECT_EQ(r.summary["nodes"][0]["pid"].get<long>(), dem.pid());
+    EXPECT_EQ(r.log.find("speaks protocol 2"), std::string::npos) << r.log;
+    std::string payload;
+    EXPECT_EQ(plain.receive_type(100ms, &payload), v1::MESSAGE_TYPE_UNSPECIFIED);
 }
 
 // ------------------------------------------------ lost and repeated messages of a real node
