@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <regex>
 #include <sstream>
 #include <zmq.hpp>
@@ -367,6 +368,67 @@ TEST_F(CurveTest, OnlyAnAuthorizedKeyJoins) {
     EXPECT_EQ(r.log.find("speaks protocol 2"), std::string::npos) << r.log;
     std::string payload;
     EXPECT_EQ(plain.receive_type(100ms, &payload), v1::MESSAGE_TYPE_UNSPECIFIED);
+}
+
+// A second network namespace joined to this one by a veth pair: "another host" at `peer`,
+// reaching this one at `local`. Needs root (CAP_NET_ADMIN) and iproute2; ok() says whether it
+// could be made.
+class OtherHost {
+  public:
+    OtherHost() : name_("gw" + std::to_string(::getpid() % 100000)) {
+        const std::string net = "10.213." + std::to_string(::getpid() % 250) + ".";
+        local = net + "1";
+        peer = net + "2";
+        const std::string a = name_ + "a", b = name_ + "b", in = "ip netns exec " + name_ + " ";
+        ok_ = run("ip netns add " + name_) &&
+              run("ip link add " + a + " type veth peer name " + b) &&
+              run("ip link set " + b + " netns " + name_) &&
+              run("ip addr add " + local + "/24 dev " + a) && run("ip link set " + a + " up") &&
+              run(in + "ip addr add " + peer + "/24 dev " + b) &&
+              run(in + "ip link set " + b + " up") && run(in + "ip link set lo up");
+    }
+    ~OtherHost() { run("ip netns del " + name_); }  // the veth pair goes with it
+    bool ok() const { return ok_; }
+    // The prefix that runs a command there.
+    std::vector<std::string> exec() const { return {"/usr/sbin/ip", "netns", "exec", name_}; }
+    std::string local, peer;
+
+  private:
+    static bool run(const std::string& command) {
+        return std::system((command + " >/dev/null 2>&1").c_str()) == 0;
+    }
+    std::string name_;
+    bool ok_ = false;
+};
+
+// As OnlyAnAuthorizedKeyJoins, from another network namespace over a veth pair (a network the
+// coordinator's endpoint is bound to, not loopback): a node without the key (fault_node, plain,
+// saying Hello with protocol major 2) is never welcomed, nor is one with an unauthorized key,
+// whose attempt is logged with its address; the authorized node joins and the run ends well.
+TEST_F(CurveTest, OnlyAnAuthorizedKeyJoinsFromAnotherNetworkNamespace) {
+    OtherHost other;
+    if (!other.ok())
+        GTEST_SKIP() << "cannot create a network namespace with a veth pair (needs root and "
+                        "iproute2); the loopback test OnlyAnAuthorizedKeyJoins covers CURVE";
+    Process coord = start_coordinator(dir_, write_scene(dir_, scene("tcp://" + other.local + ":*")));
+    ASSERT_TRUE(log_shows("coordinator at ")) << log();
+    const std::string ep = endpoint();
+    auto plain_argv = other.exec();
+    plain_argv.insert(plain_argv.end(), {bin("fault_node"), "--connect", ep, "--role", "dem",
+                                         "--protocol-major", "2", "--wait", "3"});
+    Process plain(plain_argv, dir_ / "plain.log");
+    Process intruder = dem_node(ep, "intruder", other.exec());
+    ASSERT_TRUE(log_shows("a connection from " + other.peer + " with CURVE key " +
+                          read_file(dir_ / "intruder.pub").substr(0, 40) + ": key not authorized"))
+        << log();
+    EXPECT_EQ(plain.wait(20s), 4) << plain.log();     // no Welcome, nor a Reject
+    EXPECT_EQ(intruder.wait(20s), 4) << intruder.log();
+    Process dem = dem_node(ep, "dem", other.exec());
+    const auto r = finish_run(coord, dir_, 60s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(dem.wait(10s), 0) << dem.log();
+    ASSERT_EQ(r.summary["nodes"].size(), 1u);
+    EXPECT_EQ(r.log.find("speaks protocol 2"), std::string::npos) << r.log;
 }
 
 // ------------------------------------------------ lost and repeated messages of a real node
