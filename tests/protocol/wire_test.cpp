@@ -259,9 +259,12 @@ TEST_F(WireTest, OversizedFrameEndsTheSendersConnection) {
               0);
     events.connect("inproc://stranger-events");
     s.send({std::string(4 << 20, 'x'), "x"});
+    // Within 1.5 s, while the run is still in its 3 s setup: the coordinator itself ending
+    // would close the connection too, but later.
     zmq::pollitem_t item{events.handle(), 0, ZMQ_POLLIN, 0};
-    EXPECT_EQ(zmq::poll(&item, 1, std::chrono::milliseconds(10000)), 1)
+    EXPECT_EQ(zmq::poll(&item, 1, std::chrono::milliseconds(1500)), 1)
         << "the coordinator kept the connection";
+    EXPECT_TRUE(coord.running());
     const auto r = finish_run(coord, dir_, 30s);
     ASSERT_EQ(r.code, 0) << r.log;
     EXPECT_EQ(r.log.find("4194304 bytes"), std::string::npos) << r.log;  // never read
