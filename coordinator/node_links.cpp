@@ -109,7 +109,8 @@ pid_t NodeLinks::spawn(const std::vector<std::string>& argv) {
     // it claims.
     std::string secret = make_spawn_secret();
     spawned_.push_back(std::make_unique<ChildProcess>(
-        argv, std::vector<std::string>{std::string(messaging::kSpawnSecretVariable) + "=" + secret}));
+        argv,
+        std::vector<std::string>{std::string(messaging::kSpawnSecretVariable) + "=" + secret}));
     secrets_[spawned_.back()->pid()] = std::move(secret);
     return spawned_.back()->pid();
 }
@@ -167,7 +168,7 @@ void NodeLinks::check_liveness() {
         if (n->state() == NodeState::advancing && n->idle_in_advance &&
             now - *n->idle_in_advance > silence / 2) {
             // Its tick tells which was lost, unless the Advance does not move it (tick 0).
-            const char* lost = n->target() == n->tick    ? "the ADVANCE to it or its ADVANCED"
+            const char* lost = n->target() == n->tick      ? "the ADVANCE to it or its ADVANCED"
                                : n->hb_tick >= n->target() ? "its ADVANCED"
                                                            : "the ADVANCE to it";
             fail(*n, core::detail::concat(

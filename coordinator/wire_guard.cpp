@@ -40,7 +40,8 @@ std::int64_t max_frame_bytes(const config::Scene& scene) {
 }
 
 CurveKeys load_curve_keys(const config::Nodes& nodes) {
-    core::check(messaging::curve_available(), "nodes.curve: this libzmq has no CURVE (it was "
+    core::check(messaging::curve_available(),
+                "nodes.curve: this libzmq has no CURVE (it was "
                 "built without libsodium)");
     return {messaging::read_secret_key(nodes.curve_secret_key),
             messaging::read_authorized_keys(nodes.curve_authorized_keys)};
@@ -52,9 +53,10 @@ void StrangerLog::dropped(const std::string& what) {
     if (total_ <= kFirstLines) {
         core::log_warn("ignored ", what);
         if (total_ == kFirstLines) {
-            core::log_warn("further messages from peers that are not nodes of this run are "
-                           "counted, and reported every ",
-                           kSummaryEvery.count(), " s");
+            core::log_warn(
+                "further messages from peers that are not nodes of this run are "
+                "counted, and reported every ",
+                kSummaryEvery.count(), " s");
             next_summary_ = now + kSummaryEvery;
         }
         return;
@@ -65,8 +67,10 @@ void StrangerLog::dropped(const std::string& what) {
 
 void StrangerLog::flush() {
     if (unreported_ == 0) return;
-    core::log_warn("ignored ", unreported_, " more message(s) from peers that are not nodes of "
-                   "this run (", total_, " in all); the last: see above");
+    core::log_warn("ignored ", unreported_,
+                   " more message(s) from peers that are not nodes of "
+                   "this run (",
+                   total_, " in all); the last: see above");
     unreported_ = 0;
     next_summary_ = std::chrono::steady_clock::now() + kSummaryEvery;
 }

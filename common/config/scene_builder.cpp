@@ -269,8 +269,9 @@ void check_curve(const Document& document, const Values& values, Nodes& nodes) {
         const std::string missing =
             secret ? "nodes.curve.authorized_keys" : "nodes.curve.secret_key";
         fail(document.place_of(secret ? "nodes.curve.secret_key" : "nodes.curve.authorized_keys"),
-             missing, "required with " + std::string(secret ? "nodes.curve.secret_key"
-                                                            : "nodes.curve.authorized_keys"));
+             missing,
+             "required with " +
+                 std::string(secret ? "nodes.curve.secret_key" : "nodes.curve.authorized_keys"));
     }
     if (secret && nodes.launch != Launch::external)
         fail(document.place_of("nodes.curve.secret_key"), "nodes.curve.secret_key",
@@ -281,9 +282,10 @@ void check_curve(const Document& document, const Values& values, Nodes& nodes) {
                           ep.starts_with("tcp://localhost:") || ep.starts_with("tcp://[::1]:");
     if (nodes.launch == Launch::external && !secret && !loopback)
         fail(document.place_of("nodes.endpoint"), "nodes.endpoint",
-             "'" + ep + "' may be reached from other hosts: it needs nodes.curve (secret_key "
-             "and authorized_keys; coordinator --make-keys NAME writes a key pair), or a "
-             "loopback or ipc:// endpoint");
+             "'" + ep +
+                 "' may be reached from other hosts: it needs nodes.curve (secret_key "
+                 "and authorized_keys; coordinator --make-keys NAME writes a key pair), or a "
+                 "loopback or ipc:// endpoint");
 }
 
 Nodes build_nodes(const Document& document, const Values& values) {

@@ -52,8 +52,8 @@ std::vector<std::string> keys_in(const std::string& path) {
 std::string one_key(const std::string& path) {
     const auto keys = keys_in(path);
     if (keys.size() != 1)
-        throw core::InputError(core::detail::concat("the key file '", path, "' holds ",
-                                                    keys.size(), " keys, expected one"));
+        throw core::InputError(core::detail::concat("the key file '", path, "' holds ", keys.size(),
+                                                    " keys, expected one"));
     return keys.front();
 }
 
@@ -76,8 +76,7 @@ bool curve_available() {
 KeyPair make_key_pair() {
     core::check(curve_available(), "this libzmq has no CURVE (it was built without libsodium)");
     char pub[kZ85KeyLength + 1] = {}, sec[kZ85KeyLength + 1] = {};
-    core::check(zmq_curve_keypair(pub, sec) == 0, "zmq_curve_keypair: ",
-                zmq_strerror(zmq_errno()));
+    core::check(zmq_curve_keypair(pub, sec) == 0, "zmq_curve_keypair: ", zmq_strerror(zmq_errno()));
     return {pub, sec};
 }
 
@@ -170,8 +169,12 @@ void ZapHandler::loop(void* s) {
         }
         std::vector<zmq::const_buffer> reply = {
             zmq::str_buffer("1.0"),
-            zmq::buffer(req.size() > 1 ? req[1].data() : nullptr, req.size() > 1 ? req[1].size() : 0),
-            zmq::buffer(status), zmq::buffer(text), zmq::buffer(key), zmq::const_buffer()};
+            zmq::buffer(req.size() > 1 ? req[1].data() : nullptr,
+                        req.size() > 1 ? req[1].size() : 0),
+            zmq::buffer(status),
+            zmq::buffer(text),
+            zmq::buffer(key),
+            zmq::const_buffer()};
         (void)zmq::send_multipart(sock, reply);
     }
     zmq_close(s);

@@ -368,16 +368,17 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
         // count x components x size without overflow: a descriptor whose product wraps
         // around would otherwise pass for a short (or empty) frame.
         std::uint64_t want = 0;
-        const bool wraps = __builtin_mul_overflow(d.count(), std::uint64_t{d.components()}, &want) ||
-                           __builtin_mul_overflow(want, std::uint64_t{esize}, &want);
+        const bool wraps =
+            __builtin_mul_overflow(d.count(), std::uint64_t{d.components()}, &want) ||
+            __builtin_mul_overflow(want, std::uint64_t{esize}, &want);
         if (wraps)
             return malformed(core::detail::concat(what, ": array '", d.name(), "' declares ",
                                                   d.count(), " x ", d.components(),
                                                   " elements, more bytes than can be addressed"));
         if (d.has_shared()) {
             const auto& sh = d.shared();
-            if (router_ && (prefix == shm_prefixes_.end() ||
-                            !sh.segment().starts_with(prefix->second)))
+            if (router_ &&
+                (prefix == shm_prefixes_.end() || !sh.segment().starts_with(prefix->second)))
                 return malformed(core::detail::concat(
                     what, ": shared array '", d.name(), "' names segment '", sh.segment(),
                     "', which is not one this peer may share (",
@@ -420,15 +421,13 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
                                               " fails its checksum (corrupted bytes)"));
     auto& last = received_seq_[r.peer];
     if (env.sequence() <= last)
-        return malformed(core::detail::concat(what, " has sequence number ", env.sequence(),
-                                              ", expected ", last + 1,
-                                              " (a duplicated message: number ", env.sequence(),
-                                              " was already received)"));
+        return malformed(core::detail::concat(
+            what, " has sequence number ", env.sequence(), ", expected ", last + 1,
+            " (a duplicated message: number ", env.sequence(), " was already received)"));
     if (env.sequence() != last + 1)
         return malformed(core::detail::concat(what, " has sequence number ", env.sequence(),
                                               ", expected ", last + 1, " (",
-                                              env.sequence() - last - 1,
-                                              " message(s) were lost)"));
+                                              env.sequence() - last - 1, " message(s) were lost)"));
     last = env.sequence();
     stats_.serialization_s += seconds_since(t1);
     r.status = ReceiveStatus::message;

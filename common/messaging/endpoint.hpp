@@ -143,7 +143,6 @@ class Endpoint {
         shm_prefixes_[peer] = std::move(prefix);
     }
 
-
   private:
     Endpoint(void* socket, bool router, std::string endpoint, std::string sender);
     void close();

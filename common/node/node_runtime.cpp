@@ -109,9 +109,8 @@ class Runner {
             trace_ = std::make_unique<Trace>(opt_.trace_path, opt_.name);
             trace_->header(::getpid());
         }
-        endpoint_ = std::make_unique<messaging::Endpoint>(
-            messaging::Endpoint::connect_dealer(ctx_, opt_.endpoint, identity_, opt_.name,
-                                                socket_options(opt_)));
+        endpoint_ = std::make_unique<messaging::Endpoint>(messaging::Endpoint::connect_dealer(
+            ctx_, opt_.endpoint, identity_, opt_.name, socket_options(opt_)));
         int code = handshake();
         if (code != exit_ok) return code;
         heartbeat_ =

@@ -2,9 +2,7 @@
 // messages are lost or repeated on the way (docs/protocol.md, "Security"; docs/architecture.md,
 // "Fault handling"). The strangers are ZeroMQ DEALERs of this test process, speaking to the
 // coordinator's real ROUTER; the nodes are fault_node processes.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -53,8 +51,8 @@ class Stranger {
     }
     void send(const std::vector<std::string>& frames) {
         for (std::size_t i = 0; i < frames.size(); ++i)
-            socket_.send(zmq::buffer(frames[i]), i + 1 < frames.size() ? zmq::send_flags::sndmore
-                                                                       : zmq::send_flags::none);
+            socket_.send(zmq::buffer(frames[i]),
+                         i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
     }
     // The type of the next message it is sent, within `timeout` (UNSPECIFIED: none came).
     v1::MessageType receive_type(std::chrono::milliseconds timeout, std::string* payload) {
@@ -120,27 +118,6 @@ std::function<void(v1::Envelope&)> shared_array(std::string segment, std::uint64
     };
 }
 
-// A POSIX shared-memory segment of this test, unlinked at the end unless already gone.
-class Segment {
-  public:
-    Segment(std::string name, std::size_t bytes) : name_(std::move(name)) {
-        const int fd = ::shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
-        EXPECT_GE(fd, 0) << name_;
-        EXPECT_EQ(::ftruncate(fd, static_cast<off_t>(bytes)), 0);
-        ::close(fd);
-    }
-    ~Segment() { ::shm_unlink(name_.c_str()); }
-    const std::string& name() const { return name_; }
-    bool exists() const {
-        const int fd = ::shm_open(name_.c_str(), O_RDONLY, 0);
-        if (fd >= 0) ::close(fd);
-        return fd >= 0;
-    }
-
-  private:
-    std::string name_;
-};
-
 std::size_t count_of(const std::string& text, const std::string& what) {
     std::size_t n = 0;
     for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
@@ -175,8 +152,8 @@ class WireTest : public ::testing::Test {
 // wraps around 2^64, another process's segment) is refused before anything is mapped: the run
 // it arrives in goes on and ends well. The fault_node's 3 s setup keeps the run open meanwhile.
 TEST_F(WireTest, HelloNamingSharedMemoryCannotCrashTheCoordinator) {
-    Segment small("/granair-wire-" + std::to_string(::getpid()) + "-small", 4096);
-    Segment theirs("/granair-" + std::to_string(::getpid()) + "-0", 1 << 20);
+    ShmSegment small("/granair-wire-" + std::to_string(::getpid()) + "-small", 4096);
+    ShmSegment theirs("/granair-" + std::to_string(::getpid()) + "-0", 1 << 20);
     Process coord = start(scene_text(), "--setup-seconds 3");
     ASSERT_TRUE(log_shows("node 'dem'")) << log();
     Stranger s(ctx_, endpoint());
@@ -254,9 +231,9 @@ TEST_F(WireTest, OversizedFrameEndsTheSendersConnection) {
     ASSERT_TRUE(log_shows("node 'dem'")) << log();
     Stranger s(ctx_, endpoint());
     zmq::socket_t events(ctx_, zmq::socket_type::pair);
-    ASSERT_EQ(zmq_socket_monitor(s.socket().handle(), "inproc://stranger-events",
-                                 ZMQ_EVENT_DISCONNECTED),
-              0);
+    ASSERT_EQ(
+        zmq_socket_monitor(s.socket().handle(), "inproc://stranger-events", ZMQ_EVENT_DISCONNECTED),
+        0);
     events.connect("inproc://stranger-events");
     s.send({std::string(4 << 20, 'x'), "x"});
     // Within 1.5 s, while the run is still in its 3 s setup: the coordinator itself ending
@@ -273,8 +250,9 @@ TEST_F(WireTest, OversizedFrameEndsTheSendersConnection) {
 // A node's claimed pid (here this test's) never leads the coordinator to remove that process's
 // segments: only its child's, whose pid it knows. The node exits abruptly at tick 20.
 TEST_F(WireTest, ClaimedPidNeverRemovesAnotherProcesssSegments) {
-    Segment mine("/granair-" + std::to_string(::getpid()) + "-77", 4096);
-    Process coord = start(scene_text(), "--fault exit@20 --claim-pid " + std::to_string(::getpid()));
+    ShmSegment mine("/granair-" + std::to_string(::getpid()) + "-77", 4096);
+    Process coord =
+        start(scene_text(), "--fault exit@20 --claim-pid " + std::to_string(::getpid()));
     const auto r = finish_run(coord, dir_, 30s);
     ASSERT_EQ(r.code, 3) << r.log;
     EXPECT_NE(r.log.find("exited with code 7"), std::string::npos) << r.log;
@@ -303,9 +281,9 @@ class CurveTest : public WireTest {
     // runs it elsewhere, e.g. in another network namespace).
     Process dem_node(const std::string& endpoint, const std::string& key,
                      std::vector<std::string> prefix = {}) {
-        prefix.insert(prefix.end(), {bin("dem-node"), "--connect", endpoint, "--curve-key",
-                                     dir_ / (key + ".key"), "--server-key", dir_ / "coordinator.pub",
-                                     "--wait", "3"});
+        prefix.insert(prefix.end(),
+                      {bin("dem-node"), "--connect", endpoint, "--curve-key", dir_ / (key + ".key"),
+                       "--server-key", dir_ / "coordinator.pub", "--wait", "3"});
         return Process(prefix, dir_ / (key + ".log"));
     }
 };
@@ -413,7 +391,8 @@ TEST_F(CurveTest, OnlyAnAuthorizedKeyJoinsFromAnotherNetworkNamespace) {
     if (!other.ok())
         GTEST_SKIP() << "cannot create a network namespace with a veth pair (needs root and "
                         "iproute2); the loopback test OnlyAnAuthorizedKeyJoins covers CURVE";
-    Process coord = start_coordinator(dir_, write_scene(dir_, scene("tcp://" + other.local + ":*")));
+    Process coord =
+        start_coordinator(dir_, write_scene(dir_, scene("tcp://" + other.local + ":*")));
     ASSERT_TRUE(log_shows("coordinator at ")) << log();
     const std::string ep = endpoint();
     auto plain_argv = other.exec();
@@ -424,7 +403,7 @@ TEST_F(CurveTest, OnlyAnAuthorizedKeyJoinsFromAnotherNetworkNamespace) {
     ASSERT_TRUE(log_shows("a connection from " + other.peer + " with CURVE key " +
                           read_file(dir_ / "intruder.pub").substr(0, 40) + ": key not authorized"))
         << log();
-    EXPECT_EQ(plain.wait(20s), 4) << plain.log();     // no Welcome, nor a Reject
+    EXPECT_EQ(plain.wait(20s), 4) << plain.log();  // no Welcome, nor a Reject
     EXPECT_EQ(intruder.wait(20s), 4) << intruder.log();
     Process dem = dem_node(ep, "dem", other.exec());
     const auto r = finish_run(coord, dir_, 60s);

@@ -1,6 +1,7 @@
 #include "tests/support/test_support.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -125,6 +126,24 @@ double log_clock_at(const std::string& log, const std::string& text) {
 void write_file(const std::string& path, const std::string& text) {
     std::ofstream out(path);
     out << text;
+}
+
+ShmSegment::ShmSegment(std::string name, std::size_t bytes) : name_(std::move(name)) {
+    const int fd = ::shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
+    if (fd < 0) throw std::runtime_error("cannot create shared memory " + name_);
+    const bool sized = ::ftruncate(fd, static_cast<off_t>(bytes)) == 0;
+    ::close(fd);
+    if (!sized) throw std::runtime_error("cannot size shared memory " + name_);
+}
+
+ShmSegment::~ShmSegment() {
+    ::shm_unlink(name_.c_str());
+}
+
+bool ShmSegment::exists() const {
+    const int fd = ::shm_open(name_.c_str(), O_RDONLY, 0);
+    if (fd >= 0) ::close(fd);
+    return fd >= 0;
 }
 
 bool process_exists(pid_t pid) {

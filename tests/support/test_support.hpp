@@ -70,6 +70,21 @@ void write_file(const std::string& path, const std::string& text);
 // True while `pid` exists and is not a zombie.
 bool process_exists(pid_t pid);
 
+// A POSIX shared-memory segment of the test, `bytes` long (zeros), created exclusively and
+// unlinked at destruction unless already gone.
+class ShmSegment {
+  public:
+    ShmSegment(std::string name, std::size_t bytes);
+    ~ShmSegment();
+    ShmSegment(const ShmSegment&) = delete;
+    ShmSegment& operator=(const ShmSegment&) = delete;
+    const std::string& name() const { return name_; }
+    bool exists() const;
+
+  private:
+    std::string name_;
+};
+
 // ---- The coordinator on a scene ------------------------------------------------------------
 // A run in its own TempDir `dir`: the outputs in dir/out, stdout and stderr in
 // dir/coordinator.log. Call order: start_coordinator, then (after whatever the test does to the

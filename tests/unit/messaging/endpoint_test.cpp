@@ -1,8 +1,6 @@
 // The envelope protocol over a real ipc socket pair: what arrives is what was sent, and every
 // kind of damage is refused with a message that says what was wrong.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -326,27 +324,16 @@ TEST_F(EndpointTest, MissingSegmentIsRefusedNamingIt) {
         << r.error;
 }
 
-// A segment this test owns, of `bytes` bytes, unlinked at the end.
-class OwnSegment {
-  public:
-    explicit OwnSegment(std::size_t bytes)
-        : name_("/granair-test-" + std::to_string(::getpid()) + "-" + std::to_string(bytes)) {
-        const int fd = ::shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, 0600);
-        EXPECT_GE(fd, 0) << name_;
-        EXPECT_EQ(::ftruncate(fd, static_cast<off_t>(bytes)), 0);
-        ::close(fd);
-    }
-    ~OwnSegment() { ::shm_unlink(name_.c_str()); }
-    const std::string& name() const { return name_; }
-
-  private:
-    std::string name_;
-};
+// A segment of this test, named for its size.
+testing::ShmSegment own_segment(std::size_t bytes) {
+    return testing::ShmSegment(
+        "/granair-test-" + std::to_string(::getpid()) + "-" + std::to_string(bytes), bytes);
+}
 
 // A descriptor that claims more bytes than its segment has would be mapped past the segment's
 // end, where reading raises SIGBUS: refused against the segment's real size before mapping.
 TEST_F(EndpointTest, SharedArrayLargerThanItsSegmentIsRefusedBeforeItIsRead) {
-    OwnSegment seg(4096);
+    const auto seg = own_segment(4096);
     dealer_.send_raw(shared_frames(seg.name(), 1 << 20, 0, (1 << 20) / 8));
     auto r = receive();
     ASSERT_EQ(r.status, ReceiveStatus::malformed);
@@ -356,7 +343,7 @@ TEST_F(EndpointTest, SharedArrayLargerThanItsSegmentIsRefusedBeforeItIsRead) {
 
 // offset + bytes wraps around 2^64 to a small number: the bounds check must not be fooled.
 TEST_F(EndpointTest, SharedArrayAtAnOffsetNearTwoToThe64IsRefused) {
-    OwnSegment seg(1 << 20);
+    const auto seg = own_segment(1 << 20);
     dealer_.send_raw(shared_frames(seg.name(), 1 << 20, ~std::uint64_t{0} - 15, 6));
     auto r = receive();
     ASSERT_EQ(r.status, ReceiveStatus::malformed);
@@ -366,7 +353,7 @@ TEST_F(EndpointTest, SharedArrayAtAnOffsetNearTwoToThe64IsRefused) {
 // A peer not allowed shared memory (not an admitted node) maps nothing, even a segment that
 // exists and fits; an allowed one only its own segments.
 TEST_F(EndpointTest, SharedArrayOfAPeerNotAllowedItIsRefusedBeforeMapping) {
-    OwnSegment seg(1 << 20);
+    const auto seg = own_segment(1 << 20);
     auto stranger = Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-2", "dem");
     stranger.send_raw(shared_frames(seg.name(), 1 << 20, 0, 6));
     auto r = receive();
