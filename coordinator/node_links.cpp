@@ -286,7 +286,7 @@ bool NodeLinks::on_hello(const std::string& peer, const Message& m) {
     v1::Hello hello;
     try {
         hello = m.parse<v1::Hello>();
-    } catch (const messaging::ProtocolError& e) {
+    } catch (const messaging::ProtocolError&) {
         strangers_.dropped(from + " whose payload does not parse");
         return false;
     }

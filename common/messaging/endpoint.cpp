@@ -358,7 +358,7 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
                                               "envelope declares ",
                                               env.arrays_size()));
     m.payload = frames[first + 1].to_string();
-    // Segments of the peer's own that it may name (shm_prefix_): a peer not admitted maps
+    // The segments the peer may name (allow_shared_memory): a peer not admitted maps
     // nothing, whatever its descriptors say.
     const auto prefix = router_ ? shm_prefixes_.find(r.peer) : shm_prefixes_.end();
     for (int i = 0; i < env.arrays_size(); ++i) {
@@ -420,10 +420,12 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
         return malformed(core::detail::concat(what, " at tick ", env.tick(),
                                               " fails its checksum (corrupted bytes)"));
     auto& last = received_seq_[r.peer];
-    if (env.sequence() <= last)
+    if (env.sequence() == 0 || env.sequence() <= last)
         return malformed(core::detail::concat(
             what, " has sequence number ", env.sequence(), ", expected ", last + 1,
-            " (a duplicated message: number ", env.sequence(), " was already received)"));
+            env.sequence() == 0 ? " (numbers start at 1)"
+                                : core::detail::concat(" (a duplicated message: number ",
+                                                       env.sequence(), " was already received)")));
     if (env.sequence() != last + 1)
         return malformed(core::detail::concat(what, " has sequence number ", env.sequence(),
                                               ", expected ", last + 1, " (",
