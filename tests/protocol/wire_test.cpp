@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <cstdlib>
-#include <regex>
 #include <sstream>
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
@@ -118,6 +117,14 @@ std::function<void(v1::Envelope&)> shared_array(std::string segment, std::uint64
     };
 }
 
+// The text after the first `marker` in `text` up to a space, ')' or the line's end ("" if none).
+std::string word_after(const std::string& text, const std::string& marker) {
+    const auto p = text.find(marker);
+    if (p == std::string::npos) return "";
+    const auto from = p + marker.size();
+    return text.substr(from, text.find_first_of(" )\n", from) - from);
+}
+
 std::size_t count_of(const std::string& text, const std::string& what) {
     std::size_t n = 0;
     for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
@@ -138,11 +145,7 @@ class WireTest : public ::testing::Test {
         return wait_until([&] { return log().find(text) != std::string::npos; }, timeout);
     }
     // The endpoint the coordinator bound, from its log.
-    std::string endpoint() const {
-        std::smatch m;
-        const std::string l = log();
-        return std::regex_search(l, m, std::regex("coordinator at (\\S+)")) ? m[1].str() : "";
-    }
+    std::string endpoint() const { return word_after(log(), "coordinator at "); }
 
     TempDir dir_;
     zmq::context_t ctx_;
@@ -203,10 +206,12 @@ TEST_F(WireTest, StrangerCannotTakeTheSpawnedNodesPlace) {
         << rj.reason();
     const auto r = finish_run(coord, dir_, 30s);
     ASSERT_EQ(r.code, 0) << r.log;
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(r.log, m, std::regex("started dem node: .* \\(pid (\\d+)\\)")));
+    const std::string started = word_after(r.log, "started dem node: ");
+    ASSERT_FALSE(started.empty()) << r.log;
+    const std::string pid = word_after(r.log, started + " (pid ");
+    ASSERT_FALSE(pid.empty()) << r.log;
     ASSERT_EQ(r.summary["nodes"].size(), 1u);
-    EXPECT_EQ(r.summary["nodes"][0]["pid"].get<long>(), std::stol(m[1].str()));
+    EXPECT_EQ(r.summary["nodes"][0]["pid"].get<long>(), std::stol(pid));
 }
 
 // 1000 messages of garbage give at most StrangerLog::kFirstLines lines, a notice, and one
