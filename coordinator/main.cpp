@@ -13,6 +13,7 @@
 #include "coordinator/output_dir.hpp"
 #include "coordinator/session.hpp"
 #include "coordinator/stale_reclaim.hpp"
+#include "coordinator/wire_guard.hpp"
 
 namespace {
 std::string exe_dir() {
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     opt.dem_command = exe_dir() + "/dem-node";
     opt.cfd_command = exe_dir() + "/cfd-node";
     bool check_only = false, reference = false, quiet = false;
+    std::string make_keys;
     app.add_option("scene", scene_path, "the scene file (YAML), e.g. configs/die_filling.yaml");
     app.add_option("--set", overrides,
                    "override a scene key: --set dem.dt=1e-6 --set coupling.order=parallel "
@@ -65,6 +67,10 @@ int main(int argc, char** argv) {
     app.add_flag("--check", check_only, "validate the scene (and --set overrides) and exit");
     app.add_flag("--scene-reference", reference,
                  "print the scene reference (every key, unit, default, range) as Markdown");
+    app.add_option("--make-keys", make_keys,
+                   "write a CURVE key pair, NAME.key (the secret key, mode 0600) and NAME.pub, "
+                   "and exit: one for the coordinator (nodes.curve.secret_key) and one per node on "
+                   "another host (its --curve-key; its NAME.pub into nodes.curve.authorized_keys)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -75,6 +81,16 @@ int main(int argc, char** argv) {
     if (quiet) core::set_log_level(core::LogLevel::warn);
     if (reference) {
         std::cout << config::scene_reference_markdown();
+        return 0;
+    }
+    if (!make_keys.empty()) {
+        try {
+            messaging::write_key_pair(make_keys, messaging::make_key_pair());
+        } catch (const core::Error& e) {
+            std::cerr << "coordinator: error: " << e.what() << "\n";
+            return coordinator::exit_bad_input;
+        }
+        std::cout << "wrote " << make_keys << ".key (secret) and " << make_keys << ".pub\n";
         return 0;
     }
     if (scene_path.empty()) {
@@ -88,6 +104,7 @@ int main(int argc, char** argv) {
     std::optional<coordinator::OutputLock> lock;
     try {
         scene = config::load_scene(scene_path, overrides);
+        if (!scene.nodes.curve_secret_key.empty()) (void)coordinator::load_curve_keys(scene.nodes);
         coordinator::check_memory(scene);
         if (!check_only) {
             if (!trace_dir.empty()) coordinator::prepare_dir(trace_dir, "--trace");
