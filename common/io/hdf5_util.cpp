@@ -52,7 +52,7 @@ std::string error_detail() {
 }
 
 void fail(const std::string& file, std::string_view action, std::string_view object,
-          std::source_location where) {
+          core::SourceLocation where) {
     std::string message = file + ": cannot ";
     message += action;
     if (!object.empty()) {
@@ -65,12 +65,12 @@ void fail(const std::string& file, std::string_view action, std::string_view obj
 }
 
 void check_status(herr_t status, const std::string& file, std::string_view action,
-                  std::string_view object, std::source_location where) {
+                  std::string_view object, core::SourceLocation where) {
     if (status < 0) fail(file, action, object, where);
 }
 
 Handle own(hid_t id, Handle::Closer closer, const std::string& file, std::string_view action,
-           std::string_view object, std::source_location where) {
+           std::string_view object, core::SourceLocation where) {
     if (id < 0) fail(file, action, object, where);
     return Handle(id, closer);
 }

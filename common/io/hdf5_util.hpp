@@ -10,10 +10,11 @@
 #include <hdf5.h>
 
 #include <cstdint>
-#include <source_location>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "common/core/check.hpp"
 
 namespace granair::io::h5 {
 
@@ -52,16 +53,16 @@ std::string error_detail();
 
 // Throws core::Error "<file>: cannot <action> <object>: <HDF5 detail>".
 [[noreturn]] void fail(const std::string& file, std::string_view action, std::string_view object,
-                       std::source_location where = std::source_location::current());
+                       core::SourceLocation where = core::SourceLocation::current());
 
 // Throws via fail() if status < 0.
 void check_status(herr_t status, const std::string& file, std::string_view action,
                   std::string_view object,
-                  std::source_location where = std::source_location::current());
+                  core::SourceLocation where = core::SourceLocation::current());
 
 // Wraps a freshly returned identifier: throws via fail() if id < 0, else owns it.
 Handle own(hid_t id, Handle::Closer closer, const std::string& file, std::string_view action,
-           std::string_view object, std::source_location where = std::source_location::current());
+           std::string_view object, core::SourceLocation where = core::SourceLocation::current());
 
 // "/a" + "b" -> "/a/b"; "/" + "b" -> "/b".
 std::string join(std::string_view parent, std::string_view name);
