@@ -20,6 +20,15 @@ std::size_t Array::element_size(v1::DType dtype) {
     }
 }
 
+std::optional<std::size_t> Array::wire_bytes(const v1::ArrayDescriptor& descriptor) {
+    std::size_t elements = 0, bytes = 0;
+    if (__builtin_mul_overflow(descriptor.count(), std::size_t{descriptor.components()},
+                               &elements) ||
+        __builtin_mul_overflow(elements, element_size(descriptor.dtype()), &bytes))
+        return std::nullopt;
+    return bytes;
+}
+
 Array Array::f64(std::string name, std::vector<double>&& values, std::uint32_t components) {
     core::check(components > 0 && values.size() % components == 0, "array '", name,
                 "': ", values.size(), " values are not a whole number of ", components,

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -49,6 +50,9 @@ class Array {
     std::span<const std::uint64_t> as_u64() const;
 
     static std::size_t element_size(v1::DType dtype);
+    // count x components x element_size(dtype) of a descriptor: the bytes its values take;
+    // nullopt when the product overflows (a declared count no frame or segment can hold).
+    static std::optional<std::size_t> wire_bytes(const v1::ArrayDescriptor& descriptor);
 
     // XXH3-64 (seed 0) of the frame's bytes; computed once and remembered.
     std::uint64_t digest() const;

@@ -348,11 +348,12 @@ Received Endpoint::receive_one(std::chrono::milliseconds timeout) {
         const auto& d = env.arrays(i);
         auto& f = frames[first + 2 + static_cast<std::size_t>(i)];
         const std::size_t esize = Array::element_size(d.dtype());
-        const std::size_t want = d.count() * d.components() * esize;
+        // An overflowing count needs more than any frame: SIZE_MAX never matches one.
+        const std::size_t want = Array::wire_bytes(d).value_or(SIZE_MAX);
         if (d.has_shared()) {
             const auto& sh = d.shared();
-            if (f.size() != 0 || esize == 0 || d.components() == 0 ||
-                sh.offset() + want > sh.size())
+            if (f.size() != 0 || esize == 0 || d.components() == 0 || want > sh.size() ||
+                sh.offset() > sh.size() - want)
                 return malformed(core::detail::concat(
                     what, ": shared array '", d.name(), "' (", want, " bytes at offset ",
                     sh.offset(), " of segment '", sh.segment(), "', ", sh.size(),

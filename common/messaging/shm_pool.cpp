@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -89,21 +90,33 @@ std::size_t ShmPool::busy_count() const {
 ShmMaps::~ShmMaps() {
     for (auto& [name, m] : maps_)
         ::munmap(m.first, m.second);
+    for (auto& m : retired_)
+        ::munmap(m.first, m.second);
 }
 
 const void* ShmMaps::map(const std::string& name, std::size_t size) {
     std::lock_guard lock(mutex_);
-    if (auto it = maps_.find(name); it != maps_.end() && it->second.second == size)
+    if (auto it = maps_.find(name); it != maps_.end() && size <= it->second.second)
         return it->second.first;
     const int fd = ::shm_open(name.c_str(), O_RDONLY, 0);
     core::check(fd >= 0, "cannot open shared memory '", name, "': ", std::strerror(errno));
-    void* base = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+    // The segment's own size, not the message's: pages past its end would fault (SIGBUS).
+    struct stat st {};
+    const bool sized = ::fstat(fd, &st) == 0;
+    const auto actual = sized ? static_cast<std::size_t>(st.st_size) : 0;
+    if (!sized || actual < size || actual == 0) {
+        ::close(fd);
+        core::check(false, "shared memory '", name, "' has ", actual, " bytes, the message says ",
+                    size);
+    }
+    void* base = ::mmap(nullptr, actual, PROT_READ, MAP_SHARED, fd, 0);
     ::close(fd);
-    core::check(base != MAP_FAILED, "cannot map shared memory '", name, "' (", size,
+    core::check(base != MAP_FAILED, "cannot map shared memory '", name, "' (", actual,
                 " bytes): ", std::strerror(errno));
-    if (auto it = maps_.find(name); it != maps_.end())
-        ::munmap(it->second.first, it->second.second);
-    maps_[name] = {base, size};
+    // A mapping arrays already received may still read stays until the end (the owner grew the
+    // segment since).
+    if (auto it = maps_.find(name); it != maps_.end()) retired_.push_back(it->second);
+    maps_[name] = {base, actual};
     return base;
 }
 

@@ -66,13 +66,15 @@ class ShmPool : public std::enable_shared_from_this<ShmPool> {
 class ShmMaps {
   public:
     ~ShmMaps();
-    // The address of segment `name` of `size` bytes; throws core::Error naming it if it cannot
-    // be opened or mapped.
+    // The address of segment `name`, which must hold at least `size` bytes; throws core::Error
+    // naming it if it cannot be opened or mapped or is smaller. The whole segment is mapped,
+    // and a mapping is never unmapped while the receiver lives (arrays may point into it).
     const void* map(const std::string& name, std::size_t size);
 
   private:
     std::mutex mutex_;
     std::map<std::string, std::pair<void*, std::size_t>> maps_;
+    std::vector<std::pair<void*, std::size_t>> retired_;  // replaced by a larger mapping
 };
 
 // Segments a receiver is done with, per peer, waiting to be announced with SHM_RELEASE.
