@@ -16,6 +16,8 @@ option(GRANAIR_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(GRANAIR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRANAIR_TESTS "Build the test suites" ON)
 option(GRANAIR_BENCH "Build the benchmarks in bench/" ON)
+# The libFuzzer harnesses in fuzz/ and only the libraries they need (clang: preset "fuzz").
+option(GRANAIR_FUZZ "Build the libFuzzer harnesses (fuzz/) instead of the programs" OFF)
 
 # Warnings for our own targets only (generated protobuf code is compiled without -Werror).
 add_library(granair_warnings INTERFACE)
@@ -39,7 +41,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenMP REQUIRED COMPONENTS CXX)  # the DEM's threads (GCC's libgomp)
+if(NOT GRANAIR_FUZZ)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)  # the DEM's threads (GCC's libgomp)
+endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
@@ -47,6 +51,10 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 set(GRANAIR_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 # All executables side by side, so the coordinator finds the nodes next to itself.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+if(GRANAIR_FUZZ)  # fuzz/CMakeLists.txt: protobuf code, messaging and config, under sanitizers
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 add_subdirectory(proto)
 add_subdirectory(common)

@@ -39,7 +39,7 @@ find_program(CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)
 file(GLOB_RECURSE granair_sources RELATIVE ${GRANAIR_ROOT} CONFIGURE_DEPENDS
      ${GRANAIR_ROOT}/common/*.[ch]pp ${GRANAIR_ROOT}/dem-node/*.[ch]pp
      ${GRANAIR_ROOT}/cfd-node/*.[ch]pp ${GRANAIR_ROOT}/coordinator/*.[ch]pp
-     ${GRANAIR_ROOT}/tests/*.[ch]pp ${GRANAIR_ROOT}/bench/*.[ch]pp)
+     ${GRANAIR_ROOT}/tests/*.[ch]pp ${GRANAIR_ROOT}/bench/*.[ch]pp ${GRANAIR_ROOT}/fuzz/*.[ch]pp)
 add_test(NAME ClangFormat.SourcesFollowDotClangFormat
          COMMAND ${CLANG_FORMAT} --dry-run --Werror ${granair_sources}
          WORKING_DIRECTORY ${GRANAIR_ROOT})

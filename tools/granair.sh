@@ -5,7 +5,8 @@
 #       with --out out/<scene name>
 #   bash tools/granair.sh test
 #       installs what is missing, builds with warnings as errors and runs the whole test suite,
-#       then builds with AddressSanitizer + UndefinedBehaviorSanitizer and runs it again
+#       then builds with AddressSanitizer + UndefinedBehaviorSanitizer and runs it again,
+#       then builds the libFuzzer harnesses (fuzz/) and runs each for a bounded time
 # Only Debian 12 packages are used; nothing is downloaded at build time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +14,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(cmake ninja-build g++ pkg-config libzmq3-dev cppzmq-dev libprotobuf-dev
           protobuf-compiler libeigen3-dev libhdf5-dev libyaml-cpp-dev libcli11-dev
           nlohmann-json3-dev libxxhash-dev googletest libgtest-dev libgmock-dev clang-format
-          )
+          clang libclang-rt-14-dev)
 JOBS=$(nproc 2>/dev/null || echo 2)
 
 install_deps() {
@@ -54,9 +55,11 @@ case "$cmd" in
         ctest --preset ci -j "$JOBS"
         build asan
         ctest --preset asan -j "$JOBS"
+        build fuzz  # libFuzzer harnesses (clang), each run for 60 s (docs/tests.md)
+        ctest --preset fuzz -j "$JOBS"
         ;;
     *)
-        sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'
+        sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
         [ -z "$cmd" ] || [ "$cmd" = "-h" ] || [ "$cmd" = "--help" ] || exit 2
         ;;
 esac
