@@ -52,6 +52,7 @@ set(GRANAIR_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 # All executables side by side, so the coordinator finds the nodes next to itself.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 if(GRANAIR_FUZZ)  # fuzz/CMakeLists.txt: protobuf code, messaging and config, under sanitizers
+  enable_testing()
   add_subdirectory(fuzz)
   return()
 endif()

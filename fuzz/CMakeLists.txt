@@ -31,7 +31,6 @@ target_link_options(envelope_seeds PRIVATE -fsanitize=fuzzer-no-link)
 # corpus in the build tree (the repository's stays as committed), a crashing input to
 # fuzz-artifacts/. Any crash, leak, sanitizer report or input over the RSS limit fails the test.
 set(GRANAIR_FUZZ_SECONDS 60 CACHE STRING "seconds each harness mutates in ctest")
-enable_testing()
 foreach(harness envelope_fuzzer scene_fuzzer)
   set(scratch ${CMAKE_BINARY_DIR}/fuzz-corpus/${harness})
   file(MAKE_DIRECTORY ${scratch} ${CMAKE_BINARY_DIR}/fuzz-artifacts)
