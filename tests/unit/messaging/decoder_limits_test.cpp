@@ -20,7 +20,11 @@ class DecoderLimitsTest : public ::testing::Test {
   protected:
     DecoderLimitsTest()
         : router_(Endpoint::bind_router(ctx_, "ipc://" + (dir_ / "d.sock"), "coordinator")),
-          dealer_(Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-1", "dem")) {}
+          dealer_(Endpoint::connect_dealer(ctx_, router_.endpoint(), "node-1", "dem")) {
+        // An admitted peer, allowed shared memory (as the coordinator allows a node it
+        // admitted), so that the size checks are what refuses these messages.
+        router_.allow_shared_memory("node-1", "/granair-");
+    }
 
     // A PARTICLE_STATE of `count` particles with these descriptors and array frames, its
     // checksum over the payload only (as a same-host run sends it), sent as raw frames.
@@ -72,12 +76,13 @@ class DecoderLimitsTest : public ::testing::Test {
 };
 
 // 2^61 elements x 8 bytes = 2^64, which wraps to 0 in 64-bit arithmetic: an empty frame would
-// match and the receiver would read 2^61 values from it.
+// match and the receiver would read 2^61 values from it. The product is checked for overflow.
 TEST_F(DecoderLimitsTest, ElementCountWhoseByteSizeOverflowsIsRefused) {
     const std::uint64_t count = std::uint64_t{1} << 61;
     auto r = send(count, {descriptor("radius", count, 1)}, {""});
     ASSERT_EQ(r.status, ReceiveStatus::malformed);
-    EXPECT_NE(r.error.find("array 'radius' has 0 bytes"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("array 'radius' declares"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("more bytes than can be addressed"), std::string::npos) << r.error;
 }
 
 // The same wrap through components: 2^62 elements x 2 components x 8 bytes.
@@ -85,7 +90,8 @@ TEST_F(DecoderLimitsTest, ComponentsWhoseByteSizeOverflowsIsRefused) {
     const std::uint64_t count = std::uint64_t{1} << 62;
     auto r = send(count, {descriptor("position", count, 2)}, {""});
     ASSERT_EQ(r.status, ReceiveStatus::malformed);
-    EXPECT_NE(r.error.find("array 'position' has 0 bytes"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("array 'position' declares"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("more bytes than can be addressed"), std::string::npos) << r.error;
 }
 
 // offset + bytes wraps past 2^64 and would land inside the segment's size.

@@ -337,7 +337,7 @@ TEST_F(EndpointTest, SharedArrayLargerThanItsSegmentIsRefusedBeforeItIsRead) {
     dealer_.send_raw(shared_frames(seg.name(), 1 << 20, 0, (1 << 20) / 8));
     auto r = receive();
     ASSERT_EQ(r.status, ReceiveStatus::malformed);
-    EXPECT_NE(r.error.find("is 4096 bytes, the descriptor says 1048576"), std::string::npos)
+    EXPECT_NE(r.error.find("has 4096 bytes, the message says 1048576"), std::string::npos)
         << r.error;
 }
 
