@@ -16,6 +16,7 @@ add_library(
   physics/pair_sweep.cpp
   physics/particle_filling.cpp
   physics/particles.cpp
+  physics/state_io.cpp
   physics/sweep_bound.cpp
   physics/thread_ranges.cpp
   physics/wall_candidates.cpp)

@@ -184,6 +184,13 @@ class DemModel {
     double potential_energy() const;
     double elastic_energy() const;
 
+    // state_io.cpp: everything the next step reads, as bytes (a checkpoint), and back into a
+    // model built from the same parameters, walls and particle count on as many threads: it
+    // then runs on bit for bit as the model that saved it. restore_state throws
+    // core::InputError for a state of another format, size or thread count.
+    std::string save_state() const;
+    void restore_state(const std::string& bytes);
+
     const std::vector<Wall>& walls() const { return walls_; }
     const DemCounters& counters() const { return counters_; }
     const DemParameters& parameters() const { return params_; }
@@ -225,6 +232,9 @@ class DemModel {
     // is step k's Drift, and the last is returned.
     Drift compute_forces(double wall_time, bool init, bool fused_kick = false, int sweep_steps = 1,
                          const double* wall_times = nullptr, Drift* drifts = nullptr);
+    // state_io.cpp: one walk over the saved state for both directions (io(x) writes or reads x).
+    template <class IO>
+    void state_io(IO& io);
     // diagnostics.cpp: throws the error of an unstable step, naming the particle in `slot` and
     // the time.
     [[noreturn]] void throw_non_finite(std::int32_t slot) const;
