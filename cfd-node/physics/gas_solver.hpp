@@ -97,6 +97,7 @@
 // read velocity(), pressure(), pressure_gradient(), momentum_source().
 #include <array>
 #include <cstdint>
+#include <string>
 #include <functional>
 #include <utility>
 #include <vector>
@@ -201,6 +202,11 @@ class GasSolver {
     double max_dt() const;
     // Advances by `interval` (s) in substeps() equal steps; returns their number.
     int advance(double interval);
+    // state_io.cpp: the fields the next step reads, as bytes (a checkpoint), and back into a
+    // solver built from the same grid and options: it then runs on bit for bit. restore_state
+    // throws core::InputError for a state of another format or grid.
+    std::string save_state() const;
+    void restore_state(const std::string& bytes);
 
     const GridShape& grid() const { return grid_; }
     double time() const { return time_; }
