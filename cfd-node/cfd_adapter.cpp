@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cfd-node/physics/drag.hpp"
+#include "common/core/byte_stream.hpp"
 #include "common/geometry/motion.hpp"
 #include "common/messaging/grid_spec.hpp"
 #include "common/messaging/model_options_proto.hpp"
@@ -57,6 +58,7 @@ v1::Capabilities CfdSolver::capabilities() const {
     c.add_models(models::immersed_walls_sdf);
     c.add_models(models::moving_walls);
     c.add_models(models::name(ContinuityForm::solids_flux));
+    c.add_models(models::checkpoint);
     return c;
 }
 
@@ -206,6 +208,48 @@ void CfdSolver::outputs(const v1::Advance& request, node::Outbox& out) {
                                                         out.pool));
         out.messages.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
     }
+}
+
+// The adapter's clock, step count and the particles it last got, then the gas solver's fields
+// (GasSolver::save_state). The coupling's per-cell fields are not saved: each advance maps the
+// particles anew.
+std::string CfdSolver::state_format() const {
+    return "granair-cfd-node-1";
+}
+
+std::string CfdSolver::save_state() const {
+    core::ByteWriter w;
+    w.put_string(state_format());
+    w.put(tick_);
+    w.put(steps_);
+    w.put(ids_);
+    w.put_matrix(particles_.position);
+    w.put_matrix(particles_.velocity);
+    w.put_matrix(particles_.radius);
+    w.put(particles_time_);
+    w.put(have_particles_);
+    w.put_string(gas_->save_state());
+    return w.take();
+}
+
+void CfdSolver::restore_state(const std::string& state, std::int64_t tick) {
+    core::ByteReader r(state, "the cfd-node state");
+    const std::string format = r.get_string();
+    core::check_input(format == state_format(), "the cfd-node state is of format '",
+                      format.substr(0, 40), "', this cfd-node reads '", state_format(), "'");
+    const auto saved_tick = r.get<std::int64_t>();
+    core::check_input(saved_tick == tick, "the cfd-node state is of tick ", saved_tick,
+                      ", the restore says tick ", tick);
+    r.get(steps_);
+    r.get(ids_);
+    r.get_matrix(particles_.position);
+    r.get_matrix(particles_.velocity);
+    r.get_matrix(particles_.radius);
+    r.get(particles_time_);
+    r.get(have_particles_);
+    gas_->restore_state(r.get_string());
+    r.expect_end();
+    tick_ = saved_tick;
 }
 
 }  // namespace granair::cfd

@@ -25,6 +25,9 @@ class CfdSolver final : public node::NodeSolver {
     void outputs(const v1::Advance& request, node::Outbox& out) override;
     std::int64_t tick() const override { return tick_; }
     std::int64_t steps() const override { return steps_; }
+    std::string state_format() const override;
+    std::string save_state() const override;
+    void restore_state(const std::string& state, std::int64_t tick) override;
 
   private:
     void map_particles();

@@ -6,7 +6,7 @@ target_link_libraries(coordinator_probes PUBLIC granair_core PRIVATE granair_war
 # The rest: the session (session.hpp) and the rooms it orchestrates, each in its own file.
 add_library(coordinator_lib STATIC session.cpp node_links.cpp advance.cpp node.cpp scene_to_setup.cpp
             handshake.cpp schedule.cpp recorder.cpp fault.cpp child_process.cpp progress_line.cpp
-            summary.cpp)
+            summary.cpp checkpoint.cpp)
 target_link_libraries(coordinator_lib PUBLIC granair_config granair_messaging granair_io
                       coordinator_probes
                       PRIVATE nlohmann_json::nlohmann_json granair_warnings)

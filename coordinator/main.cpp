@@ -8,6 +8,7 @@
 
 #include "common/config/scene_loader.hpp"
 #include "common/core/log.hpp"
+#include "coordinator/checkpoint.hpp"
 #include "coordinator/session.hpp"
 
 namespace {
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     opt.dem_command = exe_dir() + "/dem-node";
     opt.cfd_command = exe_dir() + "/cfd-node";
     bool check_only = false, reference = false, quiet = false;
+    std::string restart_dir;
     app.add_option("scene", scene_path, "the scene file (YAML), e.g. configs/die_filling.yaml");
     app.add_option("--set", overrides,
                    "override a scene key: --set dem.dt=1e-6 --set coupling.order=parallel "
@@ -54,6 +56,10 @@ int main(int argc, char** argv) {
     app.add_option("--progress", progress, "progress line: auto (on a terminal), always, never")
         ->check(CLI::IsMember({"auto", "always", "never"}))
         ->capture_default_str();
+    app.add_option("--restart", restart_dir,
+                   "resume a run from its newest checkpoint (DIR: the run's --out folder, or one "
+                   "of its DIR/checkpoint/<tick> folders); the scene and --set default to the "
+                   "checkpoint's; the outputs go to --out, which must be another folder");
     app.add_flag("--quiet", quiet, "log only warnings and errors (nodes too)");
     app.add_flag("--check", check_only, "validate the scene (and --set overrides) and exit");
     app.add_flag("--scene-reference", reference,
@@ -70,6 +76,18 @@ int main(int argc, char** argv) {
         std::cout << config::scene_reference_markdown();
         return 0;
     }
+    std::shared_ptr<coordinator::Checkpoint> checkpoint;
+    if (!restart_dir.empty()) {
+        try {
+            checkpoint = std::make_shared<coordinator::Checkpoint>(
+                coordinator::read_checkpoint(restart_dir));
+        } catch (const core::InputError& e) {
+            std::cerr << "coordinator: error: " << e.what() << "\n";
+            return coordinator::exit_bad_input;
+        }
+        if (scene_path.empty()) scene_path = checkpoint->scene_file;
+        if (overrides.empty()) overrides = checkpoint->overrides;
+    }
     if (scene_path.empty()) {
         std::cerr << "coordinator: error: no scene file given (try configs/die_filling.yaml, "
                      "or --help)\n";
@@ -82,6 +100,38 @@ int main(int argc, char** argv) {
         std::cerr << "coordinator: error: " << e.what() << "\n";
         return coordinator::exit_bad_input;
     }
+    if (checkpoint) {
+        std::map<std::string, std::string> programs;
+        const auto program = [&](const std::string& command) {
+            if (scene.nodes.launch == config::Launch::external) return std::string();
+            return command.substr(0, command.find(' '));
+        };
+        programs["dem"] = program(opt.dem_command);
+        if (scene.gas) programs["cfd"] = program(opt.cfd_command);
+        try {
+            coordinator::check_restart(*checkpoint, scene, programs);
+            const auto same = [](const std::string& a, const std::string& b) {
+                std::error_code ec;
+                return std::filesystem::weakly_canonical(a, ec) ==
+                       std::filesystem::weakly_canonical(b, ec);
+            };
+            core::check_input(!same(out_dir, restart_dir) &&
+                                  !same(out_dir, std::filesystem::path(checkpoint->folder)
+                                                     .parent_path()
+                                                     .parent_path()
+                                                     .string()),
+                              "--out ", out_dir, " is the folder of the run the checkpoint is "
+                              "of: a restart writes its outputs (the frames after tick ",
+                              checkpoint->tick, ") to another folder; name one with --out");
+        } catch (const core::InputError& e) {
+            std::cerr << "coordinator: error: " << e.what() << "\n";
+            return coordinator::exit_bad_input;
+        }
+        opt.restart = checkpoint;
+        core::log_info("resuming from the checkpoint ", checkpoint->folder, " at tick ",
+                       checkpoint->tick);
+    }
+    opt.overrides = overrides;
     if (check_only) {
         std::cout << scene_path << ": ok (" << scene.end_tick << " ticks, "
                   << (scene.gas ? "with gas" : "vacuum") << ")\n";

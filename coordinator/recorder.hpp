@@ -60,6 +60,21 @@ class Recorder {
 
     std::optional<SummaryData::FillRatio> fill_ratio() const;
 
+    // What a checkpoint keeps of the recorder (checkpoint.hpp), and its return on a restart:
+    // the frame numbers go on, and the probes' first and latest samples (summary.json, the
+    // fill ratio) are those of the whole run.
+    std::uint64_t particle_frames() const { return results_->particle_frames(); }
+    std::uint64_t field_frames() const { return results_->field_frames(); }
+    const std::map<std::string, ProbeSummary>& probe_first() const { return probe_first_; }
+    const std::map<std::string, ProbeSummary>& probe_latest() const { return probe_latest_; }
+    void resume(std::uint64_t particle_frames, std::uint64_t field_frames,
+                std::map<std::string, ProbeSummary> first,
+                std::map<std::string, ProbeSummary> latest) {
+        results_->number_frames_from(particle_frames, field_frames);
+        probe_first_ = std::move(first);
+        probe_latest_ = std::move(latest);
+    }
+
     // Completes `d` with what the recorder holds (particles' final_tick and mean_position,
     // probes, fill_ratio, results_file) and writes OUT/summary.json (errors are logged).
     void write_summary(SummaryData d) const;

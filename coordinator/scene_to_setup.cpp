@@ -57,6 +57,8 @@ void dem_scene(const config::Scene& scene, v1::DemScene* d) {
     for (const core::Vec3& x : p.positions)
         for (int a = 0; a < 3; ++a)
             ps->add_positions(x[a]);
+    for (double r : p.radii)
+        ps->add_radii(r);
     if (scene.gas) *d->mutable_coupling_grid() = to_proto(gas_grid(scene));
     pairing_to_proto(dem.contact.particle_particle, d->mutable_particle_particle());
     pairing_to_proto(dem.contact.particle_wall, d->mutable_particle_wall());
@@ -173,6 +175,10 @@ v1::Setup setup_for(const config::Scene& scene, v1::Role role) {
 
 std::vector<MinorRequirement> minor_requirements(const config::Scene& scene, v1::Role role) {
     std::vector<MinorRequirement> r;
+    // 1.5 added SAVE_STATE / RESTORE_STATE.
+    if (scene.output.checkpoint_interval > 0)
+        r.push_back({5, std::string("this scene's output.checkpoint_interval needs ") +
+                            (role == v1::ROLE_CFD ? "a gas" : "a DEM") + " node of 1.5 or later"});
     if (role == v1::ROLE_CFD) {
         // 1.1 added the CFD's ParticleFluidForces (Advance.send_fluid_forces): a 1.0 gas node
         // would ignore the request and the run would stop at its first interval.
@@ -188,6 +194,12 @@ std::vector<MinorRequirement> minor_requirements(const config::Scene& scene, v1:
             r.push_back({2,
                          "this scene's dem.particles.positions_file needs a DEM node of 1.2 "
                          "or later"});
+        // 1.5 added ParticleSet.radii: a 1.4 DEM node would draw the radii again, and a
+        // polydisperse packing would start overlapping.
+        if (!scene.dem.particles.radii.empty())
+            r.push_back({5,
+                         "this scene's positions file gives the radii, which needs a DEM node "
+                         "of 1.5 or later"});
         // 1.3 added DemScene.load_balance: a 1.2 DEM node would balance by speed, and a run
         // the scene asks to be reproducible would not be.
         if (scene.dem.load_balance == config::LoadBalance::work)
@@ -203,6 +215,8 @@ v1::Capabilities required_capabilities(const config::Scene& scene, v1::Role role
         for (const char* n : names)
             *list->Add() = n;
     };
+    // A node that cannot save and restore its state is refused when the scene checkpoints.
+    if (scene.output.checkpoint_interval > 0) c.add_models(messaging::models::checkpoint);
     if (role == v1::ROLE_DEM) {
         add(c.mutable_provides(),
             std::vector<const char*>{arrays::id, arrays::position, arrays::velocity,

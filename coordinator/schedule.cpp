@@ -19,6 +19,7 @@ ScheduleSpec ScheduleSpec::of(const config::Scene& scene) {
     s.field_interval = scene.output.field_interval;
     s.probe_interval = scene.output.probe_interval;
     s.has_probes = !scene.output.probes.empty();
+    s.checkpoint_interval = scene.output.checkpoint_interval;
     s.has_gas_probes =
         std::any_of(scene.output.probes.begin(), scene.output.probes.end(),
                     [](const auto& p) { return p.kind == config::ProbeKind::gas_pressure_in_box; });
@@ -81,7 +82,8 @@ std::int64_t CouplingSchedule::next_target(std::int64_t t) const {
     if (spec_.order != ScheduleSpec::Order::vacuum) return t + spec_.interval;
     const std::int64_t chunk = std::max<std::int64_t>(spec_.interval, spec_.end_tick / 200);
     std::int64_t target = std::min(spec_.end_tick, t + chunk);
-    for (const auto k : {spec_.particle_interval, spec_.has_probes ? spec_.probe_interval : 0})
+    for (const auto k : {spec_.particle_interval, spec_.has_probes ? spec_.probe_interval : 0,
+                         spec_.checkpoint_interval})
         if (k > 0) target = std::min(target, (t / k + 1) * k);
     return target;
 }

@@ -46,6 +46,7 @@ struct ScheduleSpec {
     std::int64_t particle_interval = 0, field_interval = 0, probe_interval = 0;  // 0: none
     bool has_probes = false;      // output.probes is not empty
     bool has_gas_probes = false;  // one of them samples the gas (needs the CFD's fields)
+    std::int64_t checkpoint_interval = 0;  // 0: none; in vacuum an advance ends at each one
 
     // vacuum when the scene has no gas, else its coupling.order.
     static ScheduleSpec of(const config::Scene& scene);
@@ -97,6 +98,18 @@ class CouplingSchedule {
     bool finished() const { return started_ && tick_ >= spec_.end_tick; }
     // The next interval; throws InternalError when finished().
     Interval next();
+    // Goes on from `tick` (a checkpoint's, an interval's end): the next interval starts there,
+    // as it did in the run that wrote the checkpoint.
+    void resume_at(std::int64_t tick) {
+        started_ = true;
+        tick_ = tick;
+    }
+    // Whether a checkpoint is written at `tick`, an interval's end: a multiple of
+    // checkpoint_interval before end_tick.
+    bool checkpoint_due(std::int64_t tick) const {
+        return spec_.checkpoint_interval > 0 && tick > 0 && tick < spec_.end_tick &&
+               tick % spec_.checkpoint_interval == 0;
+    }
 
   private:
     bool particle_frame_due(std::int64_t tick) const;

@@ -6,13 +6,16 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <optional>
 #include <random>
 #include <set>
 
 #include "common/core/check.hpp"
 #include "common/core/log.hpp"
+#include "common/messaging/build_id.hpp"
 #include "coordinator/advance.hpp"
+#include "coordinator/checkpoint.hpp"
 #include "coordinator/fault.hpp"
 #include "coordinator/node_links.hpp"
 #include "coordinator/progress_line.hpp"
@@ -52,10 +55,7 @@ std::string make_run_id() {
 
 // The latest data of one kind that the schedule forwards (the DEM's state, the CFD's forces),
 // with the tick it is of.
-struct Latest {
-    std::int64_t tick = -1;
-    std::optional<Message> message;
-};
+using Latest = HeldMessage;
 
 class Session {
   public:
@@ -175,7 +175,10 @@ class Session {
     void setup_nodes() {
         for (auto& n : links_.nodes()) {
             n->set_state(NodeState::setting_up);
-            links_.send(*n, v1::SETUP, setup_for(scene_, n->role));
+            v1::Setup setup = setup_for(scene_, n->role);
+            setup.set_restore(opt_.restart != nullptr);
+            links_.send(*n, v1::SETUP, setup);
+            if (opt_.restart) links_.send(*n, v1::RESTORE_STATE, restore_state(n->role));
         }
         const auto started = Clock::now();
         std::set<Node*> waiting;
@@ -217,6 +220,11 @@ class Session {
                 fail(*ev.node, e.what());
             }
             if (ev.node->role == v1::ROLE_DEM) particle_count_ = ready.particle_count();
+            const std::int64_t start = opt_.restart ? opt_.restart->tick : 0;
+            if (ready.tick() != start)
+                fail(*ev.node, concat(ev.node->label(), " is ready at tick ", ready.tick(),
+                                      "; the run starts at tick ", start));
+            ev.node->tick = start;
             ev.node->set_state(NodeState::ready);
             waiting.erase(ev.node);
         }
@@ -229,6 +237,13 @@ class Session {
         progress_.start(opt_.progress, scene_.duration, scene_.end_tick);
         const ReplyRules rules{particle_count_, scene_.dem.fluid_force};
         Latest dem_state, forces;
+        if (const auto& c = opt_.restart) {
+            schedule.resume_at(c->tick);
+            dem_state = c->dem_state;
+            forces = c->forces;
+            recorder_.resume(c->particle_frames, c->field_frames, c->probe_first, c->probe_latest);
+            progress_.update(c->tick);
+        }
         while (!schedule.finished()) {
             const Interval iv = schedule.next();
             links_.set_clock_tick(iv.from);
@@ -247,10 +262,74 @@ class Session {
             }
             links_.set_clock_tick(iv.to);
             record(iv);
+            if (schedule.checkpoint_due(iv.to)) save_checkpoint(iv.to, dem_state, forces);
             if (iv.to > iv.from) progress_.update(iv.to);
         }
         progress_.finish();
         sim_ticks_reached_ = scene_.end_tick;
+    }
+
+    // The node's part of the checkpoint the run resumes from.
+    v1::RestoreState restore_state(v1::Role role) const {
+        const NodeCheckpoint* n = opt_.restart->node(role_label(role));
+        if (!n)
+            throw RunError(concat("the checkpoint holds no state of the ", role_label(role),
+                                  " node"));
+        v1::RestoreState r;
+        r.set_tick(opt_.restart->tick);
+        r.set_state(n->state);
+        r.set_build(n->build);
+        return r;
+    }
+
+    // At an interval's end (every node idle): each node's state (SAVE_STATE, answered by
+    // NODE_STATE), with what the coordinator holds for the next interval, written as a new
+    // generation (checkpoint.hpp).
+    void save_checkpoint(std::int64_t tick, const Latest& dem_state, const Latest& forces) {
+        const auto started = Clock::now();
+        Checkpoint c;
+        c.tick = tick;
+        c.scene_name = scene_.name;
+        c.scene_file = std::filesystem::absolute(scene_.source).string();
+        c.overrides = opt_.overrides;
+        c.digests = scene_digests(scene_);
+        c.coordinator_build = messaging::own_build_id();
+        c.dem_state = dem_state;
+        c.forces = forces;
+        c.particle_count = particle_count_;
+        c.particle_frames = recorder_.particle_frames();
+        c.field_frames = recorder_.field_frames();
+        c.probe_first = recorder_.probe_first();
+        c.probe_latest = recorder_.probe_latest();
+        v1::SaveState save;
+        save.set_tick(tick);
+        std::set<Node*> waiting;
+        for (auto& n : links_.nodes()) {
+            links_.send(*n, v1::SAVE_STATE, save);
+            waiting.insert(n.get());
+        }
+        while (!waiting.empty()) {
+            auto ev = links_.next_event(std::nullopt);
+            if (ev.kind != Event::Kind::message) continue;
+            if (ev.message.type() != v1::NODE_STATE || !waiting.count(ev.node))
+                unexpected(*ev.node, ev.message, "NODE_STATE");
+            v1::NodeState s;
+            try {
+                s = ev.message.parse<v1::NodeState>();
+            } catch (const messaging::ProtocolError& e) {
+                fail(*ev.node, e.what());
+            }
+            if (s.tick() != tick)
+                fail(*ev.node, concat(ev.node->label(), " sent its state of tick ", s.tick(),
+                                      " for the checkpoint at tick ", tick));
+            c.nodes.push_back({role_label(ev.node->role), s.format(), s.build(), s.state()});
+            waiting.erase(ev.node);
+        }
+        std::sort(c.nodes.begin(), c.nodes.end(),
+                  [](const NodeCheckpoint& a, const NodeCheckpoint& b) { return a.role < b.role; });
+        write_checkpoint(opt_.out_dir, c);
+        core::log_debug("checkpoint at tick ", tick, " in ", seconds(Clock::now() - started),
+                        " s");
     }
 
     // The data a request forwards, which must be of the tick the schedule names.

@@ -10,6 +10,7 @@
 // the wrong tick, or reports an Error; a handshake that does not complete in time.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/config/scene.hpp"
 
@@ -25,6 +26,8 @@ enum ExitCode : int {
 
 enum class ProgressMode { automatic, always, never };
 
+struct Checkpoint;
+
 struct SessionOptions {
     std::string out_dir = "out";
     std::string dem_command;  // the dem-node program (and arguments, split on spaces)
@@ -32,6 +35,10 @@ struct SessionOptions {
     std::string trace_dir;    // spawned nodes get --trace DIR/<name>.trace; "" = none
     ProgressMode progress = ProgressMode::automatic;
     bool quiet_nodes = false;  // pass --quiet to spawned nodes
+    std::vector<std::string> overrides;  // the scene's --set, for the checkpoints' manifest
+    // `--restart`: the checkpoint the run resumes from (checked by check_restart()); null: a
+    // run from tick 0.
+    std::shared_ptr<const Checkpoint> restart;
 };
 
 int run_session(const config::Scene& scene, const SessionOptions& options);

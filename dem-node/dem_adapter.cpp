@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/core/byte_stream.hpp"
 #include "common/core/log.hpp"
 #include "common/messaging/grid_spec.hpp"
 #include "common/messaging/names.hpp"
@@ -44,7 +45,7 @@ v1::Capabilities DemSolver::capabilities() const {
     for (const char* m :
          {models::gravity, models::contact_hooke_history, models::walls_sdf, models::moving_walls,
           models::pressure_gradient_force, models::drag_per_substep, models::fluid_force_fixed,
-          models::void_fraction_cell_centre})
+          models::void_fraction_cell_centre, models::checkpoint})
         c.add_models(m);
     return c;
 }
@@ -87,13 +88,22 @@ v1::Ready DemSolver::setup(const v1::Setup& setup, node::Progress& progress) {
                     " particles; it needs 3 per particle");
         const Eigen::Matrix3Xd centres =
             Eigen::Map<const Eigen::Matrix3Xd>(ps.positions().data(), 3, fill_spec.count);
-        start = place(centres, fill_spec.sizes, fill_spec.seed);
+        if (ps.radii_size() > 0) {  // a packing with its radii (since 1.5)
+            core::check(static_cast<std::uint64_t>(ps.radii_size()) == ps.count(),
+                        "the setup gives ", ps.radii_size(), " radii for ", ps.count(),
+                        " particles; it needs one per particle");
+            start.position = centres;
+            start.radius = Eigen::Map<const Eigen::VectorXd>(ps.radii().data(), fill_spec.count);
+        } else {
+            start = place(centres, fill_spec.sizes, fill_spec.seed);
+        }
         params.start_overlap = kStartOverlap;  // a settled packing restarts with its contacts
     } else {
         start = fill(fill_spec);
     }
     model_ = std::make_unique<DemModel>(params, std::move(start), std::move(walls));
-    if (ps.settle_time_s() > 0) {
+    // A restore replaces the particles with the checkpoint's: no settle (restore_state()).
+    if (ps.settle_time_s() > 0 && !setup.restore()) {
         // A settle of many particles takes minutes before tick 0: a line at every tenth of it
         // (the coordinator's plain progress lines do the same for the run).
         const double total = ps.settle_time_s();
@@ -213,6 +223,35 @@ void DemSolver::outputs(const v1::Advance& request, node::Outbox& out) {
                                                model_->void_fraction(*coupling_grid_), 1));
         out.messages.push_back({v1::GRID_FIELDS, std::move(fields), std::move(arrays)});
     }
+}
+
+// The adapter's clock and step count, then the model's own state (DemModel::save_state).
+std::string DemSolver::state_format() const {
+    return "granair-dem-node-1";
+}
+
+std::string DemSolver::save_state() const {
+    core::ByteWriter w;
+    w.put_string(state_format());
+    w.put(tick_);
+    w.put(steps_);
+    w.put_string(model_->save_state());
+    return w.take();
+}
+
+void DemSolver::restore_state(const std::string& state, std::int64_t tick) {
+    core::ByteReader r(state, "the dem-node state");
+    const std::string format = r.get_string();
+    core::check_input(format == state_format(), "the dem-node state is of format '",
+                      format.substr(0, 40), "', this dem-node reads '", state_format(), "'");
+    const auto saved_tick = r.get<std::int64_t>();
+    core::check_input(saved_tick == tick, "the dem-node state is of tick ", saved_tick,
+                      ", the restore says tick ", tick);
+    const auto steps = r.get<std::int64_t>();
+    model_->restore_state(r.get_string());
+    r.expect_end();
+    tick_ = saved_tick;
+    steps_ = steps;
 }
 
 }  // namespace granair::dem

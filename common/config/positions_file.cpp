@@ -15,7 +15,7 @@ namespace granair::config {
 using core::InputError;
 using core::Vec3;
 
-std::vector<Vec3> read_positions(const Document& document, const ParticleSet& particles) {
+StartPositions read_positions(const Document& document, const ParticleSet& particles) {
     const std::string key = "dem.particles.positions_file";
     const Place place = document.place_of(key);
     std::filesystem::path path(particles.positions_file);
@@ -33,43 +33,59 @@ std::vector<Vec3> read_positions(const Document& document, const ParticleSet& pa
                 t.end());
         return t;
     };
-    if (!std::getline(file, line)) bad(1, "the file is empty; it needs the header x,y,z");
+    if (!std::getline(file, line))
+        bad(1, "the file is empty; it needs the header x,y,z or x,y,z,radius");
     number = 1;
-    if (strip(line) != "x,y,z") bad(1, "the header must be x,y,z, got '" + line + "'");
-    std::vector<Vec3> out;
+    const std::string header = strip(line);
+    if (header != "x,y,z" && header != "x,y,z,radius")
+        bad(1, "the header must be x,y,z or x,y,z,radius, got '" + line + "'");
+    const int columns = header == "x,y,z" ? 3 : 4;
+    const char* const names[] = {"x", "y", "z", "radius"};
+    StartPositions start;
+    std::vector<Vec3>& out = start.positions;
     out.reserve(static_cast<std::size_t>(particles.count));
     while (std::getline(file, line)) {
         ++number;
         const std::string t = strip(line);
         if (t.empty()) continue;
-        Vec3 v;
-        std::size_t start = 0;
-        for (int a = 0; a < 3; ++a) {
-            const std::size_t end = a < 2 ? t.find(',', start) : t.size();
+        double v[4] = {};
+        std::size_t from = 0;
+        for (int a = 0; a < columns; ++a) {
+            const std::size_t end = a + 1 < columns ? t.find(',', from) : t.size();
             if (end == std::string::npos)
-                bad(number, "expected three numbers x,y,z, got '" + line + "'");
-            const std::string field = t.substr(start, end - start);
+                bad(number, std::string("expected ") + (columns == 3 ? "three" : "four") +
+                                " numbers " + header + ", got '" + line + "'");
+            const std::string field = t.substr(from, end - from);
             char* stop = nullptr;
             const double value = std::strtod(field.c_str(), &stop);
             if (field.empty() || *stop != '\0' || !std::isfinite(value))
-                bad(number, std::string(kAxis[a]) + " is not a finite number: '" + field + "'");
+                bad(number, std::string(names[a]) + " is not a finite number: '" + field + "'");
             v[a] = value;
-            start = end + 1;
+            from = end + 1;
         }
-        if ((v.array() < particles.region.min.array()).any() ||
-            (v.array() > particles.region.max.array()).any()) {
-            bad(number, "position " + format_vec(v) + " lies outside dem.particles.region " +
+        if (columns == 4) {
+            if (!(v[3] >= particles.min_radius() && v[3] <= particles.max_radius()))
+                bad(number, "radius " + format_number(v[3]) + " m lies outside [" +
+                                format_number(particles.min_radius()) + ", " +
+                                format_number(particles.max_radius()) +
+                                "] m (dem.particles.radius, radius_max)");
+            start.radii.push_back(v[3]);
+        }
+        const Vec3 x(v[0], v[1], v[2]);
+        if ((x.array() < particles.region.min.array()).any() ||
+            (x.array() > particles.region.max.array()).any()) {
+            bad(number, "position " + format_vec(x) + " lies outside dem.particles.region " +
                             format_vec(particles.region.min) + " .. " +
                             format_vec(particles.region.max));
         }
-        out.push_back(v);
+        out.push_back(x);
     }
     if (static_cast<std::int64_t>(out.size()) != particles.count) {
         fail(place, key,
              "'" + name + "' holds " + std::to_string(out.size()) +
                  " positions; dem.particles.count is " + std::to_string(particles.count));
     }
-    return out;
+    return start;
 }
 
 }  // namespace granair::config

@@ -1,9 +1,11 @@
 #pragma once
 // dem.particles.positions_file: a CSV of start positions, read by the scene builder.
 //
-// The file: a header "x,y,z", then one particle a line, "x,y,z" in metres (spaces and '\r'
-// ignored, blank lines skipped), `particles.count` rows, each centre inside
-// `particles.region`. A relative path is resolved against the scene file's directory
+// The file: a header "x,y,z" or "x,y,z,radius", then one particle a line, "x,y,z[,radius]" in
+// metres (spaces and '\r' ignored, blank lines skipped), `particles.count` rows, each centre
+// inside `particles.region`, each radius in [dem.particles.radius, the largest radius] (so the
+// time-step rule the loader checks holds for them). With radii the particles start with them
+// (a polydisperse settled packing read back as it was); without, the DEM draws them. A relative path is resolved against the scene file's directory
 // (Document::source()). Errors are core::InputError: at the CSV's line for a bad row
 // ("start.csv:3: y is not a finite number: 'oops' (dem.particles.positions_file)"), at the
 // key's place for a file that cannot be read or holds the wrong number of rows.
@@ -14,6 +16,11 @@
 
 namespace granair::config {
 
-std::vector<core::Vec3> read_positions(const Document& document, const ParticleSet& particles);
+struct StartPositions {
+    std::vector<core::Vec3> positions;
+    std::vector<double> radii;  // empty: the file has no radius column
+};
+
+StartPositions read_positions(const Document& document, const ParticleSet& particles);
 
 }  // namespace granair::config

@@ -41,6 +41,7 @@ struct ParticleSet {
     // the lattice). The path as written, resolved against the scene file's directory.
     std::string positions_file;
     std::vector<Vec3> positions;
+    std::vector<double> radii;  // m, one per position when the file has a radius column
     std::uint64_t seed = 1;
     double settle_time = 0;  // s the DEM runs alone (walls at their t = 0 place) before tick 0
     double min_radius() const { return radius; }
@@ -145,6 +146,7 @@ struct Output {
     std::int64_t particle_interval = 0;  // ticks between particle frames; 0: none
     std::int64_t field_interval = 0;     // ticks between gas field frames; 0: none
     std::int64_t probe_interval = 0;     // ticks between probe samples; 0: none
+    std::int64_t checkpoint_interval = 0;  // ticks between checkpoints; 0: none
     std::vector<ProbeScene> probes;
     // Fill ratio (output.fill_ratio): two count_in_box probes, "" when off.
     std::string fill_die_probe, fill_bulk_probe;

@@ -68,7 +68,9 @@ ParticleSet build_particles(const Document& document, const Values& values) {
     check_box(document, "dem.particles.region", particles.region);
     particles.positions_file = values.text("dem.particles.positions_file");
     if (!particles.positions_file.empty()) {
-        particles.positions = read_positions(document, particles);
+        StartPositions start = read_positions(document, particles);
+        particles.positions = std::move(start.positions);
+        particles.radii = std::move(start.radii);
     }
     if (particles.radius_max != 0 && !(particles.radius_max > particles.radius)) {
         fail(document.place_of_pair("dem.particles.radius_max", "dem.particles.radius"),
@@ -222,6 +224,7 @@ Output build_output(const Document& document, const Values& values, std::int64_t
     output.particle_interval = values.integer("output.particle_interval");
     output.field_interval = values.integer("output.field_interval");
     output.probe_interval = values.integer("output.probe_interval");
+    output.checkpoint_interval = values.integer("output.checkpoint_interval");
     output.probes = build_probes(document, values, particle_count);
     if (!output.probes.empty() && output.probe_interval == 0) {
         // Point at the interval if it is written (0), else at the list.

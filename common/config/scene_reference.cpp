@@ -142,8 +142,8 @@ The schedule is checked next, with the resolved `dem.dt` and the numbers that do
 2. The end tick is a multiple of `coupling.interval`.
 3. With gas, `coupling.interval x dem.dt` is a whole number (at least 1) of `gas.dt`: the CFD
    steps per coupling interval (to the same tolerance).
-4. `output.particle_interval`, `output.field_interval` and `output.probe_interval` are
-   multiples of `coupling.interval` (0: no such output); `output.probes` needs an
+4. `output.particle_interval`, `output.field_interval`, `output.probe_interval` and
+   `output.checkpoint_interval` are multiples of `coupling.interval` (0: no such output); `output.probes` needs an
    `output.probe_interval` above 0.
 
 Also checked: `dem.particles.region.min` is below `dem.particles.region.max`, and

@@ -246,6 +246,11 @@ std::vector<KeySpec> make_listed_keys() {
         {"output.probe_interval",   T::integer, "ticks",  "0",             at_least(0),          {},
          "Ticks between probe samples; 0: none (then output.probes must be empty). A multiple "
          "of coupling.interval."},
+        {"output.checkpoint_interval", T::integer, "ticks", "0",         at_least(0),          {},
+         "Ticks between checkpoints (OUT/checkpoint/<tick>/: every node's whole state and the "
+         "coordinator's, the two newest kept); `coordinator --restart OUT` resumes from the "
+         "newest and ends bit for bit as the run that never stopped. 0: none. A multiple of "
+         "coupling.interval."},
         {"output.probes[].name",    T::string,  "",       std::nullopt,    any(),                {},
          "Name of the probe's time series; unique, not empty."},
         {"output.probes[].kind",    T::choice,  "",       std::nullopt,    any(),

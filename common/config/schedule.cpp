@@ -146,6 +146,7 @@ void check_schedule(const Document& document, Scene& scene) {
         {"output.particle_interval", scene.output.particle_interval},
         {"output.field_interval", scene.output.field_interval},
         {"output.probe_interval", scene.output.probe_interval},
+        {"output.checkpoint_interval", scene.output.checkpoint_interval},
     };
     for (const auto& [key, every] : outputs) {
         if (every % interval != 0) {

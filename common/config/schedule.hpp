@@ -34,8 +34,8 @@ void resolve_time_step(const Document& document, Scene& scene);
 //  2. end_tick is a multiple of coupling.interval;
 //  3. with gas, coupling.interval x dem.dt is a whole number (at least 1) of gas.dt:
 //     scene.cfd_steps_per_interval (0 without gas);
-//  4. output.particle_interval, .field_interval and .probe_interval are multiples of
-//     coupling.interval.
+//  4. output.particle_interval, .field_interval, .probe_interval and .checkpoint_interval are
+//     multiples of coupling.interval.
 // Fills end_tick and cfd_steps_per_interval, or refuses with a value that would fit.
 void check_schedule(const Document& document, Scene& scene);
 

@@ -144,6 +144,7 @@ struct ResultsWriter::Impl {
     std::map<std::string, Series> series;
     std::map<std::string, Probe> probes;
     XdmfIndex index;
+    std::size_t first_particle_frame = 0, first_field_frame = 0;  // number_frames_from()
     bool has_grid = false;
     bool closed = false;
 
@@ -188,11 +189,24 @@ std::string ResultsWriter::h5_path() const {
     return impl_->h5_path;
 }
 
+std::size_t ResultsWriter::particle_frames() const {
+    return impl_->first_particle_frame + impl_->index.particles.size();
+}
+
+std::size_t ResultsWriter::field_frames() const {
+    return impl_->first_field_frame + impl_->index.fields.size();
+}
+
+void ResultsWriter::number_frames_from(std::size_t particle_frames, std::size_t field_frames) {
+    impl_->first_particle_frame = particle_frames - impl_->index.particles.size();
+    impl_->first_field_frame = field_frames - impl_->index.fields.size();
+}
+
 void ResultsWriter::write_particles(const ParticleFrameView& frame) {
     h5::quiet_errors();
     Impl& s = *impl_;
     s.check_open("write_particles");
-    const std::string name = frame_name(s.index.particles.size());
+    const std::string name = frame_name(s.first_particle_frame + s.index.particles.size());
     const std::string group_path = "/particles/" + name;
     if (frame.count > 0) {
         check(frame.id != nullptr && frame.position != nullptr && frame.velocity != nullptr &&
@@ -236,7 +250,7 @@ void ResultsWriter::write_fields(const FieldFrameView& frame) {
     h5::quiet_errors();
     Impl& s = *impl_;
     s.check_open("write_fields");
-    const std::string name = frame_name(s.index.fields.size());
+    const std::string name = frame_name(s.first_field_frame + s.index.fields.size());
     const std::string group_path = "/fields/" + name;
 
     // Preconditions first: nothing is written for a frame that would be rejected.

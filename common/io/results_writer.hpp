@@ -121,6 +121,12 @@ class ResultsWriter {
 
     std::string h5_path() const;
 
+    // Frames numbered so far (the next frame's number), and a start other than 0: a run
+    // resumed from a checkpoint numbers its frames on from the run that wrote it.
+    std::size_t particle_frames() const;
+    std::size_t field_frames() const;
+    void number_frames_from(std::size_t particle_frames, std::size_t field_frames);
+
   private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

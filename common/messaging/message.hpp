@@ -19,7 +19,7 @@ inline constexpr std::uint32_t kProtocolMajor = v1::PROTOCOL_MAJOR;
 // 1.1: CFD ParticleFluidForces, CfdScene 5-11; 1.2: ParticleSet.positions;
 // 1.3: DemScene.load_balance; 1.4: the gas model options (CfdScene 14-17, GasBoundary.profile)
 // as enums in place of strings
-inline constexpr std::uint32_t kProtocolMinor = 4;
+inline constexpr std::uint32_t kProtocolMinor = 5;
 
 // Printable names ("ADVANCE") for logs and errors.
 std::string type_name(v1::MessageType type);

@@ -33,6 +33,8 @@ namespace models {
 inline constexpr const char* moving_walls = "moving_walls";
 // A gas node's walls, immersed as signed distance functions.
 inline constexpr const char* immersed_walls_sdf = "immersed_walls_sdf";
+// Any node's (since 1.5): SAVE_STATE / RESTORE_STATE, a run checkpointed and resumed bit for bit.
+inline constexpr const char* checkpoint = "checkpoint";
 // A DEM node's: gravity, the linear spring-dashpot contact with tangential history (eq. 2-6),
 // walls as signed distance functions, the -V grad p force, drag recomputed every substep or a
 // fixed fluid force (dem.fluid_force), the void fraction by cell centre.

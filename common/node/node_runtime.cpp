@@ -5,10 +5,12 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <optional>
 #include <random>
 #include <thread>
 
 #include "common/core/log.hpp"
+#include "common/messaging/build_id.hpp"
 #include "common/messaging/endpoint.hpp"
 #include "common/node/trace.hpp"
 
@@ -185,6 +187,7 @@ class Runner {
 
     int serve() {
         bool set_up = false;
+        std::optional<v1::Ready> restore_pending;  // a Setup with restore: Ready after the state
         while (true) {
             if (heartbeat_->coordinator_lost()) return exit_lost;
             auto r = endpoint_->receive(100ms);
@@ -201,18 +204,29 @@ class Runner {
                         const auto t0 = Clock::now();
                         v1::Ready ready;
                         try {
-                            ready = solver_.setup(m.parse<v1::Setup>(), progress_);
+                            const auto setup = m.parse<v1::Setup>();
+                        ready = solver_.setup(setup, progress_);
+                        if (setup.restore()) restore_pending = ready;
                         } catch (const Progress::Cancelled&) {
                             return exit_lost;
                         }
                         compute_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
                         progress_.end(solver_.tick());
                         set_up = true;
-                        send(v1::READY, ready, {});
+                        if (!restore_pending) send(v1::READY, ready, {});
                         break;
                     }
+                    case v1::SAVE_STATE:
+                    case v1::RESTORE_STATE:
+                        if (!set_up) throw messaging::ProtocolError(
+                            messaging::type_name(m.type()) + " before SETUP");
+                        checkpoint(m, restore_pending);
+                        break;
                     case v1::ADVANCE: {
-                        if (!set_up) throw messaging::ProtocolError("ADVANCE before SETUP");
+                        if (!set_up || restore_pending)
+                            throw messaging::ProtocolError(
+                                restore_pending ? "ADVANCE before RESTORE_STATE"
+                                                : "ADVANCE before SETUP");
                         if (!advance(m.parse<v1::Advance>())) return exit_lost;
                         break;
                     }
@@ -240,6 +254,37 @@ class Runner {
                 return exit_failed;
             }
         }
+    }
+
+    // SAVE_STATE: the solver's state goes back as NODE_STATE. RESTORE_STATE (after a Setup with
+    // restore): the solver loads it, and Ready follows at its tick.
+    void checkpoint(const messaging::Message& m, std::optional<v1::Ready>& restore_pending) {
+        const auto t0 = Clock::now();
+        if (m.type() == v1::SAVE_STATE) {
+            if (restore_pending) throw messaging::ProtocolError("SAVE_STATE before RESTORE_STATE");
+            v1::NodeState state;
+            state.set_tick(solver_.tick());
+            state.set_format(solver_.state_format());
+            state.set_state(solver_.save_state());
+            state.set_build(messaging::own_build_id());
+            compute_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
+            send(v1::NODE_STATE, state, {});
+            return;
+        }
+        if (!restore_pending)
+            throw messaging::ProtocolError("RESTORE_STATE without a Setup that has restore set");
+        const auto r = m.parse<v1::RestoreState>();
+        core::check(r.build() == messaging::own_build_id(), "the checkpoint's ", opt_.name,
+                    " state was written by build ", r.build(), "; this ", opt_.name,
+                    "-node is build ", messaging::own_build_id(),
+                    " (a run resumes bit for bit only on the build that wrote it)");
+        solver_.restore_state(r.state(), r.tick());
+        compute_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
+        progress_.end(solver_.tick());
+        v1::Ready ready = *restore_pending;
+        ready.set_tick(solver_.tick());
+        restore_pending.reset();
+        send(v1::READY, ready, {});
     }
 
     // Returns false if the run was cancelled (coordinator lost).

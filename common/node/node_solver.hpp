@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "common/messaging/message.hpp"
@@ -84,6 +85,15 @@ class NodeSolver {
     virtual void outputs(const v1::Advance& request, Outbox& out) = 0;
     virtual std::int64_t tick() const = 0;
     virtual std::int64_t steps() const = 0;  // the solver's own steps so far
+
+    // Checkpoints (a solver that has them offers the model messaging::models::checkpoint):
+    // save_state() is everything the next advance() reads, at tick(), between rounds, as bytes
+    // of the layout state_format() names; restore_state() loads them after a setup() of a Setup
+    // with restore set (which then builds no initial state), so the run goes on bit for bit.
+    // Bad bytes throw core::InputError naming what is wrong. The defaults refuse.
+    virtual std::string state_format() const { return ""; }
+    virtual std::string save_state() const;
+    virtual void restore_state(const std::string& state, std::int64_t tick);
 };
 
 }  // namespace granair::node

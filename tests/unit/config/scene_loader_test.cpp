@@ -494,7 +494,8 @@ TEST(SceneLoader, PositionsFileIsReadRelativeToTheSceneAndItsErrorsNameTheLine) 
                 StartsWith(csv + ":3: expected three numbers"));
     EXPECT_THAT(error_of("x,y,z\n0.001,0.002,0.003\n0.005,0.005,0.005\n0.009,0.008,0.017\n"),
                 StartsWith(csv + ":4: position [0.009, 0.008, 0.017] lies outside"));
-    EXPECT_THAT(error_of("a,b,c\n"), StartsWith(csv + ":1: the header must be x,y,z"));
+    EXPECT_THAT(error_of("a,b,c\n"),
+                StartsWith(csv + ":1: the header must be x,y,z or x,y,z,radius"));
     const std::string key_line =
         scene_path.string() + ":" +
         std::to_string(1 + std::count(scene_text.begin(),
@@ -513,6 +514,38 @@ TEST(SceneLoader, PositionsFileIsReadRelativeToTheSceneAndItsErrorsNameTheLine) 
                                          "the positions file '" +
                                          csv + "'"));
     }
+    std::filesystem::remove_all(dir);
+}
+
+// A positions file with a radius column (a polydisperse packing written back): the particles
+// keep those radii; a radius outside [radius, radius_max] is refused at its line, since the
+// time-step rule the loader checked holds only inside it.
+TEST(SceneLoader, PositionsFileMayGiveEachParticleItsRadius) {
+    const auto dir = std::filesystem::path(::testing::TempDir()) / "granair_radii_test";
+    std::filesystem::create_directories(dir);
+    const auto scene_path = dir / "scene.yaml";
+    const auto write = [](const std::filesystem::path& p, const std::string& text) {
+        std::ofstream file(p);
+        file << text;
+    };
+    write(scene_path,
+          replace(replace(replace(kVacuum, "count: 100", "count: 2"), "radius: 1.0e-3",
+                          "radius: 1.0e-3\n    radius_max: 1.5e-3"),
+                  "    region:", "    positions_file: start.csv\n    region:"));
+    write(dir / "start.csv", "x,y,z,radius\n0.001,0.002,0.003,0.00125\n0.005,0.005,0.005,0.0015\n");
+    const Scene scene = load_scene(scene_path.string());
+    EXPECT_EQ(scene.dem.particles.radii, (std::vector<double>{0.00125, 0.0015}));
+    EXPECT_EQ(scene.dem.particles.positions[1], Vec3(0.005, 0.005, 0.005));
+    write(dir / "start.csv", "x,y,z,radius\n0.001,0.002,0.003,0.00125\n0.005,0.005,0.005,0.002\n");
+    try {
+        load_scene(scene_path.string());
+        ADD_FAILURE() << "a radius above radius_max loaded";
+    } catch (const core::InputError& e) {
+        EXPECT_THAT(e.what(), StartsWith((dir / "start.csv").string() +
+                                         ":3: radius 0.002 m lies outside [0.001, 0.0015] m"));
+    }
+    write(dir / "start.csv", "x,y,z,radius\n0.001,0.002,0.003\n0.005,0.005,0.005,0.0015\n");
+    EXPECT_THROW(load_scene(scene_path.string()), core::InputError);  // a row without its radius
     std::filesystem::remove_all(dir);
 }
 
