@@ -246,6 +246,28 @@ INSTANTIATE_TEST_SUITE_P(
                     .node = "--cfd-node",
                     .node_args = "--role cfd --protocol-minor 3",
                     .message = "speaks protocol 1.3; a gas node must speak 1.4 or later"},
+        // A node older than 1.5 has no SAVE_STATE / RESTORE_STATE, and one that does not name
+        // the model 'checkpoint' cannot save its state: refused when the scene checkpoints.
+        RefusalCase{.name = "DemNodeOlderThanOnePointFiveIsRefusedForCheckpoints",
+                    .edits = {{"output:\n", "output:\n  checkpoint_interval: 20\n"}},
+                    .node = "--dem-node",
+                    .node_args = "--role dem --protocol-minor 4",
+                    .message = "speaks protocol 1.4; this scene's output.checkpoint_interval "
+                               "needs a DEM node of 1.5 or later"},
+        RefusalCase{.name = "NodeWithoutTheCheckpointModelIsRefusedWhenTheSceneCheckpoints",
+                    .edits = {{"output:\n", "output:\n  checkpoint_interval: 20\n"}},
+                    .node = "--dem-node",
+                    .node_args = "--role dem",
+                    .message = "it does not implement the model 'checkpoint'"},
+        // 1.5 added ParticleSet.radii: a 1.4 DEM node would draw the radii again.
+        RefusalCase{.name = "DemNodeOlderThanOnePointFiveIsRefusedForAPositionsFileWithRadii",
+                    .edits = {{"count: 64", "count: 1"},
+                              {"    region:", "    positions_file: start.csv\n    region:"}},
+                    .files = {{"start.csv", "x,y,z,radius\n0.001,0.001,0.003,1.0e-4\n"}},
+                    .node = "--dem-node",
+                    .node_args = "--role dem --protocol-minor 4",
+                    .message = "speaks protocol 1.4; this scene's positions file gives the radii, "
+                               "which needs a DEM node of 1.5 or later"},
         RefusalCase{.name = "NodeLackingACapabilityTheSceneNeedsIsRefusedNamingIt",
                     .gas = true,
                     .node = "--dem-node",

@@ -16,10 +16,12 @@ static_assert(std::is_same_v<hid_t, std::int64_t> && sizeof(long long) == sizeof
 
 namespace {
 
-std::string frame_name(std::size_t index) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%06zu", index);
-    return buffer;
+// The index-th frame of `root` ("/particles", "/fields") in name order: frames are numbered from
+// 000000, or on from a checkpoint's numbers in a resumed run's file.
+std::string frame_name(long long file, const std::string& path, const std::string& root,
+                       std::size_t index) {
+    h5::Handle group = h5::open_group(file, root, path);
+    return h5::link_names(group.get(), path, root).at(index);
 }
 
 std::string shape_text(const std::vector<hsize_t>& dims) {
@@ -91,7 +93,7 @@ std::size_t ResultsReader::particle_frame_count() const {
 ParticleFrame ResultsReader::particle_frame(std::size_t index) const {
     const std::size_t count = particle_frame_count();
     check(index < count, path_, ": particle frame ", index, " requested, the file has ", count);
-    const std::string group_path = "/particles/" + frame_name(index);
+    const std::string group_path = "/particles/" + frame_name(file_, path_, "/particles", index);
     h5::Handle group = h5::open_group(file_, group_path, path_);
 
     ParticleFrame frame;
@@ -150,7 +152,7 @@ FieldFrame ResultsReader::field_frame(std::size_t index) const {
     const auto ny = static_cast<hsize_t>(frame.cells[1]);
     const auto nz = static_cast<hsize_t>(frame.cells[2]);
 
-    const std::string group_path = "/fields/" + frame_name(index);
+    const std::string group_path = "/fields/" + frame_name(file_, path_, "/fields", index);
     h5::Handle group = h5::open_group(file_, group_path, path_);
     h5::read_attribute(group.get(), "tick", h5::Type::i64, 1, &frame.tick, path_, group_path);
     h5::read_attribute(group.get(), "time", h5::Type::f64, 1, &frame.time, path_, group_path);

@@ -28,3 +28,11 @@ target_link_libraries(probe_system_tests PRIVATE test_support granair_io GTest::
                       granair_warnings)
 add_dependencies(probe_system_tests coordinator dem-node fault_node)
 gtest_discover_tests(probe_system_tests PROPERTIES LABELS system TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+
+# Checkpoints and --restart, bit for bit, with the real nodes; a packing read back with its radii.
+add_executable(checkpoint_system_tests checkpoint_test.cpp)
+target_link_libraries(checkpoint_system_tests PRIVATE test_support granair_io GTest::gtest_main
+                      granair_warnings)
+add_dependencies(checkpoint_system_tests coordinator dem-node cfd-node)
+gtest_discover_tests(checkpoint_system_tests PROPERTIES LABELS system TIMEOUT 300
+                     DISCOVERY_TIMEOUT 30)
