@@ -74,7 +74,8 @@ void write_durably(const fs::path& path, const std::string& bytes) {
 
 std::string read_all(const fs::path& path) {
     std::ifstream f(path, std::ios::binary);
-    core::check_input(f.good(), "the checkpoint file '", path.string(), "' is missing or unreadable");
+    core::check_input(f.good(), "the checkpoint file '", path.string(),
+                      "' is missing or unreadable");
     std::ostringstream s;
     s << f.rdbuf();
     return s.str();
@@ -111,10 +112,10 @@ HeldMessage get_message(core::ByteReader& r) {
         core::check_input(d.ParseFromString(r.get_string()),
                           "coordinator.state: a held array's descriptor does not parse");
         auto bytes = std::make_shared<const std::string>(r.get_string());
-        core::check_input(bytes->size() == d.count() * d.components() *
-                                               messaging::Array::element_size(d.dtype()),
-                          "coordinator.state: array '", d.name(), "' has ", bytes->size(),
-                          " bytes, its descriptor another size");
+        core::check_input(
+            bytes->size() == d.count() * d.components() * messaging::Array::element_size(d.dtype()),
+            "coordinator.state: array '", d.name(), "' has ", bytes->size(),
+            " bytes, its descriptor another size");
         *m.envelope.add_arrays() = d;
         m.arrays.push_back(messaging::Array::view(d, bytes, bytes->data(), bytes->size()));
     }
@@ -215,10 +216,10 @@ SceneDigests scene_digests(const config::Scene& scene) {
     // advances end at output, probe and checkpoint ticks, and a step split differently is not
     // the same bit for bit) and what the intervals carry.
     const ScheduleSpec s = ScheduleSpec::of(scene);
-    d.schedule = messaging::xxh3_hex(concat(
-        static_cast<int>(s.order), " ", s.interval, " ", s.cfd_steps, " ", s.end_tick, " ",
-        s.particle_interval, " ", s.field_interval, " ", s.probe_interval, " ", s.has_probes, " ",
-        s.has_gas_probes, " ", s.checkpoint_interval));
+    d.schedule = messaging::xxh3_hex(
+        concat(static_cast<int>(s.order), " ", s.interval, " ", s.cfd_steps, " ", s.end_tick, " ",
+               s.particle_interval, " ", s.field_interval, " ", s.probe_interval, " ", s.has_probes,
+               " ", s.has_gas_probes, " ", s.checkpoint_interval));
     return d;
 }
 
@@ -232,8 +233,8 @@ void write_checkpoint(const std::string& out_dir, const Checkpoint& c) {
     json files = json::array();
     const auto add = [&](const std::string& name, const std::string& bytes) {
         write_durably(dir / name, bytes);
-        files.push_back({{"name", name}, {"bytes", bytes.size()},
-                         {"xxh3", messaging::xxh3_hex(bytes)}});
+        files.push_back(
+            {{"name", name}, {"bytes", bytes.size()}, {"xxh3", messaging::xxh3_hex(bytes)}});
     };
     json nodes = json::array();
     for (const NodeCheckpoint& n : c.nodes) {
@@ -244,11 +245,12 @@ void write_checkpoint(const std::string& out_dir, const Checkpoint& c) {
     json m;
     m["format"] = kFormat;
     m["tick"] = c.tick;
-    m["scene"] = {{"name", c.scene_name},
-                  {"file", c.scene_file},
-                  {"overrides", c.overrides},
-                  {"digests", {{"dem", c.digests.dem}, {"cfd", c.digests.cfd},
-                               {"schedule", c.digests.schedule}}}};
+    m["scene"] = {
+        {"name", c.scene_name},
+        {"file", c.scene_file},
+        {"overrides", c.overrides},
+        {"digests",
+         {{"dem", c.digests.dem}, {"cfd", c.digests.cfd}, {"schedule", c.digests.schedule}}}};
     m["coordinator_build"] = c.coordinator_build;
     m["nodes"] = nodes;
     m["files"] = files;
@@ -280,7 +282,8 @@ Checkpoint read_checkpoint(const std::string& dir_arg) {
         });
         core::check_input(newest != all.rend(), "'", dir_arg,
                           "' holds no checkpoint (no manifest.json in it or in a generation "
-                          "folder under ", (dir / "checkpoint").string(), ")");
+                          "folder under ",
+                          (dir / "checkpoint").string(), ")");
         dir = *newest;
     }
     const fs::path manifest_path = dir / kManifest;
@@ -311,8 +314,8 @@ Checkpoint read_checkpoint(const std::string& dir_arg) {
             const std::string name = f.at("name").get<std::string>();
             const std::string bytes = read_all(dir / name);
             core::check_input(bytes.size() == f.at("bytes").get<std::size_t>(),
-                              "the checkpoint file '", (dir / name).string(), "' is damaged: it has ",
-                              bytes.size(), " bytes, the manifest says ",
+                              "the checkpoint file '", (dir / name).string(),
+                              "' is damaged: it has ", bytes.size(), " bytes, the manifest says ",
                               f.at("bytes").get<std::size_t>());
             const std::string sum = messaging::xxh3_hex(bytes);
             core::check_input(sum == f.at("xxh3").get<std::string>(), "the checkpoint file '",
@@ -346,8 +349,8 @@ void check_restart(const Checkpoint& c, const config::Scene& scene,
                    const std::map<std::string, std::string>& programs) {
     const SceneDigests d = scene_digests(scene);
     const auto differs = [&](const char* part) {
-        return concat("the checkpoint '", c.folder, "' is of another scene: '", c.scene_name,
-                      "' (", c.scene_file, "); this scene ('", scene.name, "', ", scene.source,
+        return concat("the checkpoint '", c.folder, "' is of another scene: '", c.scene_name, "' (",
+                      c.scene_file, "); this scene ('", scene.name, "', ", scene.source,
                       ") differs in ", part);
     };
     core::check_input(d.dem == c.digests.dem, differs("its DEM part (dem.*, walls, the schedule)"));
@@ -366,8 +369,8 @@ void check_restart(const Checkpoint& c, const config::Scene& scene,
         if (program.empty()) continue;
         const std::string build = messaging::build_id_of(program);
         core::check_input(build == n->build, "the checkpoint '", c.folder,
-                          "' was written by another build of the ", role, "-node (build ",
-                          n->build, "; ", program, " is build ", build.empty() ? "unreadable" : build,
+                          "' was written by another build of the ", role, "-node (build ", n->build,
+                          "; ", program, " is build ", build.empty() ? "unreadable" : build,
                           "): a run resumes bit for bit only on the build that wrote it");
     }
 }

@@ -120,7 +120,8 @@ int main(int argc, char** argv) {
                                                      .parent_path()
                                                      .parent_path()
                                                      .string()),
-                              "--out ", out_dir, " is the folder of the run the checkpoint is "
+                              "--out ", out_dir,
+                              " is the folder of the run the checkpoint is "
                               "of: a restart writes its outputs (the frames after tick ",
                               checkpoint->tick, ") to another folder; name one with --out");
         } catch (const core::InputError& e) {

@@ -44,8 +44,8 @@ struct ScheduleSpec {
     std::int64_t cfd_steps = 1;  // m: CFD steps per interval (with gas)
     std::int64_t end_tick = 0;
     std::int64_t particle_interval = 0, field_interval = 0, probe_interval = 0;  // 0: none
-    bool has_probes = false;      // output.probes is not empty
-    bool has_gas_probes = false;  // one of them samples the gas (needs the CFD's fields)
+    bool has_probes = false;               // output.probes is not empty
+    bool has_gas_probes = false;           // one of them samples the gas (needs the CFD's fields)
     std::int64_t checkpoint_interval = 0;  // 0: none; in vacuum an advance ends at each one
 
     // vacuum when the scene has no gas, else its coupling.order.

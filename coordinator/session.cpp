@@ -273,8 +273,8 @@ class Session {
     v1::RestoreState restore_state(v1::Role role) const {
         const NodeCheckpoint* n = opt_.restart->node(role_label(role));
         if (!n)
-            throw RunError(concat("the checkpoint holds no state of the ", role_label(role),
-                                  " node"));
+            throw RunError(
+                concat("the checkpoint holds no state of the ", role_label(role), " node"));
         v1::RestoreState r;
         r.set_tick(opt_.restart->tick);
         r.set_state(n->state);
@@ -328,8 +328,7 @@ class Session {
         std::sort(c.nodes.begin(), c.nodes.end(),
                   [](const NodeCheckpoint& a, const NodeCheckpoint& b) { return a.role < b.role; });
         write_checkpoint(opt_.out_dir, c);
-        core::log_debug("checkpoint at tick ", tick, " in ", seconds(Clock::now() - started),
-                        " s");
+        core::log_debug("checkpoint at tick ", tick, " in ", seconds(Clock::now() - started), " s");
     }
 
     // The data a request forwards, which must be of the tick the schedule names.

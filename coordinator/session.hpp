@@ -34,7 +34,7 @@ struct SessionOptions {
     std::string cfd_command;  // the cfd-node program
     std::string trace_dir;    // spawned nodes get --trace DIR/<name>.trace; "" = none
     ProgressMode progress = ProgressMode::automatic;
-    bool quiet_nodes = false;  // pass --quiet to spawned nodes
+    bool quiet_nodes = false;            // pass --quiet to spawned nodes
     std::vector<std::string> overrides;  // the scene's --set, for the checkpoints' manifest
     // `--restart`: the checkpoint the run resumes from (checked by check_restart()); null: a
     // run from tick 0.

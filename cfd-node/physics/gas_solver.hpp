@@ -97,8 +97,8 @@
 // read velocity(), pressure(), pressure_gradient(), momentum_source().
 #include <array>
 #include <cstdint>
-#include <string>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 

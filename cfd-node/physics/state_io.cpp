@@ -1,8 +1,8 @@
 // GasSolver::save_state / restore_state: the gas fields a step reads from the steps before, as
-// one byte string (a checkpoint's gas part): the face velocities, the pressure (the warm start of the next pressure solve), the void
-// fraction now and the one the interval moves to, the exchange and solids fields, the clock.
-// What follows from them is rebuilt at the next advance (the faces, the matrix and its
-// preconditioner, from the same inputs: restore marks them stale).
+// one byte string (a checkpoint's gas part): the face velocities, the pressure (the warm start of
+// the next pressure solve), the void fraction now and the one the interval moves to, the exchange
+// and solids fields, the clock. What follows from them is rebuilt at the next advance (the faces,
+// the matrix and its preconditioner, from the same inputs: restore marks them stale).
 #include "cfd-node/physics/gas_solver.hpp"
 #include "common/core/byte_stream.hpp"
 
@@ -36,9 +36,9 @@ void GasSolver::restore_state(const std::string& bytes) {
     std::int64_t n[3];
     for (int a = 0; a < 3; ++a)
         r.get(n[a]);
-    core::check_input(n[0] == n_[0] && n[1] == n_[1] && n[2] == n_[2], "the gas state is of ",
-                      n[0], " x ", n[1], " x ", n[2], " cells, this setup's grid ", n_[0], " x ",
-                      n_[1], " x ", n_[2]);
+    core::check_input(n[0] == n_[0] && n[1] == n_[1] && n[2] == n_[2], "the gas state is of ", n[0],
+                      " x ", n[1], " x ", n[2], " cells, this setup's grid ", n_[0], " x ", n_[1],
+                      " x ", n_[2]);
     r.get(time_);
     r.get(substeps_);
     for (std::vector<double>* v : {&p_, &eps_, &eps_next_, &beta_, &vs_, &vsolid_})

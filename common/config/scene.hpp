@@ -143,9 +143,9 @@ struct Coupling {
 };
 
 struct Output {
-    std::int64_t particle_interval = 0;  // ticks between particle frames; 0: none
-    std::int64_t field_interval = 0;     // ticks between gas field frames; 0: none
-    std::int64_t probe_interval = 0;     // ticks between probe samples; 0: none
+    std::int64_t particle_interval = 0;    // ticks between particle frames; 0: none
+    std::int64_t field_interval = 0;       // ticks between gas field frames; 0: none
+    std::int64_t probe_interval = 0;       // ticks between probe samples; 0: none
     std::int64_t checkpoint_interval = 0;  // ticks between checkpoints; 0: none
     std::vector<ProbeScene> probes;
     // Fill ratio (output.fill_ratio): two count_in_box probes, "" when off.

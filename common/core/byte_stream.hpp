@@ -52,7 +52,8 @@ class ByteWriter {
 
 class ByteReader {
   public:
-    ByteReader(const std::string& bytes, std::string what) : bytes_(bytes), what_(std::move(what)) {}
+    ByteReader(const std::string& bytes, std::string what)
+        : bytes_(bytes), what_(std::move(what)) {}
 
     template <class T>
     T get() {

@@ -205,8 +205,8 @@ class Runner {
                         v1::Ready ready;
                         try {
                             const auto setup = m.parse<v1::Setup>();
-                        ready = solver_.setup(setup, progress_);
-                        if (setup.restore()) restore_pending = ready;
+                            ready = solver_.setup(setup, progress_);
+                            if (setup.restore()) restore_pending = ready;
                         } catch (const Progress::Cancelled&) {
                             return exit_lost;
                         }
@@ -218,15 +218,16 @@ class Runner {
                     }
                     case v1::SAVE_STATE:
                     case v1::RESTORE_STATE:
-                        if (!set_up) throw messaging::ProtocolError(
-                            messaging::type_name(m.type()) + " before SETUP");
+                        if (!set_up)
+                            throw messaging::ProtocolError(messaging::type_name(m.type()) +
+                                                           " before SETUP");
                         checkpoint(m, restore_pending);
                         break;
                     case v1::ADVANCE: {
                         if (!set_up || restore_pending)
-                            throw messaging::ProtocolError(
-                                restore_pending ? "ADVANCE before RESTORE_STATE"
-                                                : "ADVANCE before SETUP");
+                            throw messaging::ProtocolError(restore_pending
+                                                               ? "ADVANCE before RESTORE_STATE"
+                                                               : "ADVANCE before SETUP");
                         if (!advance(m.parse<v1::Advance>())) return exit_lost;
                         break;
                     }

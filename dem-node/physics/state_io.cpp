@@ -166,11 +166,11 @@ void DemModel::restore_state(const std::string& bytes) {
     core::check_input(n == size(), "the DEM state holds ", n, " particles, this setup ", size());
     core::check_input(walls == static_cast<std::int32_t>(walls_.size()), "the DEM state holds ",
                       walls, " walls, this setup ", walls_.size());
-    core::check_input(ranges == static_cast<std::int32_t>(impl_->histories.size()) &&
-                          threads == threads_,
-                      "the DEM state was saved on ", threads, " threads (", ranges,
-                      " ranges), this dem-node runs ", threads_, " (", impl_->histories.size(),
-                      "): a run is reproduced bit for bit only on as many threads");
+    core::check_input(
+        ranges == static_cast<std::int32_t>(impl_->histories.size()) && threads == threads_,
+        "the DEM state was saved on ", threads, " threads (", ranges,
+        " ranges), this dem-node runs ", threads_, " (", impl_->histories.size(),
+        "): a run is reproduced bit for bit only on as many threads");
     state_io(io);
     io.r.expect_end();
 }

@@ -163,7 +163,9 @@ TEST(Checkpoint, AirParallelResumesBitForBit) {
     check_restarts({"coupling.order=parallel"}, true, false);
 }
 
-TEST(Checkpoint, VacuumResumesBitForBitTwice) { check_restarts({}, false, true); }
+TEST(Checkpoint, VacuumResumesBitForBitTwice) {
+    check_restarts({}, false, true);
+}
 
 // The realistic case: the coordinator is killed (SIGKILL, its nodes die with it) once a
 // checkpoint is on disk, and the run is resumed from what it left.
@@ -177,8 +179,7 @@ TEST(Checkpoint, AfterKillNineTheRunResumesBitForBit) {
     ASSERT_EQ(full.code, 0) << full.log;
     TempDir a;
     Process p = start_coordinator(a, write_scene(a, text), set_args(longer));
-    ASSERT_TRUE(wait_until([&] { return fs::exists(generation(a, 500) + "/manifest.json"); },
-                           60s))
+    ASSERT_TRUE(wait_until([&] { return fs::exists(generation(a, 500) + "/manifest.json"); }, 60s))
         << p.log();
     p.signal(SIGKILL);
     ASSERT_TRUE(p.wait(10s).has_value());

@@ -528,10 +528,9 @@ TEST(SceneLoader, PositionsFileMayGiveEachParticleItsRadius) {
         std::ofstream file(p);
         file << text;
     };
-    write(scene_path,
-          replace(replace(replace(kVacuum, "count: 100", "count: 2"), "radius: 1.0e-3",
-                          "radius: 1.0e-3\n    radius_max: 1.5e-3"),
-                  "    region:", "    positions_file: start.csv\n    region:"));
+    write(scene_path, replace(replace(replace(kVacuum, "count: 100", "count: 2"), "radius: 1.0e-3",
+                                      "radius: 1.0e-3\n    radius_max: 1.5e-3"),
+                              "    region:", "    positions_file: start.csv\n    region:"));
     write(dir / "start.csv", "x,y,z,radius\n0.001,0.002,0.003,0.00125\n0.005,0.005,0.005,0.0015\n");
     const Scene scene = load_scene(scene_path.string());
     EXPECT_EQ(scene.dem.particles.radii, (std::vector<double>{0.00125, 0.0015}));

@@ -23,7 +23,7 @@ DemParameters params(int threads) {
     p.density = 2500;
     p.contacts = {ContactParams(1e3, 0.5, 0.5), ContactParams(1e3, 0.5, 0.5)};
     p.threads = threads;
-    p.balance_by_speed = false;  // by work: reproducible bit for bit on two threads
+    p.balance_by_speed = false;    // by work: reproducible bit for bit on two threads
     p.gravity = Vec3(0, 0, -200);  // the pour piles up within the test's few thousand steps
     return p;
 }
@@ -40,9 +40,10 @@ FilledParticles pour() {
 
 // A box the particles fall into, its floor rising slowly (a wall moved by its motion).
 std::vector<Wall> walls() {
-    return {{"box",
-             geometry::complement(geometry::box(Vec3(0.006, 0.006, 0.02), Vec3(0.006, 0.006, 0.02))),
-             geometry::Motion::constant_velocity(Vec3(0, 0, 0.002))}};
+    return {
+        {"box",
+         geometry::complement(geometry::box(Vec3(0.006, 0.006, 0.02), Vec3(0.006, 0.006, 0.02))),
+         geometry::Motion::constant_velocity(Vec3(0, 0, 0.002))}};
 }
 
 void expect_same(const DemModel& a, const DemModel& b) {
@@ -85,9 +86,15 @@ void check_restart(int threads, bool drag) {
     expect_same(reference, restored);
 }
 
-TEST(DemState, RestoredModelRunsOnBitForBitOnOneThread) { check_restart(1, false); }
-TEST(DemState, RestoredModelRunsOnBitForBitOnTwoThreadsByWork) { check_restart(2, false); }
-TEST(DemState, RestoredModelKeepsTheFluidDragOfTheInterval) { check_restart(1, true); }
+TEST(DemState, RestoredModelRunsOnBitForBitOnOneThread) {
+    check_restart(1, false);
+}
+TEST(DemState, RestoredModelRunsOnBitForBitOnTwoThreadsByWork) {
+    check_restart(2, false);
+}
+TEST(DemState, RestoredModelKeepsTheFluidDragOfTheInterval) {
+    check_restart(1, true);
+}
 
 TEST(DemState, ADamagedOrForeignStateIsRefused) {
     DemModel m(params(1), pour(), walls());
