@@ -217,17 +217,23 @@ std::string CfdSolver::state_format() const {
     return "granair-cfd-node-1";
 }
 
+template <class IO>
+void CfdSolver::state_io(IO& io) {
+    io(steps_);
+    io(ids_);
+    io.matrix(particles_.position);
+    io.matrix(particles_.velocity);
+    io.matrix(particles_.radius);
+    io(particles_time_);
+    io(have_particles_);
+}
+
 std::string CfdSolver::save_state() const {
     core::ByteWriter w;
     w.put_string(state_format());
     w.put(tick_);
-    w.put(steps_);
-    w.put(ids_);
-    w.put_matrix(particles_.position);
-    w.put_matrix(particles_.velocity);
-    w.put_matrix(particles_.radius);
-    w.put(particles_time_);
-    w.put(have_particles_);
+    // state_io walks mutable references for both directions; saving reads them only.
+    const_cast<CfdSolver&>(*this).state_io(w);
     w.put_string(gas_->save_state());
     return w.take();
 }
@@ -240,13 +246,7 @@ void CfdSolver::restore_state(const std::string& state, std::int64_t tick) {
     const auto saved_tick = r.get<std::int64_t>();
     core::check_input(saved_tick == tick, "the cfd-node state is of tick ", saved_tick,
                       ", the restore says tick ", tick);
-    r.get(steps_);
-    r.get(ids_);
-    r.get_matrix(particles_.position);
-    r.get_matrix(particles_.velocity);
-    r.get_matrix(particles_.radius);
-    r.get(particles_time_);
-    r.get(have_particles_);
+    state_io(r);
     gas_->restore_state(r.get_string());
     r.expect_end();
     tick_ = saved_tick;

@@ -31,6 +31,9 @@ class CfdSolver final : public node::NodeSolver {
 
   private:
     void map_particles();
+    // The adapter's part of save_state / restore_state, for both directions (io(x)).
+    template <class IO>
+    void state_io(IO& io);
 
     std::unique_ptr<GasSolver> gas_;
     std::unique_ptr<ParticleCoupling> coupling_;

@@ -123,19 +123,25 @@ HeldMessage get_message(core::ByteReader& r) {
     return h;
 }
 
-void put_probes(core::ByteWriter& w, const std::map<std::string, ProbeSummary>& probes) {
+// One probe sample, for both directions (io(x) writes or reads x).
+template <class IO>
+void probe_io(IO& io, ProbeSummary& p) {
+    io(p.tick);
+    io(p.time);
+    io(p.value.kind);
+    io(p.value.count);
+    io(p.value.mass);
+    io(p.value.pressure);
+    for (core::Vec3* v : {&p.value.mean_velocity, &p.value.position, &p.value.velocity})
+        for (int a = 0; a < 3; ++a)
+            io((*v)[a]);
+}
+
+void put_probes(core::ByteWriter& w, std::map<std::string, ProbeSummary> probes) {
     w.put<std::uint64_t>(probes.size());
-    for (const auto& [name, p] : probes) {
+    for (auto& [name, p] : probes) {
         w.put_string(name);
-        w.put(p.tick);
-        w.put(p.time);
-        w.put(p.value.kind);
-        w.put(p.value.count);
-        w.put(p.value.mass);
-        w.put(p.value.pressure);
-        for (const core::Vec3* v : {&p.value.mean_velocity, &p.value.position, &p.value.velocity})
-            for (int a = 0; a < 3; ++a)
-                w.put((*v)[a]);
+        probe_io(w, p);
     }
 }
 
@@ -145,15 +151,7 @@ std::map<std::string, ProbeSummary> get_probes(core::ByteReader& r) {
     for (std::uint64_t k = 0; k < n; ++k) {
         ProbeSummary p;
         p.name = r.get_string();
-        r.get(p.tick);
-        r.get(p.time);
-        r.get(p.value.kind);
-        r.get(p.value.count);
-        r.get(p.value.mass);
-        r.get(p.value.pressure);
-        for (core::Vec3* v : {&p.value.mean_velocity, &p.value.position, &p.value.velocity})
-            for (int a = 0; a < 3; ++a)
-                r.get((*v)[a]);
+        probe_io(r, p);
         out[p.name] = p;
     }
     return out;

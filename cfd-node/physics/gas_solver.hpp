@@ -237,6 +237,9 @@ class GasSolver {
     std::int64_t cell_index(std::int64_t i, std::int64_t j, std::int64_t k) const;
     Neighbour neighbour(int a, const std::int64_t idx[3], int b, int s) const;
     Vec3 face_centre(int a, const std::int64_t idx[3]) const;
+    // state_io.cpp: one walk over the saved fields for both directions (io(x) writes or reads x).
+    template <class IO>
+    void state_io(IO& io);
     void update_faces(double dt);  // face kinds, eps_f, beta_f, v_s,f, alpha, A, matrix
     void step(double dt, const std::vector<double>& eps_old, const std::vector<double>& eps_new);
     double divergence(std::int64_t cell, const std::array<std::vector<double>, 3>& u) const;

@@ -11,20 +11,26 @@ namespace {
 constexpr char kMagic[] = "granair-gas-state-1";
 }
 
+template <class IO>
+void GasSolver::state_io(IO& io) {
+    io(time_);
+    io(substeps_);
+    for (std::vector<double>* v : {&p_, &eps_, &eps_next_, &beta_, &vs_, &vsolid_})
+        io(*v);
+    for (int a = 0; a < 3; ++a) {
+        io(u_[a]);
+        io(solids_flux_[a]);
+    }
+    io.tag("END.");
+}
+
 std::string GasSolver::save_state() const {
     core::ByteWriter w;
     w.put_string(kMagic);
     for (int a = 0; a < 3; ++a)
         w.put(n_[a]);
-    w.put(time_);
-    w.put(substeps_);
-    for (const std::vector<double>* v : {&p_, &eps_, &eps_next_, &beta_, &vs_, &vsolid_})
-        w.put(*v);
-    for (int a = 0; a < 3; ++a) {
-        w.put(u_[a]);
-        w.put(solids_flux_[a]);
-    }
-    w.tag("END.");
+    // state_io walks mutable references for both directions; saving reads them only.
+    const_cast<GasSolver&>(*this).state_io(w);
     return w.take();
 }
 
@@ -39,15 +45,7 @@ void GasSolver::restore_state(const std::string& bytes) {
     core::check_input(n[0] == n_[0] && n[1] == n_[1] && n[2] == n_[2], "the gas state is of ", n[0],
                       " x ", n[1], " x ", n[2], " cells, this setup's grid ", n_[0], " x ", n_[1],
                       " x ", n_[2]);
-    r.get(time_);
-    r.get(substeps_);
-    for (std::vector<double>* v : {&p_, &eps_, &eps_next_, &beta_, &vs_, &vsolid_})
-        r.get(*v);
-    for (int a = 0; a < 3; ++a) {
-        r.get(u_[a]);
-        r.get(solids_flux_[a]);
-    }
-    r.tag("END.");
+    state_io(r);
     r.expect_end();
     const auto cells = static_cast<std::size_t>(grid_.count());
     core::check_input(p_.size() == cells && eps_.size() == cells && eps_next_.size() == cells &&

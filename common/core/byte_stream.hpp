@@ -5,6 +5,9 @@
 // build, which the manifest checks), vectors and matrices with their sizes first. A reader
 // that runs past the end, or finds another tag than it expects, throws core::InputError naming
 // the part: a damaged or foreign blob is refused, never half-read.
+//
+// Both have operator()(x) and matrix(m), writing or reading x, so one function template that
+// walks a solver's state serves both directions (save: a ByteWriter; restore: a ByteReader).
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -45,6 +48,15 @@ class ByteWriter {
         out_ += s;
     }
     std::string take() { return std::move(out_); }
+
+    template <class T>
+    void operator()(const T& v) {
+        put(v);
+    }
+    template <class M>
+    void matrix(const M& m) {
+        put_matrix(m);
+    }
 
   private:
     std::string out_;
@@ -97,6 +109,15 @@ class ByteReader {
         check_input(n <= bytes_.size() - pos_, what_, ": a string runs past the end (truncated?)");
         return std::string(take(n), n);
     }
+    template <class T>
+    void operator()(T& v) {
+        get(v);
+    }
+    template <class M>
+    void matrix(M& m) {
+        get_matrix(m);
+    }
+
     bool done() const { return pos_ == bytes_.size(); }
     void expect_end() const {
         check_input(done(), what_, ": ", bytes_.size() - pos_,

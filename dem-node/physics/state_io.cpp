@@ -112,57 +112,27 @@ void DemModel::state_io(IO& io) {
     io.tag("END.");
 }
 
-namespace {
-
-struct Writer {
-    core::ByteWriter w;
-    template <class T>
-    void operator()(const T& v) {
-        w.put(v);
-    }
-    template <class M>
-    void matrix(const M& m) {
-        w.put_matrix(m);
-    }
-    void tag(const char (&t)[5]) { w.tag(t); }
-};
-
-struct Reader {
-    core::ByteReader r;
-    template <class T>
-    void operator()(T& v) {
-        r.get(v);
-    }
-    template <class M>
-    void matrix(M& m) {
-        r.get_matrix(m);
-    }
-    void tag(const char (&t)[5]) { r.tag(t); }
-};
-
-}  // namespace
-
 std::string DemModel::save_state() const {
-    Writer io;
-    io.w.put_string(kMagic);
-    io.w.put<std::int64_t>(size());
-    io.w.put<std::int32_t>(static_cast<std::int32_t>(walls_.size()));
-    io.w.put<std::int32_t>(static_cast<std::int32_t>(impl_->histories.size()));
-    io.w.put<std::int32_t>(threads_);
+    core::ByteWriter io;
+    io.put_string(kMagic);
+    io.put<std::int64_t>(size());
+    io.put<std::int32_t>(static_cast<std::int32_t>(walls_.size()));
+    io.put<std::int32_t>(static_cast<std::int32_t>(impl_->histories.size()));
+    io.put<std::int32_t>(threads_);
     // state_io walks mutable references for both directions; saving reads them only.
     const_cast<DemModel&>(*this).state_io(io);
-    return io.w.take();
+    return io.take();
 }
 
 void DemModel::restore_state(const std::string& bytes) {
-    Reader io{core::ByteReader(bytes, "the DEM state")};
-    const std::string magic = io.r.get_string();
+    core::ByteReader io(bytes, "the DEM state");
+    const std::string magic = io.get_string();
     core::check_input(magic == kMagic, "the DEM state is of format '", magic.substr(0, 40),
                       "', this dem-node reads '", kMagic, "'");
-    const auto n = io.r.get<std::int64_t>();
-    const auto walls = io.r.get<std::int32_t>();
-    const auto ranges = io.r.get<std::int32_t>();
-    const auto threads = io.r.get<std::int32_t>();
+    const auto n = io.get<std::int64_t>();
+    const auto walls = io.get<std::int32_t>();
+    const auto ranges = io.get<std::int32_t>();
+    const auto threads = io.get<std::int32_t>();
     core::check_input(n == size(), "the DEM state holds ", n, " particles, this setup ", size());
     core::check_input(walls == static_cast<std::int32_t>(walls_.size()), "the DEM state holds ",
                       walls, " walls, this setup ", walls_.size());
@@ -172,7 +142,7 @@ void DemModel::restore_state(const std::string& bytes) {
         " ranges), this dem-node runs ", threads_, " (", impl_->histories.size(),
         "): a run is reproduced bit for bit only on as many threads");
     state_io(io);
-    io.r.expect_end();
+    io.expect_end();
 }
 
 }  // namespace granair::dem
