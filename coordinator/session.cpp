@@ -327,8 +327,12 @@ class Session {
         }
         std::sort(c.nodes.begin(), c.nodes.end(),
                   [](const NodeCheckpoint& a, const NodeCheckpoint& b) { return a.role < b.role; });
+        std::size_t bytes = 0;
+        for (const NodeCheckpoint& n : c.nodes)
+            bytes += n.state.size();
         write_checkpoint(opt_.out_dir, c);
-        core::log_debug("checkpoint at tick ", tick, " in ", seconds(Clock::now() - started), " s");
+        core::log_info("checkpoint at tick ", tick, ": ", bytes, " bytes of node state in ",
+                       seconds(Clock::now() - started), " s");
     }
 
     // The data a request forwards, which must be of the tick the schedule names.
