@@ -350,3 +350,48 @@ TEST(ScheduleSpec, OfASceneTakesItsClockOutputsAndOrder) {
 
 }  // namespace
 }  // namespace granair::coordinator
+
+namespace granair::coordinator {
+namespace {
+
+// Checkpoints: due at each multiple of checkpoint_interval strictly inside the run; in vacuum an
+// advance ends at each (the ticks 300 and 600 would otherwise fall inside the 1000-tick chunks);
+// and a schedule resumed at a checkpoint's tick yields exactly the intervals the uninterrupted
+// one yields after it (the restart's schedule is the same schedule).
+TEST(CouplingSchedule, CheckpointsEndVacuumAdvancesAndAResumedScheduleGoesOnAsBefore) {
+    ScheduleSpec s;
+    s.order = Order::vacuum;
+    s.interval = 10;
+    s.end_tick = 200000;  // chunks of end_tick / 200 = 1000 ticks
+    s.checkpoint_interval = 300;
+    const std::vector<Interval> all = collect(s);
+    std::set<std::int64_t> ends;
+    for (const Interval& iv : all)
+        ends.insert(iv.to);
+    for (std::int64_t t : {300, 600, 900, 1200})
+        EXPECT_TRUE(ends.count(t)) << t;
+    CouplingSchedule probe(s);
+    EXPECT_FALSE(probe.checkpoint_due(0));
+    EXPECT_TRUE(probe.checkpoint_due(600));
+    EXPECT_FALSE(probe.checkpoint_due(610));
+    EXPECT_FALSE(probe.checkpoint_due(200000 - 200000 % 300 + 300));  // past the end
+    for (const ScheduleSpec& spec : {s, [] {
+                                         ScheduleSpec g = gas_spec(Order::parallel);
+                                         g.checkpoint_interval = 10;
+                                         return g;
+                                     }()}) {
+        const std::vector<Interval> whole = collect(spec);
+        const std::size_t k = whole.size() / 2;
+        CouplingSchedule resumed(spec);
+        resumed.resume_at(whole[k].to);
+        for (std::size_t i = k + 1; i < whole.size(); ++i) {
+            ASSERT_FALSE(resumed.finished());
+            const Interval iv = resumed.next();
+            expect_interval(iv, whole[i].from, whole[i].to, whole[i].batches, whole[i].outputs);
+        }
+        EXPECT_TRUE(resumed.finished());
+    }
+}
+
+}  // namespace
+}  // namespace granair::coordinator
