@@ -250,6 +250,33 @@ TEST(Checkpoint, ADamagedForeignOrOtherBuildCheckpointIsRefusedSayingWhich) {
     refused({}, "manifest.json' is damaged: it does not parse");
 }
 
+// A node started by hand (nodes.launch: external) is not the coordinator's to check: the node
+// compares RestoreState.build with its own and refuses the state of another build (exit 3).
+TEST(Checkpoint, ANodeStartedByHandRefusesTheStateOfAnotherBuild) {
+    TempDir a;
+    const auto full = run(a, write_scene(a, scene_text(false)), {});
+    ASSERT_EQ(full.code, 0) << full.log;
+    const std::string manifest = generation(a, 1500) + "/manifest.json";
+    json m = json::parse(read_file(manifest));
+    for (auto& n : m["nodes"])
+        if (n["role"] == "dem") n["build"] = "0123456789abcdef";
+    write_file(manifest, m.dump(2));
+    TempDir b;
+    const std::string endpoint = "ipc://" + (b / "c.sock");
+    Process coordinator =
+        start_coordinator(b, "",
+                          {"--restart", a / "out", "--set", "nodes.launch=external", "--set",
+                           "nodes.endpoint=" + endpoint});
+    Process node({bin("dem-node"), "--connect", endpoint}, b / "dem.log");
+    const auto r = finish_run(coordinator, b, 60s);
+    EXPECT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("the checkpoint's dem state was written by build 0123456789abcdef; "
+                         "this dem-node is build"),
+              std::string::npos)
+        << r.log;
+    EXPECT_EQ(node.wait(10s), 1) << node.log();  // NodeExit: solver failed, Error sent
+}
+
 // A restart writes to another folder than the run it resumes (that one keeps its frames).
 TEST(Checkpoint, ARestartIntoTheRunsOwnFolderIsRefused) {
     TempDir a;
