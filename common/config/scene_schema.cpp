@@ -151,7 +151,9 @@ std::vector<KeySpec> make_listed_keys() {
          "Upper corner of that box; above min in every component."},
         {"dem.particles.positions_file", T::string, "",   "\"\"",          any(),                {},
          "A CSV file of start positions (header x,y,z, then one particle a line, metres; relative "
-         "to the scene file): dem.particles.count rows, every centre inside region, no two "
+         "to the scene file; or header x,y,z,radius, each particle then keeping its radius, "
+         "which must lie in [radius, radius_max]): dem.particles.count rows, every centre inside "
+         "region, no two "
          "spheres overlapping by more than 10 % of the smaller radius (a settled packing "
          "restarts: its contacts overlap by ~1 %). \"\": the jittered lattice in region."},
         {"dem.particles.seed",      T::integer, "",       "1",             at_least(0),          {},
