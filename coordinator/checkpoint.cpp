@@ -270,6 +270,15 @@ void write_checkpoint(const std::string& out_dir, const Checkpoint& c) {
     }
 }
 
+bool clear_checkpoints(const std::string& out_dir) {
+    const fs::path root = fs::path(out_dir) / "checkpoint";
+    std::error_code ec;
+    if (!fs::exists(root, ec)) return false;
+    fs::remove_all(root, ec);
+    core::check(!ec, "cannot remove the earlier checkpoints '", root.string(), "': ", ec.message());
+    return true;
+}
+
 Checkpoint read_checkpoint(const std::string& dir_arg) {
     fs::path dir(dir_arg);
     std::error_code ec;

@@ -67,6 +67,10 @@ struct Checkpoint {
 // naming the file on a write failure.
 void write_checkpoint(const std::string& out_dir, const Checkpoint& c);
 
+// Removes OUT/checkpoint (the generations of an earlier run in this folder, which a restart
+// would otherwise take for this run's); returns whether there was one.
+bool clear_checkpoints(const std::string& out_dir);
+
 // `dir`: a run's output folder (its newest complete generation is read) or one generation's
 // folder. Verifies the manifest and every file's size and checksum; throws core::InputError
 // naming the folder and the file that is missing or damaged.

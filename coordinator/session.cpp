@@ -237,6 +237,8 @@ class Session {
         progress_.start(opt_.progress, scene_.duration, scene_.end_tick);
         const ReplyRules rules{particle_count_, scene_.dem.fluid_force};
         Latest dem_state, forces;
+        if (scene_.output.checkpoint_interval > 0 && clear_checkpoints(opt_.out_dir))
+            core::log_info("removed the checkpoints of an earlier run in ", opt_.out_dir);
         if (const auto& c = opt_.restart) {
             schedule.resume_at(c->tick);
             dem_state = c->dem_state;

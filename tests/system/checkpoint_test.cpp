@@ -191,10 +191,15 @@ TEST(Checkpoint, AfterKillNineTheRunResumesBitForBit) {
     expect_same_summary(full.summary, resumed.summary);
 }
 
-// Two generations are kept, each complete; an incomplete newer one (a crash between its temp
-// files and its manifest) is ignored by a restart, which resumes from the newest complete one.
+// Two generations are kept, each complete, and none of an earlier run in the folder; an
+// incomplete newer one (a crash between its temp files and its manifest) is ignored by a
+// restart, which resumes from the newest complete one.
 TEST(Checkpoint, KeepsTwoGenerationsAndIgnoresAnIncompleteOne) {
     TempDir a;
+    // A generation an earlier run left in the folder goes when this run starts (a restart
+    // would otherwise take it for this run's newest).
+    fs::create_directories(generation(a, 1750));
+    write_file(generation(a, 1750) + "/manifest.json", "{}");
     const auto full = run(a, write_scene(a, scene_text(false)), {});
     ASSERT_EQ(full.code, 0) << full.log;
     std::vector<std::string> kept;
