@@ -34,14 +34,15 @@ class ByteWriter {
     template <class T>
     void put(const std::vector<T>& v) {
         put<std::uint64_t>(v.size());
-        out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+        if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
     }
     template <class Derived>
     void put_matrix(const Eigen::PlainObjectBase<Derived>& m) {
         put<std::int64_t>(m.rows());
         put<std::int64_t>(m.cols());
-        out_.append(reinterpret_cast<const char*>(m.data()),
-                    static_cast<std::size_t>(m.size()) * sizeof(typename Derived::Scalar));
+        if (m.size() > 0)
+            out_.append(reinterpret_cast<const char*>(m.data()),
+                        static_cast<std::size_t>(m.size()) * sizeof(typename Derived::Scalar));
     }
     void put_string(const std::string& s) {
         put<std::uint64_t>(s.size());
@@ -89,7 +90,8 @@ class ByteReader {
         check_input(n <= (bytes_.size() - pos_) / sizeof(T), what_, ": a vector of ", n,
                     " values runs past the end of the state (truncated?)");
         v.resize(n);
-        std::memcpy(static_cast<void*>(v.data()), take(n * sizeof(T)), n * sizeof(T));
+        const char* from = take(n * sizeof(T));
+        if (n > 0) std::memcpy(static_cast<void*>(v.data()), from, n * sizeof(T));
     }
     template <class Derived>
     void get_matrix(Eigen::PlainObjectBase<Derived>& m) {
@@ -101,8 +103,9 @@ class ByteReader {
                     what_, ": a ", rows, " x ", cols,
                     " matrix runs past the end of the state (truncated?)");
         m.resize(rows, cols);
-        std::memcpy(m.data(), take(static_cast<std::size_t>(rows * cols) * sizeof(S)),
-                    static_cast<std::size_t>(rows * cols) * sizeof(S));
+        const auto bytes = static_cast<std::size_t>(rows * cols) * sizeof(S);
+        const char* from = take(bytes);
+        if (bytes > 0) std::memcpy(m.data(), from, bytes);
     }
     std::string get_string() {
         const auto n = get<std::uint64_t>();
