@@ -25,9 +25,15 @@ class CfdSolver final : public node::NodeSolver {
     void outputs(const v1::Advance& request, node::Outbox& out) override;
     std::int64_t tick() const override { return tick_; }
     std::int64_t steps() const override { return steps_; }
+    std::string state_format() const override;
+    std::string save_state() const override;
+    void restore_state(const std::string& state, std::int64_t tick) override;
 
   private:
     void map_particles();
+    // The adapter's part of save_state / restore_state, for both directions (io(x)).
+    template <class IO>
+    void state_io(IO& io);
 
     std::unique_ptr<GasSolver> gas_;
     std::unique_ptr<ParticleCoupling> coupling_;

@@ -98,6 +98,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -201,6 +202,11 @@ class GasSolver {
     double max_dt() const;
     // Advances by `interval` (s) in substeps() equal steps; returns their number.
     int advance(double interval);
+    // state_io.cpp: the fields the next step reads, as bytes (a checkpoint), and back into a
+    // solver built from the same grid and options: it then runs on bit for bit. restore_state
+    // throws core::InputError for a state of another format or grid.
+    std::string save_state() const;
+    void restore_state(const std::string& bytes);
 
     const GridShape& grid() const { return grid_; }
     double time() const { return time_; }
@@ -231,6 +237,9 @@ class GasSolver {
     std::int64_t cell_index(std::int64_t i, std::int64_t j, std::int64_t k) const;
     Neighbour neighbour(int a, const std::int64_t idx[3], int b, int s) const;
     Vec3 face_centre(int a, const std::int64_t idx[3]) const;
+    // state_io.cpp: one walk over the saved fields for both directions (io(x) writes or reads x).
+    template <class IO>
+    void state_io(IO& io);
     void update_faces(double dt);  // face kinds, eps_f, beta_f, v_s,f, alpha, A, matrix
     void step(double dt, const std::vector<double>& eps_old, const std::vector<double>& eps_new);
     double divergence(std::int64_t cell, const std::array<std::vector<double>, 3>& u) const;

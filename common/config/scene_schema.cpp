@@ -157,7 +157,9 @@ std::vector<KeySpec> make_listed_keys() {
          "Upper corner of that box; above min in every component."},
         {"dem.particles.positions_file", T::string, "",   "\"\"",          any(),                {},
          "A CSV file of start positions (header x,y,z, then one particle a line, metres; relative "
-         "to the scene file): dem.particles.count rows, every centre inside region, no two "
+         "to the scene file; or header x,y,z,radius, each particle then keeping its radius, "
+         "which must lie in [radius, radius_max]): dem.particles.count rows, every centre inside "
+         "region, no two "
          "spheres overlapping by more than 10 % of the smaller radius (a settled packing "
          "restarts: its contacts overlap by ~1 %). \"\": the jittered lattice in region."},
         {"dem.particles.seed",      T::integer, "",       "1",             at_least(0),          {},
@@ -252,6 +254,11 @@ std::vector<KeySpec> make_listed_keys() {
         {"output.probe_interval",   T::integer, "ticks",  "0",             at_least(0),          {},
          "Ticks between probe samples; 0: none (then output.probes must be empty). A multiple "
          "of coupling.interval."},
+        {"output.checkpoint_interval", T::integer, "ticks", "0",         at_least(0),          {},
+         "Ticks between checkpoints (OUT/checkpoint/<tick>/: every node's whole state and the "
+         "coordinator's, the two newest kept); `coordinator --restart OUT` resumes from the "
+         "newest and ends bit for bit as the run that never stopped. 0: none. A multiple of "
+         "coupling.interval."},
         {"output.probes[].name",    T::string,  "",       std::nullopt,    any(),                {},
          "Name of the probe's time series (the group /series/<name> in results.h5); unique, "
          "of letters, digits, '_', '-' and '.'."},
