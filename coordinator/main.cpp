@@ -9,9 +9,9 @@
 
 #include "common/config/scene_loader.hpp"
 #include "common/core/log.hpp"
+#include "coordinator/checkpoint.hpp"
 #include "coordinator/memory_estimate.hpp"
 #include "coordinator/output_dir.hpp"
-#include "coordinator/checkpoint.hpp"
 #include "coordinator/session.hpp"
 #include "coordinator/stale_reclaim.hpp"
 #include "coordinator/wire_guard.hpp"
