@@ -93,6 +93,16 @@ void NodeLinks::open() {
     }
     endpoint_ = std::make_unique<messaging::Endpoint>(
         messaging::Endpoint::bind_router(context_, ep, "coordinator", options));
+    if (zap_) {
+        // A peer without CURVE fails before ZAP is asked: logged here, bounded as above.
+        handshakes_ = std::make_unique<messaging::HandshakeMonitor>(
+            context_, endpoint_->raw_socket(), [](const std::string& what) {
+                static std::atomic<std::uint64_t> failed{0};
+                const auto n = ++failed;
+                if (n <= StrangerLog::kFirstLines || n % 100 == 0)
+                    core::log_warn("refused ", what, " (", n, " failed handshakes so far)");
+            });
+    }
     endpoint_->set_run_id(run_id_);
     endpoint_->expect_run_id(run_id_);
     endpoint_->set_checksum_arrays(checksum_arrays(scene_.nodes.checksum_arrays, ep));

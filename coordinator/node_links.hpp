@@ -113,6 +113,7 @@ class NodeLinks {
     messaging::Context context_;
     std::unique_ptr<messaging::ZapHandler> zap_;  // with nodes.curve; outlives endpoint_
     std::unique_ptr<messaging::Endpoint> endpoint_;
+    std::unique_ptr<messaging::HandshakeMonitor> handshakes_;  // with nodes.curve; dies first
     std::string ipc_dir_;
     std::set<v1::Role> expected_;
     std::vector<std::unique_ptr<ChildProcess>> spawned_;  // not yet adopted by a Node

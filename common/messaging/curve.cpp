@@ -9,6 +9,7 @@
 #include <zmq_addon.hpp>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -178,6 +179,65 @@ void ZapHandler::loop(void* s) {
         (void)zmq::send_multipart(sock, reply);
     }
     zmq_close(s);
+}
+
+HandshakeMonitor::HandshakeMonitor(Context& context, void* socket,
+                                   std::function<void(const std::string&)> on_failed)
+    : socket_(socket), on_failed_(std::move(on_failed)) {
+    const std::string address = "inproc://granair-handshake-monitor-" +
+                                std::to_string(reinterpret_cast<std::uintptr_t>(this));
+    core::check(zmq_socket_monitor(socket_, address.c_str(),
+                                   ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
+                                       ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) == 0,
+                "cannot monitor the socket's handshakes: ", zmq_strerror(zmq_errno()));
+    void* pair = zmq_socket(context.handle(), ZMQ_PAIR);
+    core::check(pair != nullptr, "cannot create the monitor socket: ", zmq_strerror(zmq_errno()));
+    int linger = 0;
+    zmq_setsockopt(pair, ZMQ_LINGER, &linger, sizeof linger);
+    if (zmq_connect(pair, address.c_str()) != 0) {
+        const std::string why = zmq_strerror(zmq_errno());
+        zmq_close(pair);
+        zmq_socket_monitor(socket_, nullptr, 0);
+        throw core::Error("cannot connect the monitor socket: " + why);
+    }
+    thread_ = std::thread([this, pair] { loop(pair); });
+}
+
+HandshakeMonitor::~HandshakeMonitor() {
+    stop_ = true;
+    thread_.join();
+    zmq_socket_monitor(socket_, nullptr, 0);
+}
+
+void HandshakeMonitor::loop(void* pair) {
+    zmq::socket_ref sock(zmq::from_handle, pair);
+    while (!stop_) {
+        zmq::pollitem_t item{pair, 0, ZMQ_POLLIN, 0};
+        if (zmq::poll(&item, 1, std::chrono::milliseconds(50)) == 0) continue;
+        // Two frames: the event (uint16) and its value (uint32), then the peer's address.
+        std::vector<zmq::message_t> event;
+        if (!zmq::recv_multipart(sock, std::back_inserter(event)) || event.size() < 2 ||
+            event[0].size() < 6)
+            continue;
+        std::uint16_t id = 0;
+        std::uint32_t value = 0;
+        std::memcpy(&id, event[0].data(), sizeof id);
+        std::memcpy(&value, static_cast<const char*>(event[0].data()) + 2, sizeof value);
+        // Which side sees a mechanism mismatch first is a race: when the peer sees it and hangs
+        // up, this side sees only a handshake that ended (NO_DETAIL).
+        std::string why = "its handshake failed (a peer without CURVE, or one that hung up)";
+        if (id == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
+            std::ostringstream hex;
+            hex << std::hex << value;
+            why = value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH
+                      ? "it does not speak CURVE (security mechanism mismatch)"
+                      : "its handshake broke the protocol (ZMTP error 0x" + hex.str() + ")";
+        }
+        ++failed_;
+        // The address is the endpoint the peer reached (ZeroMQ names no remote address here).
+        on_failed_("a connection on " + event[1].to_string() + ": " + why);
+    }
+    zmq_close(pair);
 }
 
 }  // namespace granair::messaging

@@ -62,4 +62,28 @@ class ZapHandler {
     std::thread thread_;
 };
 
+// Reports, from its own thread, every connection to `socket` whose ZMTP handshake failed
+// before ZAP was asked: above all a peer without CURVE (or with the wrong server key) on a
+// CURVE socket, which ZeroMQ otherwise drops without a word. `on_failed` gets the endpoint
+// the peer reached and why. Authentication refusals are the ZapHandler's to report.
+// Construct it after the socket is bound; destroy it before the socket is closed.
+class HandshakeMonitor {
+  public:
+    HandshakeMonitor(Context& context, void* socket,
+                     std::function<void(const std::string& what)> on_failed);
+    ~HandshakeMonitor();
+    HandshakeMonitor(const HandshakeMonitor&) = delete;
+    HandshakeMonitor& operator=(const HandshakeMonitor&) = delete;
+
+    std::uint64_t failed() const { return failed_; }
+
+  private:
+    void loop(void* pair);
+    void* socket_;
+    std::function<void(const std::string&)> on_failed_;
+    std::atomic<bool> stop_{false};
+    std::atomic<std::uint64_t> failed_{0};
+    std::thread thread_;
+};
+
 }  // namespace granair::messaging

@@ -81,6 +81,8 @@ class Context {
 
 class Endpoint {
   public:
+    // The ZeroMQ socket itself, for a socket monitor (HandshakeMonitor); null once closed.
+    void* raw_socket() const { return socket_; }
     // Binds a ROUTER at `endpoint` ("ipc:///tmp/x/c.sock", "tcp://127.0.0.1:*" for an
     // ephemeral port). Throws core::Error naming the endpoint if it cannot bind.
     // `options` are set before binding, as ZeroMQ copies a listener's options when it binds.

@@ -330,10 +330,17 @@ TEST_F(CurveTest, SceneWithoutTheKeysItNeedsIsBadInput) {
     }
 }
 
+// Whether the coordinator logged a failed CURVE handshake on endpoint `ep` (a plain peer).
+bool logs_failed_handshake(const std::string& log, const std::string& ep) {
+    const std::string at = "refused a connection on " + ep + ": ";
+    return log.find(at + "it does not speak CURVE") != std::string::npos ||
+           log.find(at + "its handshake failed") != std::string::npos;
+}
+
 // With nodes.curve, a plain ZeroMQ peer and a CURVE peer whose key is not authorized cannot
 // join: the Hello of the first (another major, which would end the run if it were read) never
-// reaches the coordinator; the second's connection is refused and logged. The node with the
-// authorized key joins and the run ends well.
+// reaches the coordinator, and its failed handshake is logged; the second's connection is
+// refused and logged. The node with the authorized key joins and the run ends well.
 TEST_F(CurveTest, OnlyAnAuthorizedKeyJoins) {
     Process coord = start_coordinator(dir_, write_scene(dir_, scene("tcp://127.0.0.1:*")));
     ASSERT_TRUE(log_shows("coordinator at ")) << log();
@@ -352,6 +359,9 @@ TEST_F(CurveTest, OnlyAnAuthorizedKeyJoins) {
     ASSERT_EQ(r.summary["nodes"].size(), 1u);
     EXPECT_EQ(r.summary["nodes"][0]["pid"].get<long>(), dem.pid());
     EXPECT_EQ(r.log.find("speaks protocol 2"), std::string::npos) << r.log;
+    // The plain peer's attempt is logged too, though it never reached ZAP.
+    // Which side notices the mismatch first is a race (curve.cpp): either wording names it.
+    EXPECT_TRUE(logs_failed_handshake(r.log, ep)) << r.log;
     std::string payload;
     EXPECT_EQ(plain.receive_type(100ms, &payload), v1::MESSAGE_TYPE_UNSPECIFIED);
 }
@@ -416,6 +426,7 @@ TEST_F(CurveTest, OnlyAnAuthorizedKeyJoinsFromAnotherNetworkNamespace) {
     EXPECT_EQ(dem.wait(10s), 0) << dem.log();
     ASSERT_EQ(r.summary["nodes"].size(), 1u);
     EXPECT_EQ(r.log.find("speaks protocol 2"), std::string::npos) << r.log;
+    EXPECT_TRUE(logs_failed_handshake(r.log, ep)) << r.log;
 }
 
 // ------------------------------------------------ lost and repeated messages of a real node
