@@ -9,6 +9,7 @@
 
 #include "common/config/scene_loader.hpp"
 #include "common/core/log.hpp"
+#include "common/messaging/message.hpp"
 #include "coordinator/checkpoint.hpp"
 #include "coordinator/memory_estimate.hpp"
 #include "coordinator/output_dir.hpp"
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
         return r == 0 ? 0 : coordinator::exit_bad_input;
     }
     core::set_log_prefix("coordinator");
+    messaging::bound_protobuf_log();
     if (quiet) core::set_log_level(core::LogLevel::warn);
     if (reference) {
         std::cout << config::scene_reference_markdown();

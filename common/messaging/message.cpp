@@ -3,12 +3,29 @@
 #include <xxhash.h>
 
 #include <google/protobuf/message_lite.h>
+#include <google/protobuf/stubs/logging.h>
+
+#include <atomic>
+
+#include "common/core/log.hpp"
 
 namespace granair::messaging {
 
 std::string type_name(v1::MessageType type) {
     const std::string& n = v1::MessageType_Name(type);
     return n.empty() ? "type " + std::to_string(static_cast<int>(type)) : n;
+}
+
+void bound_protobuf_log() {
+    google::protobuf::SetLogHandler([](google::protobuf::LogLevel level, const char* file, int line,
+                                       const std::string& message) {
+        static std::atomic<std::uint64_t> lines{0};
+        const auto n = ++lines;
+        if (level == google::protobuf::LOGLEVEL_FATAL || n <= kLibraryLogLines)
+            core::log_warn("protobuf (", file, ":", line, "): ", message);
+        else if (n % 1000 == 0)
+            core::log_warn("protobuf: ", n, " lines so far, the last: ", message);
+    });
 }
 
 void Message::parse_into(google::protobuf::MessageLite& out) const {

@@ -25,6 +25,12 @@ inline constexpr std::uint32_t kProtocolMinor = 5;
 // Printable names ("ADVANCE") for logs and errors.
 std::string type_name(v1::MessageType type);
 
+// Sends protobuf's own log lines (it writes one to stderr for every string field that is not
+// UTF-8 in a message it refuses: a stranger's garbage) through core::log, bounded: the first
+// kLibraryLogLines in full, then one line counting them at every 1000th. Call once at start.
+inline constexpr std::uint64_t kLibraryLogLines = 5;
+void bound_protobuf_log();
+
 // A message that breaks the protocol (bad frames, wrong content): the coordinator ends the
 // run naming the sender; a node reports it as an Error.
 class ProtocolError : public core::Error {

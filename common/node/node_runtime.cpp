@@ -13,6 +13,7 @@
 #include "common/messaging/build_id.hpp"
 #include "common/messaging/curve.hpp"
 #include "common/messaging/endpoint.hpp"
+#include "common/messaging/message.hpp"
 #include "common/messaging/spawn_secret.hpp"
 #include "common/node/trace.hpp"
 
@@ -397,6 +398,7 @@ int node_main(int argc, char** argv, const std::string& program, const std::stri
         return app.exit(e) == 0 ? 0 : exit_usage;
     }
     core::set_log_prefix(opt.name);
+    messaging::bound_protobuf_log();
     if (quiet) core::set_log_level(core::LogLevel::warn);
     auto solver = make_solver();
     return run_node(opt, *solver);

@@ -229,6 +229,24 @@ TEST_F(WireTest, GarbageFloodGivesABoundedNumberOfLogLines) {
     EXPECT_LE(count_of(r.log, "ignored"), 5u + 1 + 2) << r.log;
 }
 
+// Envelopes whose sender is not UTF-8 make protobuf itself log a line each as it refuses
+// them: those lines are bounded too (the first StrangerLog::kFirstLines, then a count every
+// 1000th), so a stranger cannot flood the log through the library either.
+TEST_F(WireTest, InvalidUtf8FloodGivesABoundedNumberOfLibraryLogLines) {
+    Process coord = start(scene_text(), "--setup-seconds 3");
+    ASSERT_TRUE(log_shows("node 'dem'")) << log();
+    Stranger s(ctx_, endpoint());
+    // protocol_major = 1 (field 1, varint), sender = 0xff 0xfe (field 5, length 2): written
+    // by hand, since protobuf would refuse to serialize a string that is not UTF-8.
+    const std::string envelope("\x08\x01\x2a\x02\xff\xfe", 6);
+    for (int i = 0; i < 1000; ++i)
+        s.send({envelope, ""});
+    const auto r = finish_run(coord, dir_, 30s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_GE(count_of(r.log, "invalid UTF-8"), 1u) << r.log;  // the library did complain
+    EXPECT_LE(count_of(r.log, "invalid UTF-8"), 5u + 1) << r.log;
+}
+
 // A frame larger than the scene's largest (64 particles: 64 x 3 x 8 bytes + 1 MiB) ends the
 // sender's connection before it is read: the stranger's socket sees it disconnected.
 TEST_F(WireTest, OversizedFrameEndsTheSendersConnection) {
