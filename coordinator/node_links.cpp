@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -82,10 +81,8 @@ void NodeLinks::open() {
         options.curve_secret_key = keys.server.secret_key;
         zap_ = std::make_unique<messaging::ZapHandler>(
             context_, keys.authorized, [](const std::string& what) {
-                static std::atomic<std::uint64_t> refused{0};
-                const auto n = ++refused;
-                // Bounded: the first few, then every 100th.
-                if (n <= StrangerLog::kFirstLines || n % 100 == 0)
+                static core::BoundedCount refused(StrangerLog::kFirstLines, 100);
+                if (const auto n = refused.count())
                     core::log_warn("refused ", what, " (", n, " refused so far)");
             });
         core::log_info("CURVE: ", keys.authorized.size(), " authorized node key(s) from ",
@@ -97,9 +94,8 @@ void NodeLinks::open() {
         // A peer without CURVE fails before ZAP is asked: logged here, bounded as above.
         handshakes_ = std::make_unique<messaging::HandshakeMonitor>(
             context_, endpoint_->raw_socket(), [](const std::string& what) {
-                static std::atomic<std::uint64_t> failed{0};
-                const auto n = ++failed;
-                if (n <= StrangerLog::kFirstLines || n % 100 == 0)
+                static core::BoundedCount failed(StrangerLog::kFirstLines, 100);
+                if (const auto n = failed.count())
                     core::log_warn("refused ", what, " (", n, " failed handshakes so far)");
             });
     }

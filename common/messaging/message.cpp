@@ -5,8 +5,6 @@
 #include <google/protobuf/message_lite.h>
 #include <google/protobuf/stubs/logging.h>
 
-#include <atomic>
-
 #include "common/core/log.hpp"
 
 namespace granair::messaging {
@@ -19,11 +17,11 @@ std::string type_name(v1::MessageType type) {
 void bound_protobuf_log() {
     google::protobuf::SetLogHandler([](google::protobuf::LogLevel level, const char* file, int line,
                                        const std::string& message) {
-        static std::atomic<std::uint64_t> lines{0};
-        const auto n = ++lines;
-        if (level == google::protobuf::LOGLEVEL_FATAL || n <= kLibraryLogLines)
+        static core::BoundedCount lines(kLibraryLogLines, 1000);
+        const auto n = lines.count();
+        if (level == google::protobuf::LOGLEVEL_FATAL || (n != 0 && n <= lines.first()))
             core::log_warn("protobuf (", file, ":", line, "): ", message);
-        else if (n % 1000 == 0)
+        else if (n != 0)
             core::log_warn("protobuf: ", n, " lines so far, the last: ", message);
     });
 }
