@@ -224,7 +224,13 @@ bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::
     std::size_t bytes = head.size() + body.size();
     try {
         if (router_) sock.send(zmq::buffer(peer), zmq::send_flags::sndmore);
-        sock.send(zmq::buffer(head), zmq::send_flags::sndmore);
+        // A DEALER with a send timeout gives up if its first frame is not taken (no connection
+        // to the peer: ZeroMQ detaches the pipe of a connection whose handshake failed). The
+        // other frames of a message that has started always follow it.
+        if (!sock.send(zmq::buffer(head), zmq::send_flags::sndmore) && !router_) {
+            stats_.messaging_s += seconds_since(t1);
+            return false;
+        }
         sock.send(zmq::buffer(body),
                   arrays.empty() ? zmq::send_flags::none : zmq::send_flags::sndmore);
         for (std::size_t i = 0; i < arrays.size(); ++i) {
@@ -253,6 +259,10 @@ bool Endpoint::send_encoded(v1::MessageType type, const std::string& body, std::
     ++stats_.messages_sent;
     stats_.bytes_sent += bytes;
     return true;
+}
+
+void Endpoint::set_send_timeout(std::chrono::milliseconds timeout) {
+    ref(socket_).set(zmq::sockopt::sndtimeo, static_cast<int>(timeout.count()));
 }
 
 void Endpoint::send_raw(const std::vector<std::string>& frames, const std::string& peer) {

@@ -116,9 +116,16 @@ class Endpoint {
     const std::string& sender_name() const { return sender_; }
 
     // Sends one message. `peer` is the routing id on a ROUTER (ignored on a DEALER).
-    // Returns false if the peer is not connected (ROUTER); arrays are not copied.
+    // Returns false if the peer is not connected (ROUTER), or if a DEALER with a send timeout
+    // could not hand the message to a connection within it; arrays are not copied.
+    // Nothing of a message that returned false was sent, and its sequence number is unused.
     bool send(v1::MessageType type, const google::protobuf::MessageLite& payload, std::int64_t tick,
               std::vector<Array> arrays = {}, const std::string& peer = {});
+
+    // A DEALER's send() waits at most `timeout` for a connection to take a message (ZeroMQ
+    // holds messages only for a connection whose handshake has succeeded). -1: no limit, the
+    // default.
+    void set_send_timeout(std::chrono::milliseconds timeout);
 
     // Re-sends a received message to `peer` under this endpoint's envelope (new sender and
     // sequence number); the payload and arrays are passed on without copying.

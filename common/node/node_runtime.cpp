@@ -60,6 +60,10 @@ class HeartbeatThread {
         endpoint_->set_run_id(run_id);
         interval_ = std::chrono::duration<double>(welcome.heartbeat_interval_s());
         timeout_ = std::chrono::duration<double>(welcome.coordinator_timeout_s());
+        // A heartbeat that no connection takes is dropped after one interval, so the loop
+        // keeps listening and notices the coordinator's silence.
+        endpoint_->set_send_timeout(
+            std::chrono::duration_cast<std::chrono::milliseconds>(interval_) + 1ms);
         thread_ = std::thread([this] { loop(); });
     }
     ~HeartbeatThread() { stop(); }
@@ -101,6 +105,11 @@ class HeartbeatThread {
     std::thread thread_;
 };
 
+// A message no connection to the coordinator took within the send timeout.
+struct CoordinatorGone {
+    std::string message;
+};
+
 class Runner {
   public:
     Runner(const NodeOptions& opt, NodeSolver& solver)
@@ -118,7 +127,13 @@ class Runner {
         if (code != exit_ok) return code;
         heartbeat_ =
             std::make_unique<HeartbeatThread>(ctx_, opt_, identity_, run_id_, welcome_, progress_);
-        code = serve();
+        try {
+            code = serve();
+        } catch (const CoordinatorGone& gone) {
+            core::log_error("the coordinator took no ", gone.message, " for ",
+                            welcome_.coordinator_timeout_s(), " s: stopping");
+            code = exit_lost;
+        }
         heartbeat_->stop();
         if (code == exit_ok) {
             v1::Bye bye;
@@ -134,7 +149,11 @@ class Runner {
             c->set_messaging_s(s.messaging_s);
             c->set_serialization_s(s.serialization_s);
             c->set_wall_s(std::chrono::duration<double>(Clock::now() - started).count());
-            send(v1::BYE, bye, {});
+            try {
+                send(v1::BYE, bye, {});
+            } catch (const CoordinatorGone&) {
+                core::log_warn("the coordinator took no BYE: it has gone");
+            }
         }
         return code;
     }
@@ -147,7 +166,8 @@ class Runner {
         if (trace_)
             trace_->record("send", type, solver_.tick(), endpoint_->stats().messages_sent + 1,
                            payload.SerializeAsString(), arrays);
-        endpoint_->send(type, payload, solver_.tick(), std::move(arrays));
+        if (!endpoint_->send(type, payload, solver_.tick(), std::move(arrays)))
+            throw CoordinatorGone{messaging::type_name(type)};
     }
 
     void send_error(const std::string& reason) {
@@ -170,8 +190,19 @@ class Runner {
         hello.set_host(host_name());
         hello.set_software(opt_.software);
         hello.set_spawn_secret(messaging::take_spawn_secret());
-        send(v1::HELLO, hello, {});
-        const auto deadline = Clock::now() + std::chrono::duration<double>(opt_.wait_s);
+        const std::chrono::duration<double> wait(opt_.wait_s);
+        endpoint_->set_send_timeout(std::chrono::duration_cast<std::chrono::milliseconds>(wait));
+        const auto deadline = Clock::now() + wait;
+        try {
+            send(v1::HELLO, hello, {});
+        } catch (const CoordinatorGone&) {
+            core::log_error("no coordinator at ", opt_.endpoint, " took this node's HELLO within ",
+                            opt_.wait_s,
+                            " s: nothing listens there, or the connection's handshake failed (a "
+                            "coordinator with CURVE needs --curve-key and --server-key, and this "
+                            "node's public key among its authorized keys)");
+            return exit_lost;
+        }
         while (Clock::now() < deadline) {
             auto r = endpoint_->receive(100ms);
             if (r.status == messaging::ReceiveStatus::timeout) continue;
@@ -192,6 +223,9 @@ class Runner {
                 endpoint_->expect_run_id(run_id_);
                 endpoint_->set_checksum_arrays(welcome_.checksum_arrays());
                 endpoint_->enable_shared_memory(welcome_.shared_memory());
+                // A coordinator that takes no message for its own silence limit is gone.
+                endpoint_->set_send_timeout(std::chrono::milliseconds(
+                    static_cast<std::int64_t>(welcome_.coordinator_timeout_s() * 1000)));
                 return exit_ok;
             }
             core::log_error("expected WELCOME from the coordinator, got ",

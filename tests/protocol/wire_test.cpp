@@ -384,6 +384,30 @@ TEST_F(CurveTest, OnlyAnAuthorizedKeyJoins) {
     EXPECT_EQ(plain.receive_type(100ms, &payload), v1::MESSAGE_TYPE_UNSPECIFIED);
 }
 
+// A node without keys against a coordinator with CURVE: its connection's handshake fails, and
+// ZeroMQ then holds no connection that could take its Hello. fault_node says Hello only after
+// the failure (--hello-delay 0.5), where a send without a timeout blocked for ever; it must
+// give up within its --wait (3 s) with exit 4. A dem-node without keys, whose Hello may go
+// either side of the failure, gives up in the same time and says why.
+TEST_F(CurveTest, ANodeWithoutKeysGivesUpWithinItsWait) {
+    Process coord = start_coordinator(dir_, write_scene(dir_, scene("tcp://127.0.0.1:*")));
+    ASSERT_TRUE(log_shows("coordinator at ")) << log();
+    Process late({bin("fault_node"), "--connect", endpoint(), "--role", "dem", "--hello-delay",
+                  "0.5", "--wait", "3"},
+                 dir_ / "late.log");
+    Process plain({bin("dem-node"), "--connect", endpoint(), "--wait", "3"}, dir_ / "plain.log");
+    // 0.5 + 3 s plus process start and teardown on a loaded 2-core machine.
+    EXPECT_EQ(late.wait(15s), 4) << late.log();
+    EXPECT_EQ(plain.wait(15s), 4) << plain.log();
+    const bool said = plain.log().find("took this node's HELLO within 3 s") != std::string::npos ||
+                      plain.log().find("no answer from a coordinator") != std::string::npos;
+    EXPECT_TRUE(said) << plain.log();
+    Process dem = dem_node(endpoint(), "dem");
+    const auto r = finish_run(coord, dir_, 60s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(dem.wait(10s), 0) << dem.log();
+}
+
 // A second network namespace joined to this one by a veth pair: "another host" at `peer`,
 // reaching this one at `local`. Needs root (CAP_NET_ADMIN) and iproute2; ok() says whether it
 // could be made.

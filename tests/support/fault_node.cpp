@@ -163,7 +163,10 @@ int main(int argc, char** argv) {
         }
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(o.hello_delay_s));
-    ep.send(v1::HELLO, hello, 0);
+    // The Hello waits for a connection no longer than --wait (a failed CURVE handshake leaves
+    // none), as granair's nodes do.
+    ep.set_send_timeout(std::chrono::milliseconds(static_cast<std::int64_t>(o.wait_s * 1000)));
+    if (!ep.send(v1::HELLO, hello, 0)) return 4;
 
     v1::Welcome welcome;
     const auto deadline =
