@@ -355,7 +355,8 @@ class Runner {
         } catch (const Progress::Cancelled&) {
             return false;
         }
-        progress_.end(solver_.tick());
+        // Busy until the Advanced has gone: outputs that take long must not look like an idle
+        // node whose Advanced was lost (node_links.cpp, check_liveness).
         Outbox out;
         out.pool = endpoint_->shm_pool();
         solver_.outputs(a, out);
@@ -368,6 +369,7 @@ class Runner {
         done.set_substeps_done(a.substeps());
         done.set_compute_s(dt);
         send(v1::ADVANCED, done, {});
+        progress_.end(solver_.tick());
         return true;
     }
 

@@ -12,5 +12,5 @@ gtest_discover_tests(protocol_tests PROPERTIES LABELS protocol TIMEOUT 120
 add_executable(wire_tests wire_test.cpp)
 target_link_libraries(wire_tests PRIVATE test_support granair_messaging cppzmq
                       nlohmann_json::nlohmann_json GTest::gtest_main granair_warnings)
-add_dependencies(wire_tests coordinator fault_node)
+add_dependencies(wire_tests coordinator dem-node fault_node slow_output_node)
 gtest_discover_tests(wire_tests PROPERTIES LABELS protocol TIMEOUT 60 DISCOVERY_TIMEOUT 30)

@@ -499,6 +499,21 @@ TEST_P(LostMessage, IsReportedForWhatItIsWithinTheHeartbeatTimeout) {
     EXPECT_LT(r.seconds, kHeartbeatTimeout + kMargin) << r.log;
 }
 
+// A real node whose outputs take 1.5 s, three times the half heartbeat timeout (0.5 s) after
+// which an idle node's missing Advanced counts as lost: its heartbeats say busy until the
+// Advanced has gone, so the run ends well, and nothing is called lost.
+TEST_F(WireTest, SlowOutputsAreNotMistakenForALostAdvanced) {
+    std::ostringstream nodes;
+    nodes << ", heartbeat_timeout: " << kHeartbeatTimeout << ", progress_timeout: 20";
+    Process coord =
+        start_coordinator(dir_, write_scene(dir_, scene_text(nodes.str())),
+                          {"--dem-node", bin("slow_output_node") + " --output-delay 1.5", "--set",
+                           "scene.duration=0.0002"});
+    const auto r = finish_run(coord, dir_, 60s);
+    EXPECT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(r.log.find("was lost"), std::string::npos) << r.log;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Wire, LostMessage,
     ::testing::Values(LossCase{"DuplicatedAdvanced", "duplicate@20",

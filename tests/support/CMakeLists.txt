@@ -24,3 +24,7 @@ add_executable(support_unit_tests die_filling_test.cpp rigid_transform_test.cpp
                                   sampled_sdf_test.cpp)
 target_link_libraries(support_unit_tests PRIVATE test_geometry GTest::gtest_main granair_warnings)
 gtest_discover_tests(support_unit_tests PROPERTIES LABELS unit TIMEOUT 60)
+
+# dem-node with slow outputs (slow_output_node.cpp), for the heartbeats' busy flag.
+add_executable(slow_output_node slow_output_node.cpp)
+target_link_libraries(slow_output_node PRIVATE dem_adapter granair_warnings)
