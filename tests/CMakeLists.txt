@@ -1,4 +1,4 @@
-# Test suites. CTest labels: unit, protocol, system, validation; every test has a TIMEOUT.
+# Test suites. CTest labels: unit, protocol, system, validation, conformance; every test has a TIMEOUT.
 #
 # Optional parts, chosen at configure time (-D<option>=ON|OFF). Each is a long run that adds no
 # code path beyond the rest of its suite; under GRANAIR_SANITIZE (-O1 plus instrumentation, 10-25x
@@ -32,6 +32,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(protocol)
   add_subdirectory(system)
   add_subdirectory(validation)
+  add_subdirectory(conformance)
 endif()
 
 # The code follows .clang-format. clang-format is installed by tools/granair.sh.
