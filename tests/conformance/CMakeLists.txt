@@ -28,3 +28,10 @@ endfunction()
 
 granair_add_conformance(dem-node dem $<TARGET_FILE:dem-node>)
 granair_add_conformance(cfd-node cfd $<TARGET_FILE:cfd-node>)
+
+# The suite itself against fault_node: rules kept pass, each rule broken fails its check.
+add_executable(conformance_tests conformance_test.cpp)
+target_link_libraries(conformance_tests PRIVATE test_support GTest::gtest_main granair_warnings)
+add_dependencies(conformance_tests node-conformance fault_node)
+gtest_discover_tests(conformance_tests PROPERTIES LABELS protocol TIMEOUT 120
+                     DISCOVERY_TIMEOUT 30)

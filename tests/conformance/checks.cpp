@@ -135,9 +135,16 @@ class Report {
                                      [&](const CheckInfo& c) { return c.name == name; });
         if (it == kCatalogue.end() || !has_role(*it, role_)) return false;
         if (only_.empty()) return true;
-        if (only_.find_first_of("*?[") != std::string::npos)
-            return ::fnmatch(only_.c_str(), name.c_str(), 0) == 0;
-        return name.find(only_) != std::string::npos;
+        // A comma-separated list of patterns; a check runs when one of them matches.
+        std::stringstream list(only_);
+        for (std::string p; std::getline(list, p, ',');) {
+            if (p.empty()) continue;
+            if (p.find_first_of("*?[") != std::string::npos
+                    ? ::fnmatch(p.c_str(), name.c_str(), 0) == 0
+                    : name.find(p) != std::string::npos)
+                return true;
+        }
+        return false;
     }
     bool any(std::initializer_list<const char*> names) const {
         return std::any_of(names.begin(), names.end(), [&](const char* n) { return wanted(n); });

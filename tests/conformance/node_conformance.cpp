@@ -63,9 +63,10 @@ int main(int argc, char** argv) {
                    "seconds to wait for any one answer of the node (its Hello, Ready, Advanced...)")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
-    app.add_option("--only", only,
-                   "run only the checks whose name matches PATTERN (a glob such as 'unexpected.*', "
-                   "or a part of the name)");
+    app.add_option(
+        "--only", only,
+        "run only the checks whose name matches PATTERN: a glob such as 'unexpected.*', a "
+        "part of the name, or several of these separated by commas");
     app.add_flag("--list", list, "list the checks (of --role, or all) with the rule each checks");
     try {
         app.parse(own, argv);

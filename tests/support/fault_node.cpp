@@ -16,6 +16,11 @@
 //   --fault drop-advance@T  ignores the Advance to tick T, as if it was lost on the way
 //   --fault drop-advanced@T advances to tick T but never sends its Advanced (lost on the way)
 //   --fault no-capabilities says Hello without capabilities
+//   --fault wrong-shape@T   its ParticleState of tick T has 'position' of 2 components
+//   --fault hb-sequence     numbers its first heartbeat 2 (as if the first one was lost)
+//   --fault busy-silent     sends no heartbeat while it computes an Advance
+//   --fault no-bye          exits 0 on Shutdown without saying Bye
+//   --advance-seconds S     takes S seconds over each Advance with substeps, its substep rising
 //   --setup-seconds S       takes S seconds over its Setup, reporting its progress (heartbeats
 //                           busy, substep rising every 50 ms: a dem-node settling its powder)
 //   --fault setup-quiet     ... without reporting it (heartbeats idle, as an older node)
@@ -58,6 +63,7 @@ struct Options {
     double wait_s = 20;
     double setup_s = 0;
     double hello_delay_s = 0;
+    double advance_s = 0;
     std::optional<long> claim_pid;
 };
 
@@ -66,6 +72,12 @@ constexpr std::size_t kBadIndex = 3;
 
 std::atomic<std::int64_t> g_tick{0}, g_substep{0}, g_total{0};
 std::atomic<bool> g_busy{false}, g_stop{false}, g_lost{false};
+// --fault busy-silent: the heartbeat thread holds its heartbeats while this is set.
+std::atomic<bool> g_silent{false};
+
+std::chrono::steady_clock::duration interval_steps(std::chrono::duration<double> d) {
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(d);
+}
 
 void heartbeats(messaging::Context& ctx, const Options& o, const std::string& identity,
                 const v1::Welcome& w) {
@@ -75,7 +87,21 @@ void heartbeats(messaging::Context& ctx, const Options& o, const std::string& id
     auto last_heard = std::chrono::steady_clock::now();
     auto next = last_heard;
     const auto interval = std::chrono::duration<double>(w.heartbeat_interval_s());
+    if (o.fault == "hb-sequence") {  // a heartbeat numbered 2 before the layer's own 1
+        const std::string body = v1::Heartbeat().SerializeAsString();
+        v1::Envelope env;
+        env.set_protocol_major(messaging::kProtocolMajor);
+        env.set_protocol_minor(messaging::kProtocolMinor);
+        env.set_type(v1::HEARTBEAT);
+        env.set_sender(o.name);
+        env.set_run_id(w.run_id());
+        env.set_sequence(2);
+        env.set_payload_length(body.size());
+        env.set_payload_checksum(messaging::checksum(body, {}));
+        ep.send_raw({env.SerializeAsString(), body});
+    }
     while (!g_stop) {
+        if (std::chrono::steady_clock::now() >= next && g_silent) next += interval_steps(interval);
         if (std::chrono::steady_clock::now() >= next) {
             v1::Heartbeat hb;
             hb.set_tick(g_tick);
@@ -83,7 +109,7 @@ void heartbeats(messaging::Context& ctx, const Options& o, const std::string& id
             hb.set_substeps_total(g_total);
             hb.set_busy(g_busy);
             ep.send(v1::HEARTBEAT, hb, g_tick);
-            next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(interval);
+            next += interval_steps(interval);
         }
         if (ep.receive(20ms).status != messaging::ReceiveStatus::timeout)
             last_heard = std::chrono::steady_clock::now();
@@ -115,6 +141,7 @@ int main(int argc, char** argv) {
     app.add_option("--wait", o.wait_s);
     app.add_option("--setup-seconds", o.setup_s);
     app.add_option("--hello-delay", o.hello_delay_s);
+    app.add_option("--advance-seconds", o.advance_s);
     app.add_option("--claim-pid", o.claim_pid);
     std::string trace;
     app.add_option("--trace", trace);  // accepted for command-line compatibility; unused
@@ -244,6 +271,20 @@ int main(int argc, char** argv) {
                 if (fault_now && kind == "drop-advance") break;
                 g_busy = true;
                 g_substep = 0;
+                g_total = a.substeps();
+                if (o.advance_s > 0 && a.substeps() > 0) {  // computing: substep rising with time
+                    g_silent = kind == "busy-silent";
+                    const auto t0 = std::chrono::steady_clock::now();
+                    const auto span = std::chrono::duration<double>(o.advance_s);
+                    for (auto t = t0; t - t0 < span; t = std::chrono::steady_clock::now()) {
+                        g_substep = static_cast<std::int64_t>(
+                            static_cast<double>(a.substeps()) *
+                            std::chrono::duration<double>(t - t0).count() / o.advance_s);
+                        std::this_thread::sleep_for(10ms);
+                    }
+                    g_silent = false;
+                }
+                g_substep = 0;
                 for (std::int64_t s = 0; s < a.substeps(); ++s) {
                     if (fault_now && kind == "hang") {
                         while (!g_stop && !g_lost)
@@ -315,7 +356,10 @@ int main(int argc, char** argv) {
                     } else {
                         arrays.push_back(id_array(particles));
                     }
-                    arrays.push_back(messaging::Array::f64("position", std::move(position), 3));
+                    if (fault_now && kind == "wrong-shape") position.resize(2 * particles);
+                    arrays.push_back(
+                        messaging::Array::f64("position", std::move(position),
+                                              fault_now && kind == "wrong-shape" ? 2 : 3));
                     for (const char* n : {"velocity", "angular_velocity"})
                         arrays.push_back(
                             messaging::Array::f64(n, std::vector<double>(3 * particles, 0.0), 3));
@@ -376,6 +420,7 @@ int main(int argc, char** argv) {
             case v1::SHUTDOWN: {
                 g_stop = true;
                 hb.join();
+                if (kind == "no-bye") return 0;
                 v1::Bye bye;
                 bye.mutable_counters()->set_messages_sent(ep.stats().messages_sent + 1);
                 ep.send(v1::BYE, bye, tick);
