@@ -75,6 +75,24 @@ std::atomic<bool> g_busy{false}, g_stop{false}, g_lost{false};
 // --fault busy-silent: the heartbeat thread holds its heartbeats while this is set.
 std::atomic<bool> g_silent{false};
 
+// The frames of a message whose envelope is written here rather than by the messaging layer,
+// to give it a sequence number or a checksum of the fault's choosing.
+std::vector<std::string> hand_framed(v1::MessageType type, const std::string& body,
+                                     const std::string& sender, const std::string& run_id,
+                                     std::int64_t tick, std::uint64_t sequence, bool bad_checksum) {
+    v1::Envelope env;
+    env.set_protocol_major(messaging::kProtocolMajor);
+    env.set_protocol_minor(messaging::kProtocolMinor);
+    env.set_type(type);
+    env.set_sender(sender);
+    env.set_run_id(run_id);
+    env.set_tick(tick);
+    env.set_sequence(sequence);
+    env.set_payload_length(body.size());
+    env.set_payload_checksum(messaging::checksum(body, {}) ^ (bad_checksum ? 1u : 0u));
+    return {env.SerializeAsString(), body};
+}
+
 std::chrono::steady_clock::duration interval_steps(std::chrono::duration<double> d) {
     return std::chrono::duration_cast<std::chrono::steady_clock::duration>(d);
 }
@@ -87,19 +105,9 @@ void heartbeats(messaging::Context& ctx, const Options& o, const std::string& id
     auto last_heard = std::chrono::steady_clock::now();
     auto next = last_heard;
     const auto interval = std::chrono::duration<double>(w.heartbeat_interval_s());
-    if (o.fault == "hb-sequence") {  // a heartbeat numbered 2 before the layer's own 1
-        const std::string body = v1::Heartbeat().SerializeAsString();
-        v1::Envelope env;
-        env.set_protocol_major(messaging::kProtocolMajor);
-        env.set_protocol_minor(messaging::kProtocolMinor);
-        env.set_type(v1::HEARTBEAT);
-        env.set_sender(o.name);
-        env.set_run_id(w.run_id());
-        env.set_sequence(2);
-        env.set_payload_length(body.size());
-        env.set_payload_checksum(messaging::checksum(body, {}));
-        ep.send_raw({env.SerializeAsString(), body});
-    }
+    if (o.fault == "hb-sequence")  // a heartbeat numbered 2 before the layer's own 1
+        ep.send_raw(hand_framed(v1::HEARTBEAT, v1::Heartbeat().SerializeAsString(), o.name,
+                                w.run_id(), 0, 2, false));
     while (!g_stop) {
         if (std::chrono::steady_clock::now() >= next && g_silent) next += interval_steps(interval);
         if (std::chrono::steady_clock::now() >= next) {
@@ -309,19 +317,9 @@ int main(int argc, char** argv) {
                     v1::Advanced done;
                     done.set_tick_reached(target);
                     done.set_substeps_done(a.substeps());
-                    const std::string body = done.SerializeAsString();
-                    v1::Envelope env;
-                    env.set_protocol_major(messaging::kProtocolMajor);
-                    env.set_protocol_minor(messaging::kProtocolMinor);
-                    env.set_type(v1::ADVANCED);
-                    env.set_sender(o.name);
-                    env.set_run_id(welcome.run_id());
-                    env.set_tick(target);
-                    env.set_sequence(ep.stats().messages_sent + 1);
-                    env.set_payload_length(body.size());
-                    env.set_payload_checksum(messaging::checksum(body, {}) ^
-                                             (bad_checksum ? 1u : 0u));
-                    return std::vector<std::string>{env.SerializeAsString(), body};
+                    return hand_framed(v1::ADVANCED, done.SerializeAsString(), o.name,
+                                       welcome.run_id(), target, ep.stats().messages_sent + 1,
+                                       bad_checksum);
                 };
                 if (fault_now && (kind == "checksum" || kind == "truncated")) {
                     auto frames = raw_advanced(kind == "checksum");
