@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <ostream>
@@ -42,7 +43,8 @@ constexpr double kWatch = 0.6;
 const std::vector<CheckInfo> kCatalogue = {
     {"handshake.hello", "dem cfd",
      "the first message is HELLO on the command connection, envelope sequence 1, empty run_id, "
-     "major 1 in envelope and payload; role, node_name = --name, pid = the process's, "
+     "major 1 in envelope and payload; role, node_name = --name, pid = the spawned process's "
+     "(or a descendant's: mpirun), "
      "spawn_secret = GRANAIR_NODE_SECRET (writing-a-node.md sec. 2, 3 'Hello')"},
     {"handshake.capabilities", "dem cfd",
      "Hello.capabilities provide and consume what the role always needs, and what a scene with "
@@ -206,6 +208,27 @@ v1::Welcome default_welcome() {
     return w;
 }
 
+// Whether `pid` is the process `root` or one of its descendants (a launcher such as mpirun or
+// a wrapper script that did not exec may stand between the spawned process and the node that
+// says Hello; the pid must still be the node's own). Follows the parents in /proc.
+bool spawned_by(pid_t pid, pid_t root) {
+    for (int depth = 0; depth < 64 && pid > 1; ++depth) {
+        if (pid == root) return true;
+        std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+        std::string line;
+        if (!std::getline(stat, line)) return false;
+        // "pid (comm) state ppid ...": comm may hold spaces and parentheses; the last ')' ends it.
+        const auto close = line.rfind(')');
+        if (close == std::string::npos) return false;
+        std::istringstream rest(line.substr(close + 1));
+        char state = 0;
+        long parent = 0;
+        rest >> state >> parent;
+        pid = static_cast<pid_t>(parent);
+    }
+    return pid == root;
+}
+
 // The first thing wrong with a Hello of `role` ("": none).
 std::string hello_problem(const Session& s, const v1::Hello& h, v1::Role role) {
     const auto& first = s.envelopes().front().envelope;
@@ -224,10 +247,10 @@ std::string hello_problem(const Session& s, const v1::Hello& h, v1::Role role) {
     if (h.node_name() != role_name(role))
         return "node_name '" + h.node_name() + "', not the --name given ('" + role_name(role) +
                "')";
-    if (h.pid() != s.pid())
-        return concat("pid ", h.pid(), ", but the process spawned is ", s.pid(),
-                      " (a wrapper must exec the node, or the node must report the spawned pid)");
-    if (h.spawn_secret().empty() || !h.spawn_secret().starts_with("secret-"))
+    if (!spawned_by(static_cast<pid_t>(h.pid()), s.pid()))
+        return concat("pid ", h.pid(), ", but the process spawned is ", s.pid(), " and ", h.pid(),
+                      " is not one of its descendants");
+    if (h.spawn_secret() != s.secret())
         return "spawn_secret '" + h.spawn_secret() + "' does not echo GRANAIR_NODE_SECRET";
     return "";
 }
@@ -395,9 +418,8 @@ std::optional<v1::Hello> join(Session& s, Report& r, v1::Role role, const v1::We
                               bool report) {
     auto h = s.hello();
     if (!h) {
-        if (report || true)
-            r.fail("handshake.hello",
-                   with_log(s, concat("no HELLO within ", s.options().timeout_s, " s")));
+        r.fail("handshake.hello",
+               with_log(s, concat("no HELLO within ", s.options().timeout_s, " s")));
         return std::nullopt;
     }
     if (report) {

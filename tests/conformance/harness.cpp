@@ -52,7 +52,8 @@ Session::Session(const Options& options)
     : options_(options),
       router_(messaging::Endpoint::bind_router(context_, "ipc://" + dir_.path() + "/c.sock",
                                                "coordinator")),
-      node_(spawn(options_, router_.endpoint(), dir_ / "node.log", "secret-" + random_hex(16))),
+      secret_(random_hex(32)),
+      node_(spawn(options_, router_.endpoint(), dir_ / "node.log", secret_)),
       run_id_("conformance-" + random_hex(8)) {}
 
 Session::~Session() {

@@ -76,6 +76,7 @@ class Session {
     void stop_heartbeats() { pumping_ = false; }
 
     pid_t pid() const { return node_.pid(); }
+    const std::string& secret() const { return secret_; }
     const std::string& command_peer() const { return peer_; }
     const std::vector<HeartbeatRecord>& heartbeats() const { return heartbeats_; }
     const std::vector<EnvelopeRecord>& envelopes() const { return envelopes_; }
@@ -96,6 +97,7 @@ class Session {
     testing::TempDir dir_;
     messaging::Context context_;
     messaging::Endpoint router_;
+    std::string secret_;  // GRANAIR_NODE_SECRET of the node
     testing::Process node_;
     std::string run_id_, peer_, shm_prefix_;
     v1::Welcome welcome_;
