@@ -100,6 +100,9 @@ const std::vector<CheckInfo> kCatalogue = {
      "substep rising, tick = the last completed tick, no gap above 20 intervals; idle after "
      "(sec. 4)"},
     {"shutdown.bye", "dem cfd", "Shutdown -> Bye with counters, then exit 0 (sec. 1, 10)"},
+    {"shutdown.during-advance", "dem cfd",
+     "a Shutdown that arrives while the node computes an Advance: Bye (at once, or after that "
+     "Advance's outputs), then exit 0 (sec. 10)"},
     {"handshake.reject", "dem cfd", "Reject -> exit 3 (sec. 1, 3)"},
     {"setup.bad", "dem cfd",
      "a Setup without the role's part -> Error naming the node, exit 1 (or 5) (sec. 1, 10)"},
@@ -178,6 +181,12 @@ class Report {
     void fail_unreported(const std::string& why) {
         for (const auto& c : kCatalogue)
             if (wanted(c.name) && !done_.count(c.name) && started_.count(c.name)) fail(c.name, why);
+    }
+    // After a group: its checks that got no line did not run (a step before them failed).
+    void skip_unreported() {
+        for (const auto& c : kCatalogue)
+            if (wanted(c.name) && !done_.count(c.name) && started_.count(c.name))
+                skip(c.name, "not reached: an earlier step of its session failed");
     }
     void started(const std::vector<std::string>& names) {
         started_.insert(names.begin(), names.end());
@@ -932,9 +941,31 @@ void parallel_session(const Options& o, Report& r) {
 void heartbeat_verdict(Session& s, Report& r, const AdvanceResult& res, std::int64_t start_tick,
                        std::int64_t substeps);
 
+// Shutdown right behind an Advance, while the node computes it (the coordinator does so when
+// the other node fails): Bye, then exit 0.
+void shutdown_while_busy(Session& s, Report& r, std::int64_t tick, const v1::Advance& a) {
+    if (!r.wanted("shutdown.during-advance")) return shutdown(s, r, false);
+    s.send(v1::ADVANCE, a, tick);
+    v1::Shutdown sd;
+    sd.set_reason("node 'other' failed");
+    s.send(v1::SHUTDOWN, sd, tick);
+    auto bye = s.expect(v1::BYE, 4 * s.options().timeout_s);
+    const auto code = s.wait_exit(s.options().timeout_s);
+    std::string problem;
+    if (!bye)
+        problem = with_log(s, "no BYE after a SHUTDOWN sent during an Advance");
+    else if (!code)
+        problem = "BYE, but the process did not exit within the timeout";
+    else if (*code != 0)
+        problem = concat("BYE, then exit code ", *code, ", not 0");
+    r.verdict(
+        "shutdown.during-advance", problem,
+        concat("BYE and exit 0 (", s.skipped().size(), " messages of the Advance before it)"));
+}
+
 void vacuum_session(const Options& o, Report& r) {
     const std::initializer_list<const char*> names = {"advance.vacuum", "physics.free-fall",
-                                                      "heartbeat.busy"};
+                                                      "heartbeat.busy", "shutdown.during-advance"};
     if (o.role != v1::ROLE_DEM || !r.any(names)) return;
     Session s(o);
     if (!join(s, r, o.role, default_welcome(), false)) return r.skip_all(names, "needs a HELLO");
@@ -985,7 +1016,7 @@ void vacuum_session(const Options& o, Report& r) {
     } else {
         r.skip("physics.free-fall", "needs the vacuum Advance");
     }
-    if (!r.wanted("heartbeat.busy")) return shutdown(s, r, false);
+    if (!r.any({"heartbeat.busy", "shutdown.during-advance"})) return shutdown(s, r, false);
     // Advances of growing length until one lasts kWatch (or the node is too fast for 20 s).
     std::int64_t tick = T, steps = 2000;
     a.set_send_particle_state(false);
@@ -998,11 +1029,11 @@ void vacuum_session(const Options& o, Report& r) {
             r.fail("heartbeat.busy", h.problem);
             break;
         }
+        tick += steps;
         if (h.seconds() >= kWatch) {
-            heartbeat_verdict(s, r, h, tick, steps);
+            heartbeat_verdict(s, r, h, tick - steps, steps);
             break;
         }
-        tick += steps;
         if (Clock::now() > budget || tick + 2 * steps * 4 > setup.schedule().end_tick()) {
             r.skip("heartbeat.busy", concat("the node's Advances are too fast to watch (", steps,
                                             " steps took ", h.seconds(), " s)"));
@@ -1012,7 +1043,9 @@ void vacuum_session(const Options& o, Report& r) {
             static_cast<double>(steps) *
             std::clamp(1.5 * kWatch / std::max(h.seconds(), 1e-3), 2.0, 16.0));
     }
-    shutdown(s, r, false);
+    a.set_target_tick(std::min(tick + steps, setup.schedule().end_tick()));
+    a.set_substeps(a.target_tick() - tick);
+    shutdown_while_busy(s, r, tick, a);
 }
 
 void heartbeat_verdict(Session& s, Report& r, const AdvanceResult& res, std::int64_t start_tick,
@@ -1070,7 +1103,7 @@ void heartbeat_verdict(Session& s, Report& r, const AdvanceResult& res, std::int
 // CFD: heartbeats during an interval of many gas steps. The node's speed is unknown: fresh
 // nodes with 125, 1000, then 8000 steps per interval, until an interval lasts kWatch.
 void cfd_heartbeat_session(const Options& o, Report& r) {
-    if (o.role != v1::ROLE_CFD || !r.wanted("heartbeat.busy")) return;
+    if (o.role != v1::ROLE_CFD || !r.any({"heartbeat.busy", "shutdown.during-advance"})) return;
     double longest = 0;
     std::int64_t m = 0;
     for (const char* gas_dt : {"gas.dt=8.0e-6", "gas.dt=1.0e-6", "gas.dt=1.25e-7"}) {
@@ -1097,13 +1130,16 @@ void cfd_heartbeat_session(const Options& o, Report& r) {
             longest = std::max(longest, h.seconds());
             if (h.seconds() >= kWatch) {
                 heartbeat_verdict(s, r, h, tick, m);
-                return shutdown(s, r, false);
+                send_particles(s, tick + 2 * n, dt, grid, 8);
+                a.set_target_tick(tick + 2 * n);
+                return shutdown_while_busy(s, r, tick + n, a);
             }
             // Too short to watch by far: no use repeating it.
             if (h.seconds() < kWatch / 4) break;
         }
         shutdown(s, r, false);
     }
+    r.skip("shutdown.during-advance", "needs an interval long enough to be inside");
     r.skip("heartbeat.busy", concat("the node's intervals of ", m,
                                     " gas steps are too fast to watch (", longest, " s)"));
 }
@@ -1415,8 +1451,9 @@ Totals run_checks(const Options& o, const std::string& only, std::ostream& out) 
         groups = {
             {main_session, {kMainChecks.begin(), kMainChecks.end()}},
             {parallel_session, {"advance.parallel", "advance.fluid-force-fixed"}},
-            {vacuum_session, {"advance.vacuum", "physics.free-fall", "heartbeat.busy"}},
-            {cfd_heartbeat_session, {"heartbeat.busy"}},
+            {vacuum_session,
+             {"advance.vacuum", "physics.free-fall", "heartbeat.busy", "shutdown.during-advance"}},
+            {cfd_heartbeat_session, {"heartbeat.busy", "shutdown.during-advance"}},
             {misbehaviour_sessions,
              {"handshake.reject", "setup.bad", "unexpected.advance-before-setup",
               "unexpected.unknown-type", "unexpected.wrong-run-id", "unexpected.sequence-gap",
@@ -1432,6 +1469,7 @@ Totals run_checks(const Options& o, const std::string& only, std::ostream& out) 
             r.fail_unreported(std::string("the exchange broke off: ") + e.what());
         }
     }
+    r.skip_unreported();
     return r.totals;
 }
 

@@ -138,6 +138,10 @@ INSTANTIATE_TEST_SUITE_P(
                "0 heartbeats in"},
         // fault_node answers an Advance before Setup as any other (no Error, no exit 5).
         Broken{"dem", {}, "unexpected.advance-before-setup", "ADVANCE before SETUP: no ERROR"},
-        Broken{"dem", {"--fault", "no-bye"}, "shutdown.bye", "no BYE after SHUTDOWN"}));
+        Broken{"dem", {"--fault", "no-bye"}, "shutdown.bye", "no BYE after SHUTDOWN"},
+        Broken{"dem",
+               {"--fault", "no-bye", "--advance-seconds", "0.7"},
+               "shutdown.during-advance",
+               "no BYE after a SHUTDOWN sent during an Advance"}));
 
 }  // namespace
