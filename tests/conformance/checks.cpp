@@ -427,8 +427,10 @@ std::optional<v1::Hello> join(Session& s, Report& r, v1::Role role, const v1::We
                               bool report) {
     auto h = s.hello();
     if (!h) {
+        const auto code = s.exit_code();
         r.fail("handshake.hello",
-               with_log(s, concat("no HELLO within ", s.options().timeout_s, " s")));
+               with_log(s, code ? concat("the node exited with code ", *code, " without a HELLO")
+                                : concat("no HELLO within ", s.options().timeout_s, " s")));
         return std::nullopt;
     }
     if (report) {

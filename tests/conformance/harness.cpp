@@ -88,8 +88,14 @@ void Session::pump(std::chrono::milliseconds wait) {
 
 std::optional<messaging::Message> Session::next(double seconds) {
     const auto deadline = Clock::now() + ms(seconds < 0 ? options_.timeout_s : seconds);
-    while (inbox_.empty() && Clock::now() < deadline)
+    // A node that has exited sends nothing more: what it sent before is read within 300 ms
+    // (ipc, same host), then the wait ends instead of running out the timeout.
+    std::optional<Clock::time_point> exited;
+    while (inbox_.empty() && Clock::now() < deadline) {
         pump(10ms);
+        if (!exited && node_.wait(0ms)) exited = Clock::now();
+        if (exited && Clock::now() - *exited > 300ms) break;
+    }
     if (inbox_.empty()) return std::nullopt;
     auto m = std::move(inbox_.front());
     inbox_.pop_front();

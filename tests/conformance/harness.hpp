@@ -65,7 +65,8 @@ class Session {
     // Accepts shared arrays from the node in segments named `prefix`... (Welcome.shared_memory).
     void allow_shared_memory(const std::string& prefix) { shm_prefix_ = prefix; }
 
-    // The next command-connection message, waiting up to the option's timeout (or `seconds`).
+    // The next command-connection message, waiting up to the option's timeout (or `seconds`),
+    // or until the node has exited.
     std::optional<messaging::Message> next(double seconds = -1);
     // Waits for a message of `type`; other messages before it are kept in skipped().
     std::optional<messaging::Message> expect(v1::MessageType type, double seconds = -1);
@@ -76,6 +77,8 @@ class Session {
     void stop_heartbeats() { pumping_ = false; }
 
     pid_t pid() const { return node_.pid(); }
+    // The node's exit code (128 + signal) once it has exited.
+    std::optional<int> exit_code() { return node_.wait(std::chrono::milliseconds(0)); }
     const std::string& secret() const { return secret_; }
     const std::string& command_peer() const { return peer_; }
     const std::vector<HeartbeatRecord>& heartbeats() const { return heartbeats_; }
