@@ -2,6 +2,7 @@
 #include "common/config/document.hpp"
 
 #include <cstdint>
+#include <filesystem>
 
 #include "common/config/suggestions.hpp"
 #include "common/core/check.hpp"
@@ -32,26 +33,107 @@ std::string describe(const YAML::Node& node) {
 
 // ---- Reading -------------------------------------------------------------------------------
 
-Document Document::parse(const std::string& text, const std::string& source, const Schema& schema) {
-    Document document(schema, source);
-    YAML::Node root;
+namespace {
+
+// YAML `text` of the file `name`; a syntax error names the file and line.
+YAML::Node load_yaml(const std::string& text, const std::string& name) {
     try {
-        root = YAML::Load(text);
+        return YAML::Load(text);
     } catch (const YAML::ParserException& e) {
-        throw InputError(source + ":" + std::to_string(e.mark.line + 1) +
+        throw InputError(name + ":" + std::to_string(e.mark.line + 1) +
                          ": YAML syntax error at column " + std::to_string(e.mark.column + 1) +
                          ": " + e.msg);
     } catch (const YAML::Exception& e) {
-        throw InputError(source + ": YAML error: " + e.msg);
+        throw InputError(name + ": YAML error: " + e.msg);
     }
+}
+
+// Whether `value` is an include, {file: ...} (with or without other keys beside it).
+bool is_include(const YAML::Node& value) {
+    return value.IsMap() && value["file"];
+}
+
+// "line N" for a place in the file `origin`, else the place in full ("dem.yaml:3").
+std::string first_at(const Place& first, const std::string& origin) {
+    return "first at " +
+           (first.origin == origin ? "line " + std::to_string(first.line) : first.prefix());
+}
+
+}  // namespace
+
+Document Document::parse(const std::string& text, const std::string& source, const Schema& schema,
+                         const FileReader* reader) {
+    Document document(schema, source);
+    const YAML::Node root = load_yaml(text, source);
     if (root.IsNull()) return document;  // an empty file: every required key will be missing
     if (!root.IsMap()) {
         throw InputError(source + ":" + std::to_string(root.Mark().line + 1) +
                          ": expected a mapping of sections (" +
                          std::string(schema.wording().top_level) + "), got " + describe(root));
     }
+    document.reader_ = reader;
     document.add_mapping("", root, source, true);
+    document.reader_ = nullptr;
     return document;
+}
+
+// Top-level section `name` written {file: PATH} at `place` (of the document's file): the file's
+// YAML becomes the section, placed in that file.
+void Document::include(const std::string& name, const YAML::Node& value, const Place& place) {
+    const SectionSpec* section = schema_->find_section(name);
+    std::string includable;
+    for (const SectionSpec& s : schema_->sections())
+        if (s.includable) includable += (includable.empty() ? "" : ", ") + std::string(s.name);
+    if (!section->includable)
+        fail(place, name,
+             "only " + includable + " may be kept in a file of their own ({file: PATH}); write " +
+                 name + " here");
+    for (const auto& item : value) {
+        const YAML::Node other = item.first;
+        if (other.IsScalar() && other.Scalar() == "file") continue;
+        fail(Place{place.origin, other.Mark().line + 1}, name,
+             "'file:' names the file that holds the whole section; it cannot stand beside other "
+             "keys (here " +
+                 describe(other) + "): write them in that file");
+    }
+    const YAML::Node file = value["file"];
+    const std::string key = name + ".file";
+    const Place file_place{place.origin, file.Mark().line + 1};
+    if (!file.IsScalar() || file.Scalar().empty())
+        fail(file_place, key, "expected the path of a YAML file, got " + describe(file));
+    if (!reader_)
+        fail(file_place, key,
+             "this scene is not read from a file, so it cannot include one ('" + file.Scalar() +
+                 "')");
+    namespace fs = std::filesystem;
+    fs::path path(file.Scalar());
+    if (path.is_relative()) path = fs::path(source_).parent_path() / path;
+    const std::string shown = path.lexically_normal().string();
+    std::error_code ec;
+    if (fs::equivalent(path, source_, ec))
+        fail(file_place, key, "'" + shown + "' is this scene file itself: an include cycle");
+    for (const Included& earlier : included_)
+        if (fs::equivalent(path, earlier.file, ec))
+            fail(file_place, key, "'" + shown + "' is already the file of " + earlier.section);
+    std::string why;
+    const std::optional<std::string> text = (*reader_)(shown, why);
+    if (!text) fail(file_place, key, "cannot read '" + shown + "': " + why);
+    const YAML::Node root = load_yaml(*text, shown);
+    const bool list = schema_->find_list(name) != nullptr;
+    if (root.IsMap() && root["file"]) {
+        for (const auto& item : root)
+            if (item.first.IsScalar() && item.first.Scalar() == "file")
+                fail(Place{shown, item.first.Mark().line + 1}, key,
+                     "includes do not nest: this file (the " + name + " of " + place.prefix() +
+                         ") holds the section itself, not the name of another file");
+    }
+    if (list ? !root.IsSequence() && !root.IsNull() : !root.IsMap() && !root.IsNull())
+        fail(file_place, key,
+             "'" + shown + "' holds " + describe(root) + "; as the file of " + name +
+                 " it must hold " +
+                 (list ? "the list (items written '- {...}')" : "the section's keys (a mapping)"));
+    included_.push_back({name, shown});
+    add_node(name, root, Place{shown, 0}, true);
 }
 
 namespace {
@@ -66,7 +148,7 @@ std::string trim(std::string_view text) {
 }  // namespace
 
 void Document::apply_override(const std::string& text) {
-    Place place{"--set " + text, 0};
+    Place place{"--set " + text, 0, true};
     auto eq = text.find('=');
     if (eq == std::string::npos) {
         throw InputError(place.origin + ": expected path.to.key=value");
@@ -89,7 +171,7 @@ void Document::add_mapping(const std::string& prefix, const YAML::Node& map,
         // Copies: yaml-cpp's iterator yields a temporary pair, and Nodes are handles anyway.
         const YAML::Node key = item.first;
         const YAML::Node value = item.second;
-        Place place{origin, from_file ? key.Mark().line + 1 : 0};
+        Place place{origin, from_file ? key.Mark().line + 1 : 0, !from_file};
         std::string where = prefix.empty() ? "(top level)" : prefix;
         if (!key.IsScalar() || key.Scalar().empty()) {
             fail(place, where, "keys must be plain names, got " + describe(key));
@@ -101,6 +183,11 @@ void Document::add_mapping(const std::string& prefix, const YAML::Node& map,
         if (from_file && key.Scalar().find_first_of("[]") != std::string::npos) {
             fail(place, join(prefix, key.Scalar()),
                  "indexed keys are for --set; in a file, write the items as a YAML list");
+        }
+        if (prefix.empty() && from_file && is_include(value) &&
+            schema_->find_section(key.Scalar()) && !schema_->find_key(key.Scalar() + ".file")) {
+            include(key.Scalar(), value, place);
+            continue;
         }
         add_node(join(prefix, key.Scalar()), value, place, from_file);
     }
@@ -127,8 +214,7 @@ void Document::add_node(const std::string& path, const YAML::Node& value, const 
         auto existing = leaves_.find(path);
         if (from_file && existing != leaves_.end()) {
             fail(place, path,
-                 "duplicate key (first at line " + std::to_string(existing->second.place.line) +
-                     ")");
+                 "duplicate key (" + first_at(existing->second.place, place.origin) + ")");
         }
         note_ancestors(path, place);
         leaves_[path] = {value, place};
@@ -145,7 +231,7 @@ void Document::add_node(const std::string& path, const YAML::Node& value, const 
         auto existing = sections_.find(path);
         if (from_file && existing != sections_.end()) {
             fail(place, path,
-                 "duplicate section (first at line " + std::to_string(existing->second.line) + ")");
+                 "duplicate section (" + first_at(existing->second, place.origin) + ")");
         }
         note_ancestors(path, place);
         sections_.emplace(path, place);
@@ -163,8 +249,7 @@ void Document::add_list(const std::string& path, const YAML::Node& value, const 
     if (existing != lists_.end()) {
         if (from_file) {
             fail(place, path,
-                 "duplicate list (first at line " + std::to_string(existing->second.place.line) +
-                     ")");
+                 "duplicate list (" + first_at(existing->second.place, place.origin) + ")");
         }
         erase_list(path);  // an override replaces the whole list
     }
@@ -174,7 +259,7 @@ void Document::add_list(const std::string& path, const YAML::Node& value, const 
     for (std::size_t i = 0; i < count; ++i) {
         const YAML::Node node = value[i];
         const std::string item = item_path(path, i);
-        Place item_place{place.origin, from_file ? node.Mark().line + 1 : 0};
+        Place item_place{place.origin, from_file ? node.Mark().line + 1 : 0, !from_file};
         if (!node.IsMap()) {
             fail(item_place, item,
                  "expected a mapping of keys (an item {key: value, ...}), got " + describe(node));
@@ -251,9 +336,15 @@ Place Document::place_of(const std::string& path) const {
 
 Place Document::place_of_pair(const std::string& key, const std::string& other) const {
     Place place = place_of(key);
-    if (place.origin != source_) return place;
+    if (place.is_override) return place;
     Place other_place = place_of(other);
-    return other_place.origin != source_ ? other_place : place;
+    return other_place.is_override ? other_place : place;
+}
+
+std::string Document::directory_of(const std::string& path) const {
+    const Place place = place_of(path);
+    const std::string& file = place.is_override ? source_ : place.origin;
+    return std::filesystem::path(file).parent_path().string();
 }
 
 Place Document::section_place(const std::string& path) const {

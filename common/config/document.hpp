@@ -10,13 +10,25 @@
 // apply_override() either leave a Document whose every leaf path is a key of the schema (in
 // concrete form) or throw core::InputError "<where>: <key>: <what>", <where> being "file:line",
 // the file alone, or "--set key=value", and <key> carrying item indices ("walls[2].radius").
+//
+// Included files: a top-level section the schema marks includable (SectionSpec::includable)
+// may be written `name: {file: PATH}`, PATH relative to the directory of the document's file;
+// that file's YAML is the section (a mapping, or for a list the list). Its keys are named and
+// placed as if written in the document, with the included file's name and lines: "dem.yaml:7:
+// dem.contact.particle_particle.stiffness: ...". Refused, at the `file:` line of the document:
+// a section the schema does not mark, `file:` beside other keys, a file that cannot be read or
+// holds no section of the right kind, the document's own file (a cycle) or a file two sections
+// name; and a `file:` at the top of an included file (includes do not nest).
 #include <yaml-cpp/yaml.h>
 
 #include <cstddef>
+#include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "common/config/schema.hpp"
 
@@ -24,8 +36,9 @@ namespace granair::config {
 
 // Where something was written.
 struct Place {
-    std::string origin;  // the file name, or "--set key=value"
-    int line = 0;        // 1-based; 0: no line (an override, or the file as a whole)
+    std::string origin;        // the file name, or "--set key=value"
+    int line = 0;              // 1-based; 0: no line (an override, or the file as a whole)
+    bool is_override = false;  // origin is "--set key=value", not a file
 
     // "file:line", or the origin alone when there is no line.
     std::string prefix() const { return line > 0 ? origin + ":" + std::to_string(line) : origin; }
@@ -36,6 +49,11 @@ struct Place {
 
 // What a YAML node is, for messages: "'abc'", "a list of 2 items", "a mapping", "nothing".
 std::string describe(const YAML::Node& node);
+
+// Reads a file a document includes: its text, or nullopt with `why` set ("no such file", "a
+// folder", ...). `path` is as the messages name it (relative to the working directory).
+using FileReader =
+    std::function<std::optional<std::string>(const std::string& path, std::string& why)>;
 
 class Document {
   public:
@@ -48,10 +66,18 @@ class Document {
         Place place;            // where the list was written
     };
 
+    // A section kept in a file of its own: "dem" and "configs/split/dem.yaml".
+    struct Included {
+        std::string section;
+        std::string file;
+    };
+
     // Parses YAML `text`, named `source` in messages (the file's path: its directory is where
     // relative file names in the document are found), against `schema`, which must outlive
-    // the Document. An empty text is an empty document.
-    static Document parse(const std::string& text, const std::string& source, const Schema& schema);
+    // the Document. An empty text is an empty document. Included files are read by `reader`;
+    // without one (nullptr) a `file:` is refused.
+    static Document parse(const std::string& text, const std::string& source, const Schema& schema,
+                          const FileReader* reader = nullptr);
 
     // Applies one override "path.to.key=value". The value is YAML ("[1, 2, 3]", "{dt: 1e-4}");
     // a section or item path takes a mapping, merged into it; a list path takes a whole list,
@@ -61,6 +87,11 @@ class Document {
 
     const Schema& schema() const { return *schema_; }
     const std::string& source() const { return source_; }
+    // The included files, in the order the document names them.
+    const std::vector<Included>& included() const { return included_; }
+    // The folder relative file names written at `path` are found in: that of the file `path`
+    // was written in (the document's or an included one); the document's for an override.
+    std::string directory_of(const std::string& path) const;
 
     // The leaf written at `path` (concrete form), or nullptr.
     const Leaf* leaf(const std::string& path) const;
@@ -88,6 +119,8 @@ class Document {
     Document(const Schema& schema, std::string source)
         : schema_(&schema), source_(std::move(source)) {}
 
+    void include(const std::string& name, const YAML::Node& value, const Place& place);
+
     void add_node(const std::string& path, const YAML::Node& value, const Place& place,
                   bool from_file);
     void add_mapping(const std::string& prefix, const YAML::Node& map, const std::string& origin,
@@ -103,6 +136,8 @@ class Document {
     std::map<std::string, Leaf> leaves_;     // key path -> value
     std::map<std::string, Place> sections_;  // sections and list items present -> their start
     std::map<std::string, List> lists_;      // lists present
+    std::vector<Included> included_;
+    const FileReader* reader_ = nullptr;  // during parse() only
 };
 
 }  // namespace granair::config

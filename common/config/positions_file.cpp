@@ -19,7 +19,8 @@ StartPositions read_positions(const Document& document, const ParticleSet& parti
     const std::string key = "dem.particles.positions_file";
     const Place place = document.place_of(key);
     std::filesystem::path path(particles.positions_file);
-    if (path.is_relative()) path = std::filesystem::path(document.source()).parent_path() / path;
+    // Relative to the file the key is written in (the scene's, or the included dem file's).
+    if (path.is_relative()) path = std::filesystem::path(document.directory_of(key)) / path;
     // Only a regular file: a directory reads as empty, and a device (/dev/zero) or a pipe
     // could be read for ever.
     std::error_code ec;

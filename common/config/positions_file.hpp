@@ -6,7 +6,8 @@
 // inside `particles.region`, each radius in [dem.particles.radius, the largest radius] (so the
 // time-step rule the loader checks holds for them). With radii the particles start with them
 // (a polydisperse settled packing read back as it was); without, the DEM draws them. A relative
-// path is resolved against the scene file's directory (Document::source()). Errors are
+// path is resolved against the directory of the file the key is written in (the scene file's,
+// or that of an included dem section: Document::directory_of()). Errors are
 // core::InputError: at the CSV's line for a bad row
 // ("start.csv:3: y is not a finite number: 'oops' (dem.particles.positions_file)"), at the
 // key's place for a file that cannot be read or holds the wrong number of rows.

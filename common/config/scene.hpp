@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/core/model_options.hpp"
@@ -181,7 +182,10 @@ enum class OnLostParticles { warn, fail };
 struct Scene {
     std::string name;
     OnLostParticles on_lost_particles = OnLostParticles::warn;
-    std::string source;   // the scene file's path, for messages
+    std::string source;  // the scene file's path, for messages
+    // The sections kept in files of their own (`dem: {file: dem.yaml}`), in the order the
+    // scene names them: section name and the file's path (relative to the working directory).
+    std::vector<std::pair<std::string, std::string>> included_files;
     double duration = 0;  // s of simulated time
     DemScene dem;
     std::optional<GasScene> gas;  // absent: vacuum, no cfd-node is started

@@ -340,6 +340,8 @@ Nodes build_nodes(const Document& document, const Values& values) {
 Scene build_scene(const Document& document, const Values& values) {
     Scene scene;
     scene.source = document.source();
+    for (const Document::Included& file : document.included())
+        scene.included_files.emplace_back(file.section, file.file);
     scene.name = values.text("scene.name");
     scene.duration = values.number("scene.duration");
     scene.on_lost_particles = values.choice<OnLostParticles>("scene.on_lost_particles");

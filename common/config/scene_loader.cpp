@@ -11,6 +11,7 @@
 // Every error is a core::InputError "<where>: <key>: <what>" (scene_loader.hpp).
 #include "common/config/scene_loader.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -23,12 +24,12 @@
 namespace granair::config {
 
 Scene load_scene_text(const std::string& text, const std::string& source,
-                      const std::vector<std::string>& overrides) {
+                      const std::vector<std::string>& overrides, const FileReader* reader) {
     // Every layer reports its errors as InputError with the place and key; anything else that
     // escapes one (a library's std::exception on input no check foresaw) is still bad input
     // of this file, reported as such instead of ending the process.
     try {
-        Document document = Document::parse(text, source, scene_schema());
+        Document document = Document::parse(text, source, scene_schema(), reader);
         for (const std::string& override_text : overrides)
             document.apply_override(override_text);
         const Values values = validate(document);
@@ -43,13 +44,44 @@ Scene load_scene_text(const std::string& text, const std::string& source,
     }
 }
 
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+std::optional<std::string> read_scene_file(const std::string& path, std::string& why) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+        why = "no such file";
+        return std::nullopt;
+    }
+    if (std::filesystem::is_directory(path, ec)) {
+        why = "it is a folder";
+        return std::nullopt;
+    }
     std::ifstream file(path, std::ios::binary);
-    core::check_input(file.good(), "cannot read scene file '", path, "'");
-    std::ostringstream text;
-    text << file.rdbuf();
-    core::check_input(!file.bad(), "cannot read scene file '", path, "'");
-    return load_scene_text(text.str(), path, overrides);
+    if (!file.good()) {
+        why = "it cannot be opened";
+        return std::nullopt;
+    }
+    // Read in chunks up to one past the bound, which tells a file at the bound from a larger
+    // one; a device such as /dev/zero stops there too.
+    std::string text;
+    char chunk[1 << 16];
+    while (text.size() <= kMaxSceneFileBytes && file.read(chunk, sizeof chunk).gcount() > 0)
+        text.append(chunk, static_cast<std::size_t>(file.gcount()));
+    if (file.bad()) {
+        why = "reading it failed";
+        return std::nullopt;
+    }
+    if (text.size() > kMaxSceneFileBytes) {
+        why = "it is larger than " + std::to_string(kMaxSceneFileBytes >> 20) + " MiB";
+        return std::nullopt;
+    }
+    return text;
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+    std::string why;
+    const std::optional<std::string> text = read_scene_file(path, why);
+    core::check_input(text.has_value(), "cannot read scene file '", path, "': ", why);
+    const FileReader reader = read_scene_file;
+    return load_scene_text(*text, path, overrides, &reader);
 }
 
 }  // namespace granair::config

@@ -323,16 +323,21 @@ std::vector<KeySpec> make_listed_keys() {
 }
 
 std::vector<SectionSpec> make_sections() {
+    // A node's part may live in a file of its own: dem (the DEM node's Setup), gas (the CFD
+    // node's) and walls (both nodes', and often a long list). The others are the coordinator's
+    // (the run, the schedule, the output, the processes) and stay in the scene file.
     return {
         {"scene", false, "The run as a whole."},
         {"dem", false,
          "The particles (DEM): time step, gravity, threads, the contact law and the initial "
-         "particle set."},
+         "particle set.",
+         true},
         {"walls", true,
          "The walls the particles collide with: a list, one item per wall. Optional: without "
-         "it, no walls."},
+         "it, no walls.",
+         true},
         {"gas", true,
-         "The gas (CFD) on a regular grid. Optional: without it, vacuum (no cfd-node)."},
+         "The gas (CFD) on a regular grid. Optional: without it, vacuum (no cfd-node).", true},
         {"coupling", false, "How often and in which order the particles and the gas exchange."},
         {"output", false, "What is written to the results file, and how often."},
         {"nodes", false, "How the coordinator starts and watches the node processes."},

@@ -78,6 +78,9 @@ struct SectionSpec {
     std::string_view name;  // top-level section, "gas"
     bool optional;          // true: absent means the feature is off (gas absent: vacuum)
     std::string_view description;
+    // true: the document may keep this section in a file of its own, `name: {file: PATH}`
+    // (document.hpp, "Included files").
+    bool includable = false;
 };
 
 // Examples the document layer's messages give, in the words of this schema.

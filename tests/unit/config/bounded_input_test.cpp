@@ -1,7 +1,8 @@
 // Unit tests of the scene loader's bounds on input that would otherwise crash it or silently do
 // nothing: a radius whose mass underflows, a settle longer than any step counter, a null
 // override of a section, a probe name that is not an HDF5 group name, a positions file that is
-// a device or a folder. Each is an InputError naming the place and the key.
+// a device or a folder, a scene file or an included one larger than kMaxSceneFileBytes (a
+// device among them). Each is an InputError naming the place and the key.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -107,6 +108,55 @@ TEST(BoundedInput, APositionsFileThatIsADeviceOrAFolderIsRefusedAtOnce) {
             EXPECT_THAT(e.what(), HasSubstr("dem.particles.positions_file: the positions file '" +
                                             file + "' is not a regular file"));
         }
+    }
+    std::filesystem::remove_all(dir);
+}
+
+TEST(BoundedInput, AnIncludedFileOrASceneFileAboveTheBoundIsRefused) {
+    const auto dir = std::filesystem::path(::testing::TempDir()) / "granair_bounded_include_test";
+    std::filesystem::create_directories(dir);
+    const auto scene = dir / "scene.yaml";
+    // kScene's dem section, moved to a file of its own.
+    std::string dem = kScene.substr(kScene.find("dem:\n") + 5);
+    for (std::size_t at = 0; at < dem.size(); at = dem.find('\n', at) + 1)
+        dem.erase(at, 2);
+    std::ofstream(dir / "dem.yaml") << dem;
+    // A comment pads the file to exactly the bound: it is read whole (parsing 16 MiB of YAML
+    // would take a minute under the sanitizers, so the reader alone); one byte more is refused.
+    const auto padded = [&](std::size_t bytes) {
+        std::string text = dem + "#";
+        text.resize(bytes - 1, 'x');
+        return text + "\n";
+    };
+    std::ofstream(dir / "big.yaml") << padded(kMaxSceneFileBytes);
+    std::string why;
+    const auto at_bound = read_scene_file((dir / "big.yaml").string(), why);
+    ASSERT_TRUE(at_bound.has_value()) << why;
+    EXPECT_EQ(*at_bound, padded(kMaxSceneFileBytes));
+    std::ofstream(scene) << "scene: {duration: 0.01}\ndem: {file: dem.yaml}\n";
+    EXPECT_EQ(load_scene(scene.string()).dem.particles.count, 4);
+    std::ofstream(scene) << "scene: {duration: 0.01}\ndem: {file: big.yaml}\n";
+    std::ofstream(dir / "big.yaml") << padded(kMaxSceneFileBytes + 1);
+    const std::string line2 = scene.string() + ":2: dem.file: cannot read '";
+    const auto error_of_scene = [&]() -> std::string {
+        try {
+            load_scene(scene.string());
+        } catch (const core::InputError& e) {
+            return e.what();
+        }
+        return "loaded";
+    };
+    EXPECT_EQ(error_of_scene(),
+              line2 + (dir / "big.yaml").string() + "': it is larger than 16 MiB");
+    // A device is read no further than the bound (/dev/zero used to be read for ever).
+    std::ofstream(scene) << "scene: {duration: 0.01}\ndem: {file: /dev/zero}\n";
+    EXPECT_EQ(error_of_scene(), line2 + "/dev/zero': it is larger than 16 MiB");
+    // The scene file itself is bounded the same way.
+    try {
+        load_scene("/dev/zero");
+        ADD_FAILURE() << "/dev/zero loaded";
+    } catch (const core::InputError& e) {
+        EXPECT_STREQ(e.what(), "cannot read scene file '/dev/zero': it is larger than 16 MiB");
     }
     std::filesystem::remove_all(dir);
 }
