@@ -19,6 +19,9 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
     j["run_id"] = d.run_id;
     j["scene"] = d.scene;
     j["scene_file"] = d.scene_file;
+    j["scene_includes"] = json::object();
+    for (const auto& [section, file] : d.scene_includes)
+        j["scene_includes"][section] = file;
     j["sim_time_target_s"] = d.sim_time_target_s;
     j["sim_time_reached_s"] = d.sim_time_reached_s;
     j["ticks_reached"] = d.ticks_reached;

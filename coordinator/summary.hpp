@@ -1,7 +1,8 @@
 #pragma once
 // summary.json: what a run did, for people and scripts. Keys (all times in seconds):
 //   status ("done", "failed", "interrupted"), error (when not done), run_id, scene,
-//   scene_file, sim_time_target_s, sim_time_reached_s, ticks_reached, wall_time_s,
+//   scene_file, scene_includes {<section>: the file it was read from} ({} when the scene is one
+//   file), sim_time_target_s, sim_time_reached_s, ticks_reached, wall_time_s,
 //   coupling {order, interval, cfd_steps_per_interval}, particles {count, final_tick,
 //   mean_position}, results_file,
 //   probes {<probe name>: {kind, tick, time (s), and by kind: count, mass (kg) |
@@ -19,6 +20,7 @@
 // coordinator_messages_to / _from).
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/core/types.hpp"
@@ -55,6 +57,7 @@ struct LostSummary {
 
 struct SummaryData {
     std::string status, error, run_id, scene, scene_file, coupling_order, results_file;
+    std::vector<std::pair<std::string, std::string>> scene_includes;  // Scene::included_files
     double sim_time_target_s = 0, sim_time_reached_s = 0, wall_time_s = 0;
     std::int64_t ticks_reached = 0, coupling_interval = 0, cfd_steps_per_interval = 0;
     std::uint64_t particle_count = 0;
