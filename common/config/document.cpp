@@ -109,11 +109,17 @@ void Document::include(const std::string& name, const YAML::Node& value, const P
     fs::path path(file.Scalar());
     if (path.is_relative()) path = fs::path(source_).parent_path() / path;
     const std::string shown = path.lexically_normal().string();
-    std::error_code ec;
-    if (fs::equivalent(path, source_, ec))
+    // The same file: the same path once normalized, or (another spelling, a link) the same
+    // file on disk.
+    const auto same = [&](const std::string& other) {
+        std::error_code ec;
+        return fs::path(other).lexically_normal() == path.lexically_normal() ||
+               fs::equivalent(path, other, ec);
+    };
+    if (same(source_))
         fail(file_place, key, "'" + shown + "' is this scene file itself: an include cycle");
     for (const Included& earlier : included_)
-        if (fs::equivalent(path, earlier.file, ec))
+        if (same(earlier.file))
             fail(file_place, key, "'" + shown + "' is already the file of " + earlier.section);
     std::string why;
     const std::optional<std::string> text = (*reader_)(shown, why);

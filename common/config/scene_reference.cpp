@@ -121,6 +121,41 @@ override:
 
     --set dem.dt=abc: dem.dt: expected a number or 'auto', got 'abc'
 
+## Sections in files of their own: `file:`
+
+Each node's part of a scene may be kept in a file of its own, to edit, share or swap it apart
+from the rest: `dem` (the DEM node's), `gas` (the CFD node's) and `walls` (both nodes'; a long
+list of walls is often generated). The section is then written `{file: PATH}`, PATH relative
+to the scene file's folder, and that file holds the section's YAML as it would stand under the
+section's name: `dem.yaml` holds `dt: auto`, `contact: ...`, `particles: ...`, and a walls file
+holds the list itself (`- {name: floor, shape: plane, ...}`):
+
+```yaml
+scene: {name: die_filling, duration: 0.2}
+dem: {file: dem.yaml}
+walls: {file: walls.yaml}
+gas: {file: gas.yaml}
+coupling: {interval: 125}
+```
+
+(`configs/die_filling_split/` is `configs/die_filling.yaml` written so.) The coordinator reads
+every file and ships each node its part: the scene is the same as if each file were written in
+place, the keys keep their full names (`dem.contact.particle_particle.stiffness`), `--set`
+reaches them, and a message about one names the included file and the line in it:
+
+    configs/die_filling_split/dem.yaml:7: dem.contact.particle_particle.stiffness: -1 is out of range (0, inf) (N/m)
+
+A relative path written in an included file (`dem.particles.positions_file`) is found in that
+file's folder. The other sections (`scene`, `coupling`, `output`, `nodes`: the run, its
+schedule and its outputs, the coordinator's own) stay in the scene file. Refused at the `file:`
+line of the scene file, naming the path: a file that is missing, a folder, larger than 16 MiB
+(as is a scene file), or that holds no section of the right kind (a mapping, or for `walls` a
+list; an empty file is an empty section); `file:` beside other keys of the section; a `file:`
+at the top of an included file (includes do not nest); the scene file itself (a cycle); one
+file named by two sections. A restart (`--restart`) reads the included files again, and refuses
+the checkpoint when a node's part changed since; `summary.json` names the file each section
+came from (`scene_includes`).
+
 ## The time step and the schedule
 
 `dem.dt` must resolve the shortest contact. Its duration (eq. 4-5, unclipped normal contact of
@@ -163,7 +198,13 @@ std::string scene_reference_markdown() {
     std::ostringstream out;
     write_intro(out);
     for (const SectionSpec& section : scene_schema().sections()) {
-        out << "\n### " << code(section.name) << "\n\n" << section.description << "\n\n";
+        out << "\n### " << code(section.name) << "\n\n" << section.description;
+        if (section.includable)
+            out << " May be kept in a file of its own: "
+                << code(std::string(section.name) + ": {file: " + std::string(section.name) +
+                        ".yaml}")
+                << " (see above).";
+        out << "\n\n";
         out << "| Key | Type | Unit | Default | Range | Description |\n";
         out << "|---|---|---|---|---|---|\n";
         std::vector<std::string_view> lists_shown;
