@@ -214,6 +214,11 @@ void Document::add_node(const std::string& path, const YAML::Node& value, const 
         fail(place, path, unknown_key_message(*schema_, path));
     }
     if (!from_file) check_indices(path, place);
+    // An override changes keys; which file holds a section is the scene file's to say.
+    if (!from_file && parent_of(path).empty() && is_include(value) &&
+        !schema_->find_key(path + ".file"))
+        fail(place, path + ".file",
+             "only the scene file names the file of a section; --set changes its keys");
     if (list) {
         add_list(path, value, place, from_file);
     } else if (key) {

@@ -141,7 +141,8 @@ coupling: {interval: 125}
 (`configs/die_filling_split/` is `configs/die_filling.yaml` written so.) The coordinator reads
 every file and ships each node its part: the scene is the same as if each file were written in
 place, the keys keep their full names (`dem.contact.particle_particle.stiffness`), `--set`
-reaches them, and a message about one names the included file and the line in it:
+reaches them (it names no file: `--set 'dem={file: x.yaml}'` is refused), and a message about
+one names the included file and the line in it:
 
     configs/die_filling_split/dem.yaml:7: dem.contact.particle_particle.stiffness: -1 is out of range (0, inf) (N/m)
 

@@ -173,6 +173,10 @@ TEST_F(IncludedFiles, OverridesReachTheKeysOfIncludedFiles) {
                 StartsWith("--set dem.dt=abc: dem.dt: expected a number or 'auto'"));
     // Only items the walls file wrote can be reached by index.
     EXPECT_THAT(error_of({"walls[2].radius=1"}), HasSubstr("walls has 2 items"));
+    // An override does not include a file.
+    EXPECT_EQ(error_of({"dem={file: other.yaml}"}),
+              "--set dem={file: other.yaml}: dem.file: only the scene file names the file of a "
+              "section; --set changes its keys");
 }
 
 TEST_F(IncludedFiles, AFileThatCannotBeReadOrIsTheWrongKindIsRefusedAtTheFileLine) {
