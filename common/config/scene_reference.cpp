@@ -151,9 +151,9 @@ file's folder. The other sections (`scene`, `coupling`, `output`, `nodes`: the r
 schedule and its outputs, the coordinator's own) stay in the scene file. Refused at the `file:`
 line of the scene file, naming the path: a file that is missing, a folder, larger than 16 MiB
 (as is a scene file), or that holds no section of the right kind (a mapping, or for `walls` a
-list; an empty file is an empty section); `file:` beside other keys of the section; a `file:`
-at the top of an included file (includes do not nest); the scene file itself (a cycle); one
-file named by two sections. A restart (`--restart`) reads the included files again, and refuses
+list; an empty file is an empty section); `file:` beside other keys of the section; the scene
+file itself (a cycle); one file named by two sections; and, at its own line, a `file:` at the
+top of an included file (includes do not nest). A restart (`--restart`) reads the included files again, and refuses
 the checkpoint when a node's part changed since; `summary.json` names the file each section
 came from (`scene_includes`).
 
