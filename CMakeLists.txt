@@ -62,6 +62,7 @@ add_subdirectory(common)
 add_subdirectory(dem-node)
 add_subdirectory(cfd-node)
 add_subdirectory(coordinator)
+add_subdirectory(python-node)  # bin/python-dem-node, when Debian's Python modules are there
 if(GRANAIR_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

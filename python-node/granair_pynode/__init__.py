@@ -1,0 +1,1 @@
+"""granair's DEM node in Python (docs/python-node.md)."""
