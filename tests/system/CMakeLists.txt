@@ -45,3 +45,17 @@ target_link_libraries(checkpoint_system_tests PRIVATE test_support granair_io GT
 add_dependencies(checkpoint_system_tests coordinator dem-node cfd-node)
 gtest_discover_tests(checkpoint_system_tests PROPERTIES LABELS system TIMEOUT 300
                      DISCOVERY_TIMEOUT 30)
+
+# python-dem-node through the coordinator (GRANAIR_PYTHON_NODE: python-node/CMakeLists.txt found
+# Debian's python3-zmq, python3-protobuf and python3-numpy): the settling sphere with cfd-node
+# (label validation), free fall, resting on a plane and its failures (label system). ~25 s.
+if(GRANAIR_PYTHON_NODE)
+  add_executable(python_node_tests python_node_test.cpp)
+  target_link_libraries(python_node_tests PRIVATE test_support granair_io GTest::gtest_main
+                        granair_warnings)
+  add_dependencies(python_node_tests coordinator cfd-node python-dem-node)
+  gtest_discover_tests(python_node_tests TEST_FILTER "*PythonNodeSettling*"
+                       PROPERTIES LABELS validation TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+  gtest_discover_tests(python_node_tests TEST_FILTER "-*PythonNodeSettling*"
+                       PROPERTIES LABELS system TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+endif()
