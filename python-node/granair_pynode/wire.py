@@ -155,9 +155,9 @@ class Endpoint:
 
     def receive(self, timeout_ms: int):
         """The next message, None on timeout; raises Malformed on a failed check."""
-        t0 = time.monotonic()
         if not self.sock.poll(timeout_ms):
             return None
+        t0 = time.monotonic()  # the time inside the call, not the wait for a message
         parts = self.sock.recv_multipart()
         self.messaging_s += time.monotonic() - t0
         self.bytes_received += sum(len(p) for p in parts)
