@@ -38,8 +38,11 @@ quiet = False
 def log(level, text):
     if level == "info" and quiet:
         return
-    sys.stderr.write("python-dem-node [%s] %s\n" % (level, text))
-    sys.stderr.flush()
+    try:
+        sys.stderr.write("python-dem-node [%s] %s\n" % (level, text))
+        sys.stderr.flush()
+    except OSError:  # stderr gone (a closed pipe): the exit code still tells what happened
+        pass
 
 
 class Lost(Exception):
@@ -104,8 +107,8 @@ class Heartbeats(threading.Thread):
             if m is not None:
                 last_heard = time.monotonic()
             if time.monotonic() - last_heard > self.timeout and not self.progress.lost:
-                log("error", "the coordinator sent nothing for %g s: stopping" % self.timeout)
                 self.progress.lost = True
+                log("error", "the coordinator sent nothing for %g s: stopping" % self.timeout)
 
     def stop(self):
         self.stopping.set()
