@@ -252,12 +252,10 @@ class Node:
                     return EXIT_OK
                 else:
                     self.traced(m)
-                    raise wire.ProtocolError("unexpected %s from the coordinator (this node has "
-                                             "no checkpoint capability and takes no %s)"
-                                             % (wire.type_name(m.type), wire.type_name(m.type))
-                                             if m.type in (env.SAVE_STATE, env.RESTORE_STATE)
-                                             else "unexpected %s from the coordinator"
-                                             % wire.type_name(m.type))
+                    why = ("unexpected %s from the coordinator" % wire.type_name(m.type))
+                    if m.type in (env.SAVE_STATE, env.RESTORE_STATE):
+                        why += ": this node has no checkpoint capability"
+                    raise wire.ProtocolError(why)
             except Lost:
                 return EXIT_LOST
             except wire.ProtocolError as e:
