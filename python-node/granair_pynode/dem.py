@@ -151,6 +151,49 @@ def lattice_fill(ps, radii_drawn, rng):
     return centres + play[:, None] * rng.uniform(-1.0, 1.0, size=(count, 3))
 
 
+# The 27 cells around a cell (itself included), as offsets.
+_OFFSETS = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)],
+                    dtype=np.int64)
+
+
+def _cell_key(ijk):
+    """A hash of integer cell coordinates (rows), wrapping in int64. Two cells may share a key:
+    that only adds candidate pairs, which the distance test removes."""
+    with np.errstate(over="ignore"):
+        return (ijk[..., 0] * 73856093) ^ (ijk[..., 1] * 19349663) ^ (ijk[..., 2] * 83492791)
+
+
+def candidate_pairs(x, cutoff):
+    """Every pair (i, j), i < j, whose centres are closer than `cutoff`: a cell list of cells of
+    size cutoff, each particle against the 27 cells around its own. O(N) for a bounded number
+    of particles per cell."""
+    n = len(x)
+    if n < 2:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    ijk = np.floor((x - x.min(axis=0)) / cutoff).astype(np.int64)
+    key = _cell_key(ijk)
+    order = np.argsort(key, kind="stable")
+    cells, start, size = np.unique(key[order], return_index=True, return_counts=True)
+    found = []
+    for off in _OFFSETS:
+        q = _cell_key(ijk + off)
+        at = np.minimum(np.searchsorted(cells, q), len(cells) - 1)
+        p = np.nonzero(cells[at] == q)[0]
+        if len(p) == 0:
+            continue
+        c = size[at[p]]
+        # Every member of the cell of each p: start of the cell, then 0 .. size-1.
+        first = np.repeat(start[at[p]] - np.cumsum(c) + c, c) + np.arange(c.sum())
+        i, j = np.repeat(p, c), order[first]
+        keep = i < j
+        found.append(i[keep] * n + j[keep])
+    pairs = np.unique(np.concatenate(found)) if found else np.zeros(0, dtype=np.int64)
+    i, j = pairs // n, pairs % n
+    d = x[i] - x[j]
+    near = np.einsum("ij,ij->i", d, d) < cutoff ** 2
+    return i[near], j[near]
+
+
 class Dem:
     def __init__(self, setup):
         d = setup.dem
@@ -193,6 +236,9 @@ class Dem:
         self.walls = [PlaneWall(w) for w in d.walls]
         self.wall_xi = [np.zeros((n, 3)) for _ in self.walls]
         self.pair_xi = {}  # (i, j), i < j -> tangential spring of a touching pair
+        self.skin = d.neighbor_skin if d.neighbor_skin > 0 else 0.2 * self.r.max()
+        self.listed_at = None  # positions when the pair list was built
+        self.pair_list = None
         self.fixed = d.fluid_force == sc.FIXED
         # The gas terms of the last ParticleFluidForces, held over the interval; none yet.
         self.gamma = np.zeros(n)
@@ -247,12 +293,12 @@ class Dem:
             F[idx] += f
             T[idx] += np.cross(arm, f_t)
         if self.count > 1:
-            d = x[:, None, :] - x[None, :, :]
-            reach = r[:, None] + r[None, :]
-            touch = np.triu(np.einsum("ijk,ijk->ij", d, d) < reach ** 2, k=1)
-            i, j = np.nonzero(touch)
+            i, j = self.neighbours()
+            dv = x[i] - x[j]
+            reach = r[i] + r[j]
+            touch = np.einsum("ij,ij->i", dv, dv) < reach ** 2
+            i, j, dv, reach = i[touch], j[touch], dv[touch], reach[touch]
             if len(i):
-                dv = x[i] - x[j]
                 dist = np.linalg.norm(dv, axis=1)
                 n = dv / dist[:, None]
                 arm_i, arm_j = -r[i, None] * n, r[j, None] * n
@@ -260,7 +306,7 @@ class Dem:
                 keys = list(zip(i.tolist(), j.tolist()))
                 xi = np.array([self.pair_xi.get(key, np.zeros(3)) for key in keys])
                 m_eff = m[i] * m[j] / (m[i] + m[j])
-                f, f_t = self.pp.force(reach[i, j] - dist, n, v_c, m_eff, xi, self.dt)
+                f, f_t = self.pp.force(reach - dist, n, v_c, m_eff, xi, self.dt)
                 self.pair_xi = dict(zip(keys, xi))
                 np.add.at(F, i, f)
                 np.add.at(F, j, -f)
@@ -269,6 +315,17 @@ class Dem:
             else:
                 self.pair_xi = {}
         return F, T
+
+    def neighbours(self):
+        """The pairs closer than r_i + r_j + skin when the list was built (a Verlet list over the
+        cell list): rebuilt once a particle has moved skin/2 since, so no pair that touches now
+        is missing from it. skin: DemScene.neighbor_skin, 0: 0.1 x the largest diameter."""
+        moved = (np.max(np.linalg.norm(self.x - self.listed_at, axis=1))
+                 if self.listed_at is not None else np.inf)
+        if moved > 0.5 * self.skin:
+            self.pair_list = candidate_pairs(self.x, 2 * self.r.max() + self.skin)
+            self.listed_at = self.x.copy()
+        return self.pair_list
 
     def kick(self, h: float):
         """One kick of length h with F held (section 6): exact in the drag gamma (u - v)."""
