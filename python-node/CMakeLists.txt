@@ -51,3 +51,14 @@ add_custom_command(
   COMMENT "bin/python-dem-node"
   VERBATIM)
 add_custom_target(python-dem-node ALL DEPENDS ${py_modules} ${wrapper})
+
+# Its unit tests (python-node/tests, Python's unittest; label unit): the pair search, wall motion,
+# the lattice and the wall refusal, each against an independent reference. A second or two.
+if(GRANAIR_TESTS)
+  enable_testing()  # this directory comes before the top level's enable_testing()
+  add_test(NAME PythonNodeUnit.DemParts
+           COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${py_gen}:${CMAKE_CURRENT_SOURCE_DIR}"
+                   ${GRANAIR_PYTHON3} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tests
+                   -t ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(PythonNodeUnit.DemParts PROPERTIES LABELS unit TIMEOUT 120)
+endif()
