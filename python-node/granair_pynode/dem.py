@@ -317,11 +317,16 @@ class Dem:
         return F, T
 
     def neighbours(self):
-        """The pairs closer than r_i + r_j + skin when the list was built (a Verlet list over the
-        cell list): rebuilt once a particle has moved skin/2 since, so no pair that touches now
-        is missing from it. skin: DemScene.neighbor_skin, 0: 0.1 x the largest diameter."""
-        moved = (np.max(np.linalg.norm(self.x - self.listed_at, axis=1))
-                 if self.listed_at is not None else np.inf)
+        """The pairs closer than 2 r_max + skin when the list was built (a Verlet list over the
+        cell list). A pair's separation has changed since by |d_i - d_j| <= 2 max_k |d_k - c| for
+        the displacements d and any common vector c (here their mean): the list is rebuilt once
+        that bound exceeds the skin, so no pair that touches now is missing from it, and a
+        powder falling as one block is not re-listed. skin: DemScene.neighbor_skin, 0: 0.1 x the
+        largest diameter."""
+        moved = np.inf
+        if self.listed_at is not None:
+            d = self.x - self.listed_at
+            moved = np.max(np.linalg.norm(d - d.mean(axis=0), axis=1))
         if moved > 0.5 * self.skin:
             self.pair_list = candidate_pairs(self.x, 2 * self.r.max() + self.skin)
             self.listed_at = self.x.copy()

@@ -32,6 +32,38 @@ class CandidatePairs(unittest.TestCase):
         self.assertEqual(len(i), 0)
 
 
+class VerletList(unittest.TestCase):
+    def test_holds_every_touching_pair_while_particles_move(self):
+        # 200 spheres of 1 mm packed at 2.2 mm spacing, moving in random directions at up to
+        # 0.5 m/s with the block as a whole drifting at 2 m/s (the list must not be fooled by
+        # the common motion), no gravity, soft contacts: at every step, the pairs the list
+        # holds that touch must be every pair that touches (tested against every pair).
+        from granair.v1 import session_pb2 as ses
+        rng = np.random.default_rng(5)
+        st = ses.Setup()
+        st.schedule.dem_dt_s = 1e-5
+        ps = st.dem.particles
+        ps.count, ps.radius, ps.density = 200, 1e-3, 2500
+        grid = np.stack(np.meshgrid(*[np.arange(6)] * 3, indexing="ij"), -1).reshape(-1, 3)[:200]
+        ps.positions.extend((grid * 2.2e-3).ravel().tolist())
+        for c in (st.dem.particle_particle, st.dem.particle_wall):
+            c.stiffness, c.restitution, c.friction = 1.0, 0.5, 0.3
+        model = dem.Dem(st)
+        model.v = rng.uniform(-0.5, 0.5, size=(200, 3)) + np.array([2.0, 0, 0])
+        touched = 0
+        for _ in range(300):
+            model.step(0.0)
+            i, j = model.neighbours()
+            d = model.x[i] - model.x[j]
+            listed = {(a, b) for a, b, t in zip(i.tolist(), j.tolist(),
+                      np.einsum("ij,ij->i", d, d) < (model.r[i] + model.r[j]) ** 2) if t}
+            full = np.linalg.norm(model.x[:, None] - model.x[None], axis=2)
+            bi, bj = np.nonzero(np.triu(full < model.r[:, None] + model.r[None, :], k=1))
+            self.assertEqual(listed, set(zip(bi.tolist(), bj.tolist())))
+            touched += len(listed)
+        self.assertGreater(touched, 0, "no contact happened: the test tests nothing")
+
+
 def knot(t, vz):
     k = sc.VelocityKnot(time_s=t)
     k.velocity.z = vz
