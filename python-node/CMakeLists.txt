@@ -14,6 +14,7 @@ execute_process(COMMAND ${GRANAIR_PYTHON3} -c "import zmq, google.protobuf, nump
                 RESULT_VARIABLE py_modules ERROR_VARIABLE py_error OUTPUT_QUIET)
 if(NOT py_modules EQUAL 0)
   string(STRIP "${py_error}" py_error)
+  string(REGEX REPLACE ".*\n" "" py_error "${py_error}")  # the traceback's last line
   message(STATUS "python-dem-node: left out (${GRANAIR_PYTHON3} lacks python3-zmq, "
                  "python3-protobuf or python3-numpy: ${py_error})")
   return()
