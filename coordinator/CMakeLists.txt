@@ -8,7 +8,7 @@ add_library(coordinator_lib STATIC session.cpp node_links.cpp advance.cpp node.c
             handshake.cpp schedule.cpp recorder.cpp fault.cpp child_process.cpp progress_line.cpp
             summary.cpp output_dir.cpp memory_estimate.cpp
             array_checks.cpp lost_particles.cpp stale_reclaim.cpp wire_guard.cpp
-            checkpoint.cpp)
+            checkpoint.cpp node_command.cpp)
 target_link_libraries(coordinator_lib PUBLIC granair_config granair_messaging granair_io
                       granair_node
                       coordinator_probes

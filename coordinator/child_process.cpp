@@ -7,9 +7,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string_view>
 #include <thread>
 
@@ -85,11 +90,60 @@ std::string ChildProcess::describe_exit() const {
     return "ended (status " + std::to_string(s) + ")";
 }
 
+namespace {
+
+// Every process's parent, from /proc/<pid>/stat (its 4th field, after the command name in
+// parentheses, which may itself hold spaces and parentheses).
+std::map<pid_t, pid_t> parents() {
+    std::map<pid_t, pid_t> out;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+        std::ifstream in(e.path() / "stat");
+        std::string stat;
+        if (!std::getline(in, stat)) continue;  // it ended meanwhile
+        const auto close = stat.rfind(')');
+        if (close == std::string::npos) continue;
+        std::istringstream rest(stat.substr(close + 1));
+        char state = 0;
+        long ppid = 0;
+        if (rest >> state >> ppid)
+            out[static_cast<pid_t>(std::stol(name))] = static_cast<pid_t>(ppid);
+    }
+    return out;
+}
+
+// The processes below `root`, parents before their children.
+std::vector<pid_t> descendants(pid_t root) {
+    const auto parent = parents();
+    std::vector<pid_t> out{root};
+    for (std::size_t i = 0; i < out.size(); ++i)
+        for (const auto& [pid, ppid] : parent)
+            if (ppid == out[i]) out.push_back(pid);
+    out.erase(out.begin());
+    return out;
+}
+
+}  // namespace
+
+bool ChildProcess::is_self_or_descendant(pid_t pid) const {
+    if (pid_ <= 0 || status_) return false;
+    if (pid == pid_) return true;
+    const auto below = descendants(pid_);
+    return std::find(below.begin(), below.end(), pid) != below.end();
+}
+
 void ChildProcess::wait_or_kill(std::chrono::milliseconds grace) {
     const auto deadline = std::chrono::steady_clock::now() + grace;
     while (!poll() && std::chrono::steady_clock::now() < deadline)
         std::this_thread::sleep_for(std::chrono::milliseconds(5));  // polling a pid, no socket
     if (!status_ && pid_ > 0) {
+        // Those below it first, found while it still holds them (killed, it leaves them to init).
+        // A pid that ended and was reused between the scan and the kill would have to be this
+        // process tree's again: the children of a live process are not reaped by others.
+        for (pid_t p : descendants(pid_))
+            ::kill(p, SIGKILL);
         ::kill(pid_, SIGKILL);
         int status = 0;
         if (::waitpid(pid_, &status, 0) == pid_) status_ = status;

@@ -1,6 +1,8 @@
 #pragma once
 // A child process the coordinator started (a node). RAII: the destructor ends and reaps it.
-// The child gets PR_SET_PDEATHSIG = SIGKILL, so it cannot outlive a coordinator that dies.
+// The child gets PR_SET_PDEATHSIG = SIGKILL, so it cannot outlive a coordinator that dies (the
+// processes it starts in turn, such as mpirun's ranks, are not covered: a node notices the
+// coordinator's silence by its heartbeats, docs/writing-a-node.md).
 #include <sys/types.h>
 
 #include <chrono>
@@ -28,8 +30,13 @@ class ChildProcess {
     std::string describe_exit() const;
     bool exited() const { return status_.has_value(); }
 
-    // Waits up to `grace` for the child to exit, then sends SIGKILL and reaps it.
+    // Waits up to `grace` for the child to exit, then sends SIGKILL to it and to every process
+    // below it (the ranks an mpirun started, which SIGKILL to mpirun would leave running, each
+    // in a process group of its own), and reaps it.
     void wait_or_kill(std::chrono::milliseconds grace);
+
+    // Whether `pid` is this child or a process below it (its child, theirs, ...), now.
+    bool is_self_or_descendant(pid_t pid) const;
 
   private:
     std::vector<std::string> argv_;

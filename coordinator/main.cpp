@@ -12,6 +12,7 @@
 #include "common/messaging/message.hpp"
 #include "coordinator/checkpoint.hpp"
 #include "coordinator/memory_estimate.hpp"
+#include "coordinator/node_command.hpp"
 #include "coordinator/output_dir.hpp"
 #include "coordinator/session.hpp"
 #include "coordinator/stale_reclaim.hpp"
@@ -40,8 +41,6 @@ int main(int argc, char** argv) {
     std::string scene_path, out_dir = "out", trace_dir, progress = "auto";
     std::vector<std::string> overrides;
     coordinator::SessionOptions opt;
-    opt.dem_command = exe_dir() + "/dem-node";
-    opt.cfd_command = exe_dir() + "/cfd-node";
     bool check_only = false, reference = false, quiet = false;
     std::string make_keys;
     std::string restart_dir;
@@ -55,11 +54,11 @@ int main(int argc, char** argv) {
                    "output directory (created if missing; locked while the run lasts)")
         ->capture_default_str();
     app.add_option("--dem-node", opt.dem_command,
-                   "the dem-node program, with arguments separated by spaces")
-        ->capture_default_str();
+                   "the DEM node program, with arguments separated by spaces (default: the "
+                   "scene's nodes.dem.program, dem-node next to the coordinator)");
     app.add_option("--cfd-node", opt.cfd_command,
-                   "the cfd-node program, with arguments separated by spaces")
-        ->capture_default_str();
+                   "the CFD node program, with arguments separated by spaces (default: the "
+                   "scene's nodes.cfd.program, cfd-node next to the coordinator)");
     app.add_option("--trace", trace_dir,
                    "give each started node --trace DIR/<name>.trace (protocol trace, JSON lines; "
                    "DIR is created if missing)");
@@ -126,6 +125,15 @@ int main(int argc, char** argv) {
         scene = config::load_scene(scene_path, overrides);
         if (!scene.nodes.curve_secret_key.empty()) (void)coordinator::load_curve_keys(scene.nodes);
         coordinator::check_memory(scene);
+        // The programs the run starts: the command line's, else the scene's (node_command.hpp).
+        if (scene.nodes.launch == config::Launch::spawn) {
+            if (opt.dem_command.empty())
+                opt.dem_command = coordinator::resolve_program(scene.nodes.dem, exe_dir());
+            if (opt.cfd_command.empty() && scene.gas)
+                opt.cfd_command = coordinator::resolve_program(scene.nodes.cfd, exe_dir());
+            opt.dem_launcher =
+                coordinator::mpi_launcher(scene.nodes.dem.mpi_ranks, scene.nodes.dem.ranks_where);
+        }
     } catch (const std::exception& e) {  // InputError, or a library's on input none foresaw
         std::cerr << "coordinator: error: " << e.what() << "\n";
         return coordinator::exit_bad_input;

@@ -356,10 +356,19 @@ bool NodeLinks::on_hello(const std::string& peer, const Message& m) {
     if (child) {
         // Adopt the child: its exit is now this node's, and its pid is the one known for
         // certain (the Hello's is only claimed).
-        if (hello.pid() != child->pid())
-            core::log_warn("node '", hello.node_name(), "' claims pid ", hello.pid(),
-                           "; it is the child with pid ", child->pid());
-        node->pid = child->pid();
+        // A node started under mpirun is its rank 0, below the child: its pid is certain
+        // when /proc shows it there, and it names the node's shared-memory segments.
+        if (hello.pid() != child->pid() &&
+            child->is_self_or_descendant(static_cast<pid_t>(hello.pid()))) {
+            node->pid = hello.pid();
+            core::log_info("node '", hello.node_name(), "' is pid ", hello.pid(), ", below ",
+                           child->program(), " (pid ", child->pid(), ")");
+        } else {
+            if (hello.pid() != child->pid())
+                core::log_warn("node '", hello.node_name(), "' claims pid ", hello.pid(),
+                               "; it is the child with pid ", child->pid());
+            node->pid = child->pid();
+        }
         secrets_.erase(child->pid());  // one Hello per secret
         for (auto& c : spawned_)
             if (c.get() == child) node->child = std::move(c);

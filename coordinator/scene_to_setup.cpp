@@ -166,6 +166,15 @@ v1::Setup setup_for(const config::Scene& scene, v1::Role role) {
     s.set_gas_coupled(scene.gas.has_value());
     if (role == v1::ROLE_DEM) {
         dem_scene(scene, s.mutable_dem());
+        if (!scene.dem.liggghts.empty()) {
+            v1::NodeConfig* c = s.mutable_node_config();
+            c->set_input(scene.dem.liggghts.input);
+            for (const config::NodeFile& f : scene.dem.liggghts.files) {
+                v1::NodeFile* nf = c->add_files();
+                nf->set_name(f.name);
+                nf->set_content(f.content);
+            }
+        }
     } else {
         require_gas(scene, "the Setup");
         cfd_scene(scene, s.mutable_cfd());
@@ -205,6 +214,9 @@ std::vector<MinorRequirement> minor_requirements(const config::Scene& scene, v1:
         if (scene.dem.load_balance == config::LoadBalance::work)
             r.push_back(
                 {3, "this scene's dem.load_balance: work needs a DEM node of 1.3 or later"});
+        // 1.6 added Setup.node_config: an older node would run without the deck.
+        if (!scene.dem.liggghts.empty())
+            r.push_back({6, "this scene's dem.liggghts.input needs a DEM node of 1.6 or later"});
     }
     return r;
 }
@@ -218,6 +230,7 @@ v1::Capabilities required_capabilities(const config::Scene& scene, v1::Role role
     // A node that cannot save and restore its state is refused when the scene checkpoints.
     if (scene.output.checkpoint_interval > 0) c.add_models(messaging::models::checkpoint);
     if (role == v1::ROLE_DEM) {
+        if (!scene.dem.liggghts.empty()) c.add_models(messaging::models::liggghts_input);
         add(c.mutable_provides(),
             std::vector<const char*>{arrays::id, arrays::position, arrays::velocity,
                                      arrays::angular_velocity, arrays::radius});

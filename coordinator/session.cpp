@@ -131,6 +131,8 @@ class Session {
             const std::string& cmd = role == v1::ROLE_DEM ? opt_.dem_command : opt_.cfd_command;
             auto argv = split_words(cmd);
             core::check(!argv.empty(), "no program for the ", role_label(role), " node");
+            if (role == v1::ROLE_DEM)
+                argv.insert(argv.begin(), opt_.dem_launcher.begin(), opt_.dem_launcher.end());
             argv.insert(argv.end(), {"--connect", links_.endpoint(), "--name", role_label(role)});
             if (!opt_.trace_dir.empty())
                 argv.insert(argv.end(),

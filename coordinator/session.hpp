@@ -32,6 +32,8 @@ struct SessionOptions {
     std::string out_dir = "out";
     std::string dem_command;  // the dem-node program (and arguments, split on spaces)
     std::string cfd_command;  // the cfd-node program
+    // What goes before dem_command (mpirun and its flags, node_command.hpp); empty: nothing.
+    std::vector<std::string> dem_launcher;
     std::string trace_dir;    // spawned nodes get --trace DIR/<name>.trace; "" = none
     ProgressMode progress = ProgressMode::automatic;
     bool quiet_nodes = false;            // pass --quiet to spawned nodes

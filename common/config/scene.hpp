@@ -90,6 +90,19 @@ struct WallScene {
 enum class FluidForce { per_substep, fixed };
 enum class LoadBalance { speed, work };  // dem.load_balance
 
+// A node's own configuration (dem.liggghts.*): files it reads, which the coordinator ships
+// in Setup.node_config. `input` names the file of `files` that is its input deck; "" when the
+// scene names none.
+struct NodeFile {
+    std::string name;     // a plain file name, unique among `files`
+    std::string content;  // its bytes
+};
+struct NodeFiles {
+    std::string input;
+    std::vector<NodeFile> files;
+    bool empty() const { return input.empty(); }
+};
+
 struct DemScene {
     double dt = 0;              // s, one tick (resolved when the file says auto)
     bool dt_auto = false;       // the file said dt: auto (t_c / 50 of the lightest contact)
@@ -101,6 +114,7 @@ struct DemScene {
     ContactScene contact;
     ParticleSet particles;
     std::vector<WallScene> walls;
+    NodeFiles liggghts;  // dem.liggghts.*
 };
 
 // A probe: a time series computed from the particle state (coordinator/probes.hpp).
@@ -157,7 +171,19 @@ enum class Transport { ipc, tcp };
 // A setting that is on, off, or chosen by the coordinator from where the nodes run.
 enum class AutoSwitch { automatic, on, off };
 
+// The program of a node the coordinator starts (nodes.dem.program, nodes.cfd.program).
+struct NodeProgram {
+    std::string program;         // a bare name (found next to the coordinator) or a path
+    bool bare = true;            // no '/' in what the scene wrote
+    std::int64_t mpi_ranks = 1;  // above 1: started under mpirun -np mpi_ranks (DEM only)
+    std::string key;             // "nodes.dem.program", for messages
+    std::string where;           // "scene.yaml:12", or the file alone when left at its default
+    std::string ranks_where;     // the same for nodes.dem.mpi_ranks
+};
+
 struct Nodes {
+    NodeProgram dem{"dem-node", true, 1, "nodes.dem.program", "", ""};
+    NodeProgram cfd{"cfd-node", true, 1, "nodes.cfd.program", "", ""};
     Launch launch = Launch::spawn;
     Transport transport = Transport::ipc;  // for spawned nodes
     std::string endpoint;                  // external: where the coordinator binds

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/config/format.hpp"
+#include "common/config/node_files.hpp"
 #include "common/config/positions_file.hpp"
 #include "common/config/scene_choices.hpp"
 #include "common/config/schedule.hpp"
@@ -326,6 +327,7 @@ Nodes build_nodes(const Document& document, const Values& values) {
              "required when nodes.launch is 'external' (where the coordinator binds)");
     }
     check_curve(document, values, nodes);
+    read_node_programs(document, values, nodes);
     if (!(nodes.heartbeat_timeout > nodes.heartbeat_interval)) {
         fail(document.place_of_pair("nodes.heartbeat_timeout", "nodes.heartbeat_interval"),
              "nodes.heartbeat_timeout",
@@ -357,6 +359,7 @@ Scene build_scene(const Document& document, const Values& values) {
     if (!dem.dt_auto) dem.dt = values.number("dem.dt");
     resolve_time_step(document, scene);  // needs the particles and the contact law
     dem.walls = build_walls(document, values);
+    dem.liggghts = read_liggghts_files(document, values);
 
     if (document.has_section("gas")) scene.gas = build_gas(document, values);
 

@@ -168,6 +168,17 @@ std::vector<KeySpec> make_listed_keys() {
          "Time the DEM runs alone before tick 0 (walls static at their t = 0 place, no gas) so "
          "that the particles settle; 0: none."},
 
+        {"dem.liggghts.input",      T::string,  "",       "\"\"",          any(),                {},
+         "A LIGGGHTS input deck (relative to the scene file) for what this scene does not "
+         "express (contact models, mesh walls, insertion), for a DEM node that takes one "
+         "(nodes.dem.program: liggghts-node, docs/liggghts-node.md). The coordinator reads it and "
+         "ships it in the Setup; a DEM node that does not declare the model liggghts_input is "
+         "refused. \"\": none."},
+        {"dem.liggghts.files",      T::string_list, "",   "[]",            any(),                {},
+         "The files the deck reads (STL meshes, ...), relative to the scene file; each is shipped "
+         "under its plain file name, which must be unique, and the deck names it so. Needs "
+         "dem.liggghts.input. At most 64 files of 64 MiB, 256 MiB in all."},
+
         {"walls[].name",            T::string,  "",       std::nullopt,    any(),                {},
          "Name of the wall, in messages; unique, not empty."},
         {"walls[].shape",           T::choice,  "",       std::nullopt,    any(),
@@ -283,6 +294,17 @@ std::vector<KeySpec> make_listed_keys() {
          "A count_in_box probe inside the settled powder at tick 0 (its mass over its box's "
          "volume is the bulk density); required with output.fill_ratio.die."},
 
+        {"nodes.dem.program",       T::string,  "",       "dem-node",      any(),                {},
+         "The DEM node program: a bare name (dem-node, liggghts-node, python-dem-node) is the "
+         "program of that name next to the coordinator executable, anything else a path "
+         "(relative to the scene file). The coordinator's --dem-node overrides it."},
+        {"nodes.dem.mpi_ranks",     T::integer, "",       "1",             closed(1, 4096),      {},
+         "Processes of the DEM node: above 1, the coordinator starts it as mpirun -np N "
+         "--oversubscribe -x GRANAIR_NODE_SECRET PROGRAM ... (the mpirun on PATH; "
+         "--allow-run-as-root added for root), for an MPI node such as liggghts-node, whose "
+         "rank 0 speaks the protocol. A program that is not MPI-aware would run N times."},
+        {"nodes.cfd.program",       T::string,  "",       "cfd-node",      any(),                {},
+         "The CFD node program, as nodes.dem.program; the coordinator's --cfd-node overrides it."},
         {"nodes.launch",            T::choice,  "",       "spawn",         any(),
          core::option_names<Launch>(),
          "spawn: the coordinator starts the nodes; external: they are started separately."},

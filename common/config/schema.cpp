@@ -22,6 +22,8 @@ std::string_view type_name(ValueType type) {
             return "int3";
         case ValueType::number_or_auto:
             return "number or auto";
+        case ValueType::string_list:
+            return "list of strings";
     }
     return "?";
 }

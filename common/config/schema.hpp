@@ -32,9 +32,10 @@ enum class ValueType {
     vec3,            // [x, y, z], three numbers
     int3,            // [i, j, k], three integers
     number_or_auto,  // a finite real, or the word auto (the loader computes the value)
+    string_list,     // [a, b, ...], a list of scalars (file names); [] when empty
 };
 
-// "number", "integer", "string", "choice", "vec3", "int3", "number or auto".
+// "number", "integer", "string", "choice", "vec3", "int3", "number or auto", "list of strings".
 std::string_view type_name(ValueType type);
 
 // An interval of allowed values; an absent end is unbounded. For vec3/int3 it applies to each

@@ -118,6 +118,18 @@ Value parse_value(const KeySpec& spec, const std::string& key, const YAML::Node&
             if (integers) return whole;
             return real;
         }
+        case ValueType::string_list: {
+            const std::string what = "expected a list of strings [a, b, ...], got ";
+            if (!node.IsSequence()) fail(place, key, what + describe(node));
+            Strings items;
+            for (std::size_t i = 0; i < node.size(); ++i) {
+                const YAML::Node item = node[i];
+                if (!item.IsScalar())
+                    fail(place, key, what + describe(item) + " as item " + std::to_string(i));
+                items.push_back(item.Scalar());
+            }
+            return items;
+        }
     }
     fail(place, key, "unsupported type");
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "common/core/check.hpp"
 #include "common/core/model_options.hpp"
@@ -23,8 +24,9 @@ namespace granair::config {
 
 using Int3 = std::array<std::int64_t, 3>;
 // By schema type: number: double; number_or_auto: double, or the string "auto"; integer:
-// int64; string and choice: the string; vec3: Vec3; int3: Int3.
-using Value = std::variant<double, std::int64_t, std::string, core::Vec3, Int3>;
+// int64; string and choice: the string; vec3: Vec3; int3: Int3; string_list: Strings.
+using Strings = std::vector<std::string>;
+using Value = std::variant<double, std::int64_t, std::string, core::Vec3, Int3, Strings>;
 
 class Values {
   public:
@@ -43,6 +45,7 @@ class Values {
     const std::string& text(const std::string& path) const { return get<std::string>(path); }
     const core::Vec3& vec(const std::string& path) const { return get<core::Vec3>(path); }
     const Int3& int3(const std::string& path) const { return get<Int3>(path); }
+    const Strings& strings(const std::string& path) const { return get<Strings>(path); }
     // A number_or_auto key written `auto`.
     bool is_auto(const std::string& path) const {
         return std::holds_alternative<std::string>(at(path));

@@ -35,6 +35,9 @@ inline constexpr const char* moving_walls = "moving_walls";
 inline constexpr const char* immersed_walls_sdf = "immersed_walls_sdf";
 // Any node's (since 1.5): SAVE_STATE / RESTORE_STATE, a run checkpointed and resumed bit for bit.
 inline constexpr const char* checkpoint = "checkpoint";
+// A DEM node's (since 1.6): it runs the LIGGGHTS input deck of Setup.node_config (scene keys
+// dem.liggghts.*); a scene that names one refuses a DEM node without it.
+inline constexpr const char* liggghts_input = "liggghts_input";
 // A DEM node's: gravity, the linear spring-dashpot contact with tangential history (eq. 2-6),
 // walls as signed distance functions, the -V grad p force, drag recomputed every substep or a
 // fixed fluid force (dem.fluid_force), the void fraction by cell centre.

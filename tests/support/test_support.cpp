@@ -154,6 +154,14 @@ bool process_exists(pid_t pid) {
     return close == std::string::npos || close + 2 >= content.size() || content[close + 2] != 'Z';
 }
 
+std::vector<std::string> segments_of(pid_t pid) {
+    std::vector<std::string> out;
+    const std::string prefix = "granair-" + std::to_string(pid) + "-";
+    for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
+        if (e.path().filename().string().rfind(prefix, 0) == 0) out.push_back(e.path());
+    return out;
+}
+
 std::string write_scene(const TempDir& dir, const std::string& text, const std::string& name) {
     const std::string path = dir / name;
     write_file(path, text);

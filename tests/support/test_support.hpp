@@ -70,6 +70,9 @@ void write_file(const std::string& path, const std::string& text);
 // True while `pid` exists and is not a zombie.
 bool process_exists(pid_t pid);
 
+// The shared-memory segments of `pid` (/dev/shm/granair-<pid>-<n>, shm_pool.hpp).
+std::vector<std::string> segments_of(pid_t pid);
+
 // A POSIX shared-memory segment of the test, `bytes` long (zeros), created exclusively and
 // unlinked at destruction unless already gone.
 class ShmSegment {

@@ -45,3 +45,12 @@ target_link_libraries(checkpoint_system_tests PRIVATE test_support granair_io GT
 add_dependencies(checkpoint_system_tests coordinator dem-node cfd-node)
 gtest_discover_tests(checkpoint_system_tests PROPERTIES LABELS system TIMEOUT 300
                      DISCOVERY_TIMEOUT 30)
+
+# A DEM node under mpirun (nodes.dem.mpi_ranks): the spawn secret, rank 0's pid and segments, the
+# whole tree ended; the scene's node programs. Skipped where no mpirun is on PATH.
+add_executable(mpi_launch_system_tests mpi_launch_system_test.cpp)
+target_link_libraries(mpi_launch_system_tests PRIVATE test_support granair_io GTest::gmock
+                      GTest::gtest_main granair_warnings)
+add_dependencies(mpi_launch_system_tests coordinator dem-node)
+gtest_discover_tests(mpi_launch_system_tests PROPERTIES LABELS system TIMEOUT 300
+                     DISCOVERY_TIMEOUT 30)

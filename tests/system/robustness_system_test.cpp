@@ -179,15 +179,6 @@ TEST(WriteErrors, AFullDiskEndsTheRunAsOutputFailedAndSaysSo) {
     ::umount2(mnt.c_str(), MNT_DETACH);
 }
 
-// The shared-memory segments of `pid` (/dev/shm/granair-<pid>-<n>).
-std::vector<std::string> segments_of(pid_t pid) {
-    std::vector<std::string> out;
-    const std::string prefix = "granair-" + std::to_string(pid) + "-";
-    for (const auto& e : fs::directory_iterator("/dev/shm"))
-        if (e.path().filename().string().rfind(prefix, 0) == 0) out.push_back(e.path());
-    return out;
-}
-
 TEST(KilledCoordinator, ItsIpcFolderAndItsNodesSegmentsAreReclaimedByTheNextRun) {
     TempDir dir;
     // 20000 particles: their positions (480 KB) go through shared memory (arrays of 256 KiB
