@@ -47,3 +47,35 @@ if(GRANAIR_VALIDATION_FLUIDIZATION)
                         granair_geometry GTest::gtest_main granair_warnings)
   gtest_discover_tests(cfd_fluidization_validation_tests PROPERTIES LABELS validation TIMEOUT 300)
 endif()
+
+# liggghts-node coupled with cfd-node through the coordinator: the settling sphere with the scene
+# and tolerances of dem-node's run (tests/support/settling_case.hpp), on 1 and 2 MPI ranks. Only
+# when liggghts-node is built. Not under the sanitizers: LIGGGHTS and OpenMPI are not
+# instrumented, and OpenMPI's own allocations at exit (never freed by design) would be reported
+# by LeakSanitizer in every run; the coordinator's side of an mpirun launch is covered there by
+# tests/system/mpi_launch_system_test.cpp.
+if(TARGET liggghts-node AND NOT GRANAIR_SANITIZE)
+  add_executable(liggghts_validation_tests liggghts_validation_test.cpp)
+  target_link_libraries(liggghts_validation_tests PRIVATE test_support granair_io
+                        GTest::gtest_main granair_warnings)
+  add_dependencies(liggghts_validation_tests coordinator liggghts-node cfd-node)
+  gtest_discover_tests(liggghts_validation_tests PROPERTIES LABELS validation TIMEOUT 300
+                       DISCOVERY_TIMEOUT 30)
+endif()
+
+# A bed under an upward gas flow through the coordinator, one scene for every DEM program: a
+# fixed bed against per-cell Ergun, a fluidized one carrying its weight (the in-process case's
+# references and tolerances). With GRANAIR_VALIDATION_FLUIDIZATION, as that case: ~35000 DEM
+# steps of 400 particles per run, two runs per DEM program; liggghts-node's when it is built.
+if(GRANAIR_VALIDATION_FLUIDIZATION)
+  add_executable(bed_validation_tests bed_validation_test.cpp)
+  target_link_libraries(bed_validation_tests PRIVATE test_support granair_io cfd_physics
+                        GTest::gtest_main granair_warnings)
+  add_dependencies(bed_validation_tests coordinator dem-node cfd-node)
+  if(TARGET liggghts-node)
+    target_compile_definitions(bed_validation_tests PRIVATE GRANAIR_HAVE_LIGGGHTS_NODE)
+    add_dependencies(bed_validation_tests liggghts-node)
+  endif()
+  gtest_discover_tests(bed_validation_tests PROPERTIES LABELS validation TIMEOUT 300
+                       DISCOVERY_TIMEOUT 30)
+endif()
