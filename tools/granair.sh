@@ -14,7 +14,8 @@ cd "$(dirname "$0")/.."
 PACKAGES=(cmake ninja-build g++ pkg-config libzmq3-dev cppzmq-dev libprotobuf-dev
           protobuf-compiler libeigen3-dev libhdf5-dev libyaml-cpp-dev libcli11-dev
           nlohmann-json3-dev libxxhash-dev googletest libgtest-dev libgmock-dev clang-format
-          clang libclang-rt-14-dev)
+          clang libclang-rt-14-dev
+          libliggghts-dev libopenmpi-dev openmpi-bin)  # liggghts-node, run under mpirun
 JOBS=$(nproc 2>/dev/null || echo 2)
 
 install_deps() {
