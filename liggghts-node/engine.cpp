@@ -192,12 +192,12 @@ void Engine::do_fluid(const std::string& bytes) {
     r.get(uf);
     r.get(force);
     const int nlocal = *static_cast<int*>(lammps_extract_global(lmp_, "nlocal"));
-    const int* tag = static_cast<int*>(lammps_extract_atom(lmp_, "tag"));
+    const int* tag = static_cast<int*>(lammps_extract_atom(lmp_, "id"));
     auto* k_atom = static_cast<double*>(lammps_extract_fix(lmp_, "Ksl", 1, 1, 0, 0));
     auto** u_atom = static_cast<double**>(lammps_extract_fix(lmp_, "uf", 1, 2, 0, 0));
     auto** f_atom = static_cast<double**>(lammps_extract_fix(lmp_, "dragforce", 1, 2, 0, 0));
-    core::check(k_atom && u_atom && f_atom,
-                "LIGGGHTS has no Ksl/uf/dragforce (fix couple/cfd/force/implicit)");
+    core::check(tag && k_atom && u_atom && f_atom,
+                "LIGGGHTS has no atom ids or no Ksl/uf/dragforce (fix couple/cfd/force/implicit)");
     for (int i = 0; i < nlocal; ++i) {
         const auto row = static_cast<std::size_t>(tag[i] - 1);
         core::check(row < ksl.size(), "LIGGGHTS atom tag ", tag[i], " has no fluid terms");
