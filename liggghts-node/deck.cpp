@@ -33,9 +33,9 @@ std::vector<Triangle> plane_triangles(const Vec3& point, const Vec3& normal, con
     // The plane meets the box edges where n.(x - point) changes sign between two corners.
     std::array<Vec3, 8> corner;
     for (int k = 0; k < 8; ++k)
-        corner[static_cast<std::size_t>(k)] = Vec3(k & 1 ? d.max.x() : d.min.x(),
-                                                   k & 2 ? d.max.y() : d.min.y(),
-                                                   k & 4 ? d.max.z() : d.min.z());
+        corner[static_cast<std::size_t>(k)] =
+            Vec3(k & 1 ? d.max.x() : d.min.x(), k & 2 ? d.max.y() : d.min.y(),
+                 k & 4 ? d.max.z() : d.min.z());
     std::vector<Vec3> hits;
     for (int a = 0; a < 8; ++a)
         for (int bit = 1; bit < 8; bit <<= 1) {
@@ -111,18 +111,18 @@ std::vector<Triangle> sphere_triangles(const Vec3& c, double radius, int subdivi
                            {p, 0, -1}, {p, 0, 1}, {-p, 0, -1}, {-p, 0, 1}};
     for (Vec3& x : v)
         x.normalize();
-    std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                         {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                         {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                         {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+    std::vector<std::array<int, 3>> f = {
+        {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+        {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+        {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
     for (int s = 0; s < subdivisions; ++s) {
         std::map<std::pair<int, int>, int> middle;
         auto mid = [&](int a, int b) {
             const auto key = std::minmax(a, b);
             auto it = middle.find(key);
             if (it != middle.end()) return it->second;
-            v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)])
-                            .normalized());
+            v.push_back(
+                (v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
             const int id = static_cast<int>(v.size()) - 1;
             middle.emplace(key, id);
             return id;
@@ -160,9 +160,9 @@ std::vector<Triangle> wall_triangles(const v1::Wall& w, const Aabb& domain, int 
             return box_triangles(from_proto(w.centre()), h);
         }
         case v1::Wall::CYLINDER:
-            core::check_input(w.radius() > 0 && w.half_length() > 0 &&
-                                  from_proto(w.axis()).norm() > 0,
-                              what, "a cylinder needs an axis, a radius and a half length");
+            core::check_input(
+                w.radius() > 0 && w.half_length() > 0 && from_proto(w.axis()).norm() > 0, what,
+                "a cylinder needs an axis, a radius and a half length");
             return cylinder_triangles(from_proto(w.centre()), from_proto(w.axis()), w.radius(),
                                       w.half_length(), segments);
         case v1::Wall::SPHERE:
@@ -189,8 +189,7 @@ std::string stl_text(const std::vector<Triangle>& triangles, const std::string& 
         out << " facet normal " << num(n.x()) << " " << num(n.y()) << " " << num(n.z())
             << "\n  outer loop\n";
         for (const Vec3* p : {&t.a, &t.b, &t.c})
-            out << "   vertex " << num(p->x()) << " " << num(p->y()) << " " << num(p->z())
-                << "\n";
+            out << "   vertex " << num(p->x()) << " " << num(p->y()) << " " << num(p->z()) << "\n";
         out << "  endloop\n endfacet\n";
     }
     out << "endsolid " << name << "\n";
@@ -260,7 +259,7 @@ std::vector<std::string> contact_commands(const TypeTable& types, const v1::Cont
             }
             table[static_cast<std::size_t>((i - 1) * n + (j - 1))] = c;
         }
-    auto matrix = [&](const char* name, double PairCoefficients::* field) {
+    auto matrix = [&](const char* name, double PairCoefficients::*field) {
         std::string line = "fix granair_";
         line += name;
         line += " all property/global ";

@@ -78,8 +78,7 @@ std::vector<std::string> contact_commands(const TypeTable& types, const v1::Cont
 // LIGGGHTS is in when fix move/mesh reads it: t = (step - step0 - 1/2) dt, where step0 is
 // LIGGGHTS' step at granair's tick 0 (after the settle). Over a step within one linear piece
 // that is the step's exact mean velocity, so the wall moves by the exact integral.
-std::string velocity_expression(const v1::Wall& wall, int component, std::int64_t step0,
-                                double dt);
+std::string velocity_expression(const v1::Wall& wall, int component, std::int64_t step0, double dt);
 
 // Throws core::InputError unless `name` is a plain file name (not empty, no '/', not "." or
 // "..", no NUL, no leading '-', at most 255 bytes): the node writes it into its temp dir only.

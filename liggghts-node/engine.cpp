@@ -89,23 +89,28 @@ void Engine::serve() {
 
 void Engine::run(Op op, const std::string& bytes) {
     switch (op) {
-        case op_open: return do_open(bytes);
-        case op_commands: return do_commands(bytes);
+        case op_open:
+            return do_open(bytes);
+        case op_commands:
+            return do_commands(bytes);
         case op_file: {
             lammps_file(lmp_, bytes.c_str());
             return;
         }
-        case op_fluid: return do_fluid(bytes);
-        case op_gather: return do_gather();
-        case op_close: return do_close();
+        case op_fluid:
+            return do_fluid(bytes);
+        case op_gather:
+            return do_gather();
+        case op_close:
+            return do_close();
     }
     core::check(false, "liggghts-node rank ", rank_, " got unknown op ", static_cast<int>(op));
 }
 
 void Engine::open(const std::vector<NodeFileBytes>& files) {
     std::string templ = (std::filesystem::temp_directory_path() / "liggghts-node-XXXXXX").string();
-    core::check(::mkdtemp(templ.data()) != nullptr, "cannot make a temp dir: ",
-                std::strerror(errno));
+    core::check(::mkdtemp(templ.data()) != nullptr,
+                "cannot make a temp dir: ", std::strerror(errno));
     core::ByteWriter w;
     w.put_string(templ);
     w.put(static_cast<std::uint64_t>(files.size()));
@@ -144,8 +149,8 @@ void Engine::do_open(const std::string& bytes) {
     MPI_Barrier(world_);
     core::check(::chdir(dir_.c_str()) == 0, "cannot enter ", dir_, ": ", std::strerror(errno));
     // A screen file, not "none": some of LIGGGHTS writes to its screen without checking it.
-    const char* args[] = {"liggghts", "-echo", "none", "-screen", "screen.liggghts", "-log",
-                          "log.liggghts"};
+    const char* args[] = {"liggghts",        "-echo", "none",        "-screen",
+                          "screen.liggghts", "-log",  "log.liggghts"};
     lammps_open(7, const_cast<char**>(args), world_, &lmp_);
     core::check(lmp_ != nullptr, "LIGGGHTS did not start");
 }

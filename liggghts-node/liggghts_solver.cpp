@@ -42,7 +42,8 @@ dem::FilledParticles start_packing(const v1::ParticleSet& ps) {
         Eigen::Map<const Eigen::Matrix3Xd>(ps.positions().data(), 3, spec.count);
     if (ps.radii_size() == 0) return dem::place(centres, spec.sizes, spec.seed);
     core::check(static_cast<std::uint64_t>(ps.radii_size()) == ps.count(), "the setup gives ",
-                ps.radii_size(), " radii for ", ps.count(), " particles; it needs one per particle");
+                ps.radii_size(), " radii for ", ps.count(),
+                " particles; it needs one per particle");
     return {centres, Eigen::Map<const Eigen::VectorXd>(ps.radii().data(), spec.count)};
 }
 
@@ -62,13 +63,18 @@ Aabb domain_of(const v1::DemScene& d, const dem::FilledParticles& start, double 
     for (const auto& w : d.walls()) {
         Vec3 half;
         switch (w.shape()) {
-            case v1::Wall::BOX: half = from_proto(w.half_extents()); break;
+            case v1::Wall::BOX:
+                half = from_proto(w.half_extents());
+                break;
             case v1::Wall::CYLINDER:
                 half = (from_proto(w.axis()).normalized().cwiseAbs() * w.half_length()).array() +
                        w.radius() * 1.1;  // the polygon reaches a little beyond R
                 break;
-            case v1::Wall::SPHERE: half = Vec3::Constant(w.radius()); break;
-            default: continue;  // a plane is cut to the box (deck.hpp)
+            case v1::Wall::SPHERE:
+                half = Vec3::Constant(w.radius());
+                break;
+            default:
+                continue;  // a plane is cut to the box (deck.hpp)
         }
         const node::SceneWall sw = node::wall_from_proto(w);
         const Vec3 c = from_proto(w.centre());
@@ -120,9 +126,9 @@ v1::Capabilities LiggghtsSolver::capabilities() const {
          {arrays::pressure_gradient, arrays::drag_coefficient, arrays::gas_velocity, arrays::force})
         c.add_consumes(a);
     // No checkpoint: LIGGGHTS' restart files are not granair's state bytes.
-    for (const char* m : {models::gravity, models::contact_hooke_history, models::moving_walls,
-                          models::pressure_gradient_force, models::drag_per_substep,
-                          models::fluid_force_fixed})
+    for (const char* m :
+         {models::gravity, models::contact_hooke_history, models::moving_walls,
+          models::pressure_gradient_force, models::drag_per_substep, models::fluid_force_fixed})
         c.add_models(m);
     return c;
 }
@@ -205,17 +211,18 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
     }
     if (!meshes.empty()) {
         // The model's settings after the meshes (wall/gran reads them last).
-        std::string line = "fix granair_walls all wall/gran model hooke/stiffness tangential "
-                           "history mesh n_meshes " +
-                           std::to_string(meshes.size()) + " meshes";
+        std::string line =
+            "fix granair_walls all wall/gran model hooke/stiffness tangential "
+            "history mesh n_meshes " +
+            std::to_string(meshes.size()) + " meshes";
         for (const std::string& m : meshes)
             line += " " + m;
         cmd.push_back(line + " " + contact_settings());
     }
     const Vec3 g = from_proto(d.gravity());
     if (g.norm() > 0)
-        cmd.push_back("fix granair_gravity all gravity " + num(g.norm()) + " vector " +
-                      num(g.x()) + " " + num(g.y()) + " " + num(g.z()));
+        cmd.push_back("fix granair_gravity all gravity " + num(g.norm()) + " vector " + num(g.x()) +
+                      " " + num(g.y()) + " " + num(g.z()));
     if (coupled_) {
         // LIGGGHTS' CFD coupling with no exchange of its own (couple_every 0: the fluid terms
         // arrive through the protocol and accept() writes them into Ksl, uf and dragforce).
@@ -294,10 +301,10 @@ void LiggghtsSolver::accept(const messaging::Message& m) {
         rows(messaging::arrays::gas_velocity, 3,
              [&](std::size_t id, std::uint32_t c, double v) { t.uf[3 * id + c] = v; });
         // F = gamma (u - v) - V grad p (docs/writing-a-node.md): the second term is dragforce.
-        rows(messaging::arrays::pressure_gradient, 3, [&](std::size_t id, std::uint32_t c,
-                                                          double v) {
-            t.force[3 * id + c] = -volume_[id] * v;
-        });
+        rows(messaging::arrays::pressure_gradient, 3,
+             [&](std::size_t id, std::uint32_t c, double v) {
+                 t.force[3 * id + c] = -volume_[id] * v;
+             });
     }
     core::check(coupled_, "liggghts-node got fluid forces in a run without gas");
     engine_.set_fluid(t);

@@ -27,6 +27,9 @@ foreach(d unit/config unit/io unit/messaging unit/dem unit/geometry unit/cfd uni
     add_subdirectory(${d})
   endif()
 endforeach()
+if(GRANAIR_HAVE_LIGGGHTS)  # liggghts-node's mapping (unit) and runs (system/liggghts)
+  add_subdirectory(unit/liggghts)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(support)
   add_subdirectory(protocol)
@@ -38,7 +41,8 @@ endif()
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)
 file(GLOB_RECURSE granair_sources RELATIVE ${GRANAIR_ROOT} CONFIGURE_DEPENDS
      ${GRANAIR_ROOT}/common/*.[ch]pp ${GRANAIR_ROOT}/dem-node/*.[ch]pp
-     ${GRANAIR_ROOT}/cfd-node/*.[ch]pp ${GRANAIR_ROOT}/coordinator/*.[ch]pp
+     ${GRANAIR_ROOT}/cfd-node/*.[ch]pp ${GRANAIR_ROOT}/liggghts-node/*.[ch]pp
+     ${GRANAIR_ROOT}/coordinator/*.[ch]pp
      ${GRANAIR_ROOT}/tests/*.[ch]pp ${GRANAIR_ROOT}/bench/*.[ch]pp ${GRANAIR_ROOT}/fuzz/*.[ch]pp)
 add_test(NAME ClangFormat.SourcesFollowDotClangFormat
          COMMAND ${CLANG_FORMAT} --dry-run --Werror ${granair_sources}
