@@ -45,3 +45,14 @@ target_link_libraries(checkpoint_system_tests PRIVATE test_support granair_io GT
 add_dependencies(checkpoint_system_tests coordinator dem-node cfd-node)
 gtest_discover_tests(checkpoint_system_tests PROPERTIES LABELS system TIMEOUT 300
                      DISCOVERY_TIMEOUT 30)
+
+# liggghts-node end to end, alone and under mpirun -np 2 (when LIGGGHTS is built).
+if(GRANAIR_HAVE_LIGGGHTS)
+  add_executable(liggghts_system_tests liggghts_system_test.cpp)
+  target_link_libraries(liggghts_system_tests PRIVATE test_support granair_io GTest::gtest_main
+                        granair_warnings)
+  target_compile_definitions(liggghts_system_tests PRIVATE GRANAIR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(liggghts_system_tests coordinator dem-node liggghts-node)
+  gtest_discover_tests(liggghts_system_tests PROPERTIES LABELS system TIMEOUT 300
+                       DISCOVERY_TIMEOUT 30)
+endif()

@@ -1,0 +1,222 @@
+// System tests of liggghts-node: the real coordinator with liggghts-node (alone and under
+// `mpirun -np 2`), outputs read back from results.h5, against closed forms:
+//  - free fall: LIGGGHTS' velocity Verlet (fix nve/sphere) samples the parabola exactly,
+//    x_n = x_0 + g (n dt)^2 / 2, v_n = g n dt, with every particle kept and 1 and 2 ranks alike;
+//    and the start packing is dem-node's (both use granair's fill, particle_filling.hpp);
+//  - collisions with a wall moving at V into particles at rest: in the wall's frame a particle
+//    comes in at V and leaves at e V, so it ends at (1 + e_w) V (e_w the particle-wall
+//    restitution); with e_w = 1 a particle driven into a second one at rest leaves that one at
+//    (1 + e_p) V (momentum and the definition of e_p: A at 2V hits B: B gets (1 + e_p) V, A keeps
+//    (1 - e_p) V, the wall catches A again and sends it off at (1 + e_p) V too, so they never
+//    meet again). These check the damping mapping (deck.hpp) through LIGGGHTS itself;
+//  - a pour of 600 beads with contacts gives the same particles on 1 and 2 ranks.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "tests/support/results_reader.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace granair::testing {
+namespace {
+
+// mpirun as tests and CI run it: as root in a container, 2 ranks on however many cores.
+std::string mpirun_node(int ranks) {
+    if (ranks == 1) return bin("liggghts-node");
+    return std::string(GRANAIR_MPIEXEC) + " --allow-run-as-root --oversubscribe -np " +
+           std::to_string(ranks) + " " + bin("liggghts-node");
+}
+
+SceneRun run_with(const TempDir& dir, const std::string& scene, const std::string& node,
+                  const std::vector<std::string>& sets = {}) {
+    std::vector<std::string> args = set_args(sets);
+    if (!node.empty()) {
+        args.push_back("--dem-node");
+        args.push_back(node);
+    }
+    return run_coordinator(dir, write_scene(dir, scene), args, 240s);
+}
+
+constexpr double kDt = 1e-5;
+constexpr double kG = -9.81;
+
+// 16 spheres in one lattice layer, no walls, no contacts (the layer falls as one): gravity alone.
+const char* kFreeFall = R"(scene: {name: liggghts_free_fall, duration: 0.01}
+dem:
+  dt: 1.0e-5
+  gravity: [0, 0, -9.81]
+  contact:
+    particle_particle: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
+    particle_wall: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
+  particles:
+    count: 16
+    radius: 5.0e-5
+    density: 2500
+    region: {min: [0, 0, 0.010], max: [0.00043, 0.00043, 0.01012]}
+    seed: 3
+output:
+  particle_interval: 100
+)";
+
+TEST(LiggghtsNode, FreeFallIsTheVerletParabolaOnOneAndTwoRanksFromDemNodesPacking) {
+    TempDir dem_dir;
+    const SceneRun dem = run_with(dem_dir, kFreeFall, "");
+    ASSERT_EQ(dem.code, 0) << dem.log;
+    const io::ParticleFrame dem0 = io::ResultsReader(dem_dir / "out/results.h5").particle_frame(0);
+
+    std::vector<std::vector<io::ParticleFrame>> by_ranks;
+    for (int ranks : {1, 2}) {
+        TempDir dir;
+        const SceneRun r = run_with(dir, kFreeFall, mpirun_node(ranks));
+        ASSERT_EQ(r.code, 0) << r.log;
+        io::ResultsReader results(dir / "out/results.h5");
+        ASSERT_EQ(results.particle_frame_count(), 11u);  // ticks 0, 100, ..., 1000
+        std::vector<io::ParticleFrame> frames;
+        for (std::size_t f = 0; f < results.particle_frame_count(); ++f)
+            frames.push_back(results.particle_frame(f));
+        const io::ParticleFrame& first = frames[0];
+        // The same start as dem-node: granair's own fill with the same seed, to the bit.
+        ASSERT_EQ(first.id, dem0.id);
+        EXPECT_EQ(first.position, dem0.position);
+        EXPECT_EQ(first.radius, dem0.radius);
+        double worst_x = 0, worst_v = 0;
+        for (const io::ParticleFrame& fr : frames) {
+            // Every particle kept, in id order 0..15 (LIGGGHTS' tags 1..16).
+            ASSERT_EQ(fr.id.size(), 16u) << "tick " << fr.tick;
+            for (std::size_t i = 0; i < 16; ++i)
+                ASSERT_EQ(fr.id[i], i);
+            const double t = static_cast<double>(fr.tick) * kDt;
+            for (std::size_t i = 0; i < 16; ++i) {
+                worst_x = std::max(worst_x, std::abs(fr.position[3 * i + 2] -
+                                                     (first.position[3 * i + 2] + kG * t * t / 2)));
+                worst_x = std::max(worst_x, std::abs(fr.position[3 * i] - first.position[3 * i]));
+                worst_v = std::max(worst_v, std::abs(fr.velocity[3 * i + 2] - kG * t));
+            }
+        }
+        // 1e-12 m and m/s: round-off of 1000 steps at z ~ 1e-2 m is ~1e-15; symplectic Euler
+        // (the other common scheme) would be off by g dt^2 n / 2 = 4.9e-8 m at n = 100.
+        EXPECT_LT(worst_x, 1e-12) << ranks << " ranks";
+        EXPECT_LT(worst_v, 1e-12) << ranks << " ranks";
+        by_ranks.push_back(std::move(frames));
+    }
+    // Particles that never touch go through the same arithmetic on either decomposition.
+    for (std::size_t f = 0; f < by_ranks[0].size(); ++f) {
+        EXPECT_EQ(by_ranks[0][f].position, by_ranks[1][f].position) << "frame " << f;
+        EXPECT_EQ(by_ranks[0][f].velocity, by_ranks[1][f].velocity) << "frame " << f;
+    }
+}
+
+constexpr double kV = 0.1;  // m/s, the wall's speed
+
+// A plane wall at x = -1.1 mm moving at +kV into particles of r = 1 mm at rest on the x axis
+// (positions.csv), no gravity. k = 100 N/m, m = 1.05e-5 kg: t_c = 1.0 ms against the wall,
+// 0.72 ms between particles, so dt = 2e-6 s resolves a contact in 360-520 steps.
+std::string collision_scene(double e_wall, double e_particle, int count) {
+    return R"(scene: {name: liggghts_collision, duration: 0.012}
+dem:
+  dt: 2.0e-6
+  gravity: [0, 0, 0]
+  contact:
+    particle_particle: {stiffness: 100, restitution: )" +
+           std::to_string(e_particle) + R"(, friction: 0.5}
+    particle_wall: {stiffness: 100, restitution: )" +
+           std::to_string(e_wall) + R"(, friction: 0.5}
+  particles:
+    count: )" +
+           std::to_string(count) +
+           R"(
+    radius: 1.0e-3
+    density: 2500
+    region: {min: [-0.0015, -0.0015, -0.0015], max: [0.004, 0.0015, 0.0015]}
+    positions_file: positions.csv
+walls:
+  - {name: pusher, shape: plane, point: [-0.0011, 0, 0], normal: [1, 0, 0],
+     motion: [{time: 0, velocity: [0.1, 0, 0]}]}
+output:
+  particle_interval: 1000
+)";
+}
+
+// The final x velocities by id.
+std::vector<double> final_vx(const TempDir& dir) {
+    io::ResultsReader results(dir / "out/results.h5");
+    const io::ParticleFrame last = results.particle_frame(results.particle_frame_count() - 1);
+    EXPECT_EQ(last.tick, 6000);
+    std::vector<double> vx(last.id.size());
+    for (std::size_t i = 0; i < last.id.size(); ++i)
+        vx.at(last.id[i]) = last.velocity[3 * i];
+    return vx;
+}
+
+// Against the closed form, 1 % of (1 + e) V: the discrete contact (its start and end fall between
+// steps) leaves an error of order dt / t_c in e: at 72 steps per contact both dem-node and
+// liggghts-node give e = 0.4916 for 0.5 on this scene, at 360 steps about 0.3 %. A gamma off by
+// the factor sqrt(2) that confusing m_eff = m with m / 2 gives would move e = 0.5 to 0.38 or 0.61.
+constexpr double kRestitutionTolerance = 0.01;
+// Against dem-node on the same scene (the same law and integrator): particle pairs 1e-4 of the
+// speed (they agree to 6 digits); against a damped wall 2e-3, dt / t_c: the wall is an exact
+// plane there and a mesh moved at initial_integrate here, so a contact with the wall may start
+// and end a step apart in the two codes (measured: 9e-4).
+constexpr double kPeerTolerance = 1e-4;
+constexpr double kPeerWallTolerance = 2e-3;
+
+TEST(LiggghtsNode, MovingWallSendsAParticleOffWithTheWallRestitution) {
+    TempDir dir;
+    write_file(dir / "positions.csv", "x,y,z\n0,0,0\n");
+    const SceneRun r = run_with(dir, collision_scene(0.5, 0.5, 1), mpirun_node(1));
+    ASSERT_EQ(r.code, 0) << r.log;
+    const auto vx = final_vx(dir);
+    ASSERT_EQ(vx.size(), 1u);
+    EXPECT_NEAR(vx[0] / kV, 1.5, 1.5 * kRestitutionTolerance);
+    TempDir peer;
+    write_file(peer / "positions.csv", "x,y,z\n0,0,0\n");
+    ASSERT_EQ(run_with(peer, collision_scene(0.5, 0.5, 1), "").code, 0);
+    EXPECT_NEAR(vx[0] / final_vx(peer)[0], 1.0, kPeerWallTolerance);
+}
+
+TEST(LiggghtsNode, ParticleDrivenIntoAnotherOnTwoRanksGivesTheParticleRestitution) {
+    TempDir dir;
+    write_file(dir / "positions.csv", "x,y,z\n0,0,0\n0.0025,0,0\n");
+    const SceneRun r = run_with(dir, collision_scene(1.0, 0.5, 2), mpirun_node(2));
+    ASSERT_EQ(r.code, 0) << r.log;
+    const auto vx = final_vx(dir);
+    ASSERT_EQ(vx.size(), 2u);
+    EXPECT_NEAR(vx[1] / kV, 1.5, 1.5 * kRestitutionTolerance);  // B: (1 + e_p) V
+    EXPECT_NEAR(vx[0] / kV, 1.5, 1.5 * kRestitutionTolerance);  // A, after the wall's second push
+    TempDir peer;
+    write_file(peer / "positions.csv", "x,y,z\n0,0,0\n0.0025,0,0\n");
+    ASSERT_EQ(run_with(peer, collision_scene(1.0, 0.5, 2), "").code, 0);
+    const auto peer_vx = final_vx(peer);
+    EXPECT_NEAR(vx[0] / peer_vx[0], 1.0, kPeerTolerance);
+    EXPECT_NEAR(vx[1] / peer_vx[1], 1.0, kPeerTolerance);
+}
+
+TEST(LiggghtsNode, PourWithContactsGivesTheSameParticlesOnOneAndTwoRanks) {
+    std::vector<io::ParticleFrame> last;
+    for (int ranks : {1, 2}) {
+        TempDir dir;
+        const SceneRun r =
+            run_coordinator(dir, source("configs/pour_box.yaml"),
+                            {"--set", "scene.duration=0.02", "--set",
+                             "output.particle_interval=10000", "--dem-node", mpirun_node(ranks)},
+                            240s);
+        ASSERT_EQ(r.code, 0) << r.log;
+        io::ResultsReader results(dir / "out/results.h5");
+        last.push_back(results.particle_frame(results.particle_frame_count() - 1));
+        ASSERT_EQ(last.back().tick, 10000);
+        ASSERT_EQ(last.back().id.size(), 600u);  // every bead kept
+    }
+    double worst = 0;
+    for (std::size_t k = 0; k < last[0].position.size(); ++k)
+        worst = std::max(worst, std::abs(last[0].position[k] - last[1].position[k]));
+    // 1e-9 m (2e-6 of a radius): the ranks sum a particle's contact forces in another order, so
+    // the runs part at round-off (1e-16 m) and the difference grows in the contacts, but in
+    // 0.02 s of a pour (the beads have just landed) it stays many orders below a radius; a
+    // contact or wall handled differently on the second rank would move beads by micrometres.
+    EXPECT_LT(worst, 1e-9);
+}
+
+}  // namespace
+}  // namespace granair::testing
