@@ -247,11 +247,10 @@ void Engine::close() {
 
 void Engine::do_close() {
     closed_ = true;
-    if (lmp_) lammps_close(lmp_);
-    lmp_ = nullptr;
-    MPI_Barrier(world_);
+    // The directory first: a node that is slow to end (LIGGGHTS' and MPI's shutdown on a loaded
+    // machine) may be killed by the coordinator before it gets further. LIGGGHTS' open log
+    // stays writable after the unlink.
     if (made_dir_) {
-        // Leave it before removing it.
         if (::chdir("/") != 0) {
         }
         std::error_code ec;
@@ -259,6 +258,9 @@ void Engine::do_close() {
         made_dir_ = false;
         g_exit_dir.clear();
     }
+    if (lmp_) lammps_close(lmp_);
+    lmp_ = nullptr;
+    MPI_Barrier(world_);
 }
 
 }  // namespace granair::lig

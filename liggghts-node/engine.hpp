@@ -7,8 +7,8 @@
 // The private directory: rank 0 makes it with mkdtemp and broadcasts its path; a rank on another
 // host (where the path does not exist) makes the same path. Every rank works in it (chdir), so
 // that a deck's relative file names and whatever LIGGGHTS writes (log.liggghts) stay inside it;
-// the rank that made it removes it at close() or at exit (atexit: LIGGGHTS' error->all() ends
-// the process with exit(1), after printing the end of its log to stderr).
+// the rank that made it removes it first thing in close(), or at exit (atexit: LIGGGHTS'
+// error->all() ends the process with exit(1), after printing the end of its log to stderr).
 #include <mpi.h>
 
 #include <cstdint>

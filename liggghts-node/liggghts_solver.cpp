@@ -92,6 +92,11 @@ Aabb domain_of(const v1::DemScene& d, const dem::FilledParticles& start, double 
     return {box.min - margin, box.max + margin};
 }
 
+// Up to this many particles the neighbour lists are built by all pairs (nsq): LIGGGHTS' bins
+// are sized by the contact distance over the whole shrink-wrapped box, so a few particles
+// falling through a tall domain would need millions of bins, cleared at every rebuild.
+constexpr std::int64_t kNsqMaxParticles = 1000;
+
 std::string data_file(const dem::FilledParticles& p, const TypeTable& types, const Aabb& box) {
     std::ostringstream out;
     out << "granair particles for LIGGGHTS (liggghts-node)\n\n"
@@ -142,6 +147,7 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
     dt_ = setup.schedule().dem_dt_s();
     core::check_input(dt_ > 0, "the schedule's DEM step is ", dt_, " s");
     coupled_ = setup.gas_coupled();
+    density_ = ps.density();
     fixed_fluid_force_ = d.fluid_force() == v1::FIXED;
 
     const dem::FilledParticles start = start_packing(ps);
@@ -183,15 +189,16 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
     const std::int64_t settle_steps =
         ps.settle_time_s() > 0 ? static_cast<std::int64_t>(std::floor(ps.settle_time_s() / dt_))
                                : 0;
-    std::vector<std::string> cmd = {"units si",
-                                    "atom_style sphere",
-                                    "atom_modify map array",
-                                    "boundary m m m",
-                                    "newton off",
-                                    "communicate single vel yes",
-                                    "read_data granair_particles.data",
-                                    "neighbor " + num(skin) + " bin",
-                                    "neigh_modify delay 0"};
+    std::vector<std::string> cmd = {
+        "units si",
+        "atom_style sphere",
+        "atom_modify map array",
+        "boundary m m m",
+        "newton off",
+        "communicate single vel yes",
+        "read_data granair_particles.data",
+        "neighbor " + num(skin) + (count_ <= kNsqMaxParticles ? " nsq" : " bin"),
+        "neigh_modify delay 0"};
     for (std::string& c : contact_commands(types, d.particle_particle(), d.particle_wall()))
         cmd.push_back(std::move(c));
     cmd.push_back("timestep " + num(dt_));
@@ -226,9 +233,11 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
     if (coupled_) {
         // LIGGGHTS' CFD coupling with no exchange of its own (couple_every 0: the fluid terms
         // arrive through the protocol and accept() writes them into Ksl, uf and dragforce).
-        // Crank-Nicolson makes the drag implicit (stable for any Ksl dt / m).
+        // Its drag Ksl (uf - v) is evaluated at every step with the velocity at hand, whose
+        // steady state is exactly uf + F / Ksl. (Its CrankNicolson option, stable for any
+        // Ksl dt / m, settles a fraction Ksl dt / 4m off that: 4e-4 for the settling sphere.)
         cmd.push_back("fix granair_cfd all couple/cfd couple_every 0 mpi");
-        cmd.push_back("fix granair_drag all couple/cfd/force/implicit CrankNicolson 0.5");
+        cmd.push_back("fix granair_drag all couple/cfd/force/implicit");
     }
     cmd.push_back("fix granair_integrate all nve/sphere");
     cmd.push_back("thermo_style custom step atoms ke");
@@ -307,6 +316,25 @@ void LiggghtsSolver::accept(const messaging::Message& m) {
              });
     }
     core::check(coupled_, "liggghts-node got fluid forces in a run without gas");
+    // The drag is explicit within a step (couple/cfd/force/implicit without Crank-Nicolson):
+    // stable while Ksl dt / m < 2 (docs/writing-a-node.md), accurate well below 1.
+    double worst = 0;
+    std::size_t worst_id = 0;
+    for (std::size_t id = 0; id < t.ksl.size(); ++id) {
+        const double a = t.ksl[id] * dt_ / (density_ * volume_[id]);
+        if (a > worst) {
+            worst = a;
+            worst_id = id;
+        }
+    }
+    core::check(worst < 2, "particle ", worst_id, "'s drag coefficient ", t.ksl[worst_id],
+                " kg/s gives gamma dt / m = ", worst,
+                ": liggghts-node's per-step drag is unstable above 2; use a smaller dem.dt");
+    if (worst > 0.5 && !warned_stiff_drag_) {
+        core::log_warn("particle ", worst_id, "'s drag gives gamma dt / m = ", worst,
+                       " (explicit per step; accurate well below 1): consider a smaller dem.dt");
+        warned_stiff_drag_ = true;
+    }
     engine_.set_fluid(t);
 }
 

@@ -37,6 +37,8 @@ class LiggghtsSolver final : public node::NodeSolver {
     bool fresh_run_ = true;       // the next `run` sets LIGGGHTS up (pre yes)
     std::int64_t chunk_ = 10;     // steps per `run` command, adapted to the wall time
     std::vector<double> volume_;  // per particle by id, m^3 (the pressure-gradient force)
+    double density_ = 0;          // kg/m^3
+    bool warned_stiff_drag_ = false;
 };
 
 }  // namespace granair::lig
