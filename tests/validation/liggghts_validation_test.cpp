@@ -29,8 +29,11 @@ TEST_P(LiggghtsSettling, ReachesSchillerNaumannTerminalVelocity) {
                              "liggghts-node x" + std::to_string(ranks));
 }
 
-INSTANTIATE_TEST_SUITE_P(Ranks, LiggghtsSettling, ::testing::Values(1, 2),
-                         [](const auto& info) { return std::to_string(info.param) + "_ranks"; });
+std::string ranks_name(const ::testing::TestParamInfo<int>& param) {
+    return std::to_string(param.param) + "_ranks";
+}
+
+INSTANTIATE_TEST_SUITE_P(Ranks, LiggghtsSettling, ::testing::Values(1, 2), ranks_name);
 
 }  // namespace
 }  // namespace granair::testing
