@@ -34,7 +34,7 @@ struct SessionOptions {
     std::string cfd_command;  // the cfd-node program
     // What goes before dem_command (mpirun and its flags, node_command.hpp); empty: nothing.
     std::vector<std::string> dem_launcher;
-    std::string trace_dir;    // spawned nodes get --trace DIR/<name>.trace; "" = none
+    std::string trace_dir;  // spawned nodes get --trace DIR/<name>.trace; "" = none
     ProgressMode progress = ProgressMode::automatic;
     bool quiet_nodes = false;            // pass --quiet to spawned nodes
     std::vector<std::string> overrides;  // the scene's --set, for the checkpoints' manifest

@@ -24,7 +24,6 @@ import os
 import statistics
 import subprocess
 import sys
-import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENE = os.path.join(ROOT, "configs", "die_filling_vacuum.yaml")
@@ -56,17 +55,24 @@ def reduced(a):
 
 
 def run(bin_dir, sets, out):
+    """The fill ratio and wall time of the run into `out` (a finished run there is reused: the
+    study can be resumed with the same --work)."""
+    done = os.path.join(out, "summary.json")
+    if os.path.exists(done):
+        with open(done) as f:
+            s = json.load(f)
+        if s.get("status") == "done":
+            return s["fill_ratio"]["value"], s["wall_time_s"]
     cmd = [os.path.join(bin_dir, "coordinator"), SCENE, "--out", out, "--progress", "never",
            "--quiet"]
     for s in sets:
         cmd += ["--set", s]
-    started = time.time()
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if p.returncode != 0:
         sys.exit("failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stdout[-3000:]))
     with open(os.path.join(out, "summary.json")) as f:
         s = json.load(f)
-    return s["fill_ratio"]["value"], s["wall_time_s"], time.time() - started
+    return s["fill_ratio"]["value"], s["wall_time_s"]
 
 
 def uptime():
@@ -93,18 +99,18 @@ def main():
     print("load before:", uptime())
     print("variant:", "as shipped" if a.full else " ".join(reduced(a)))
     fills, walls = {}, {}
-    for seed in a.seeds:
-        for label, code, sets in configurations(a.codes):
-            # Wall time with 2 workers on the first seed only (--timing-seeds: more), so that a
-            # loaded 2-core machine gets through the seeds the fill ratio needs.
-            if label.split()[1] == "2" and seed not in a.seeds[:a.timing_seeds]:
-                continue
-            out = os.path.join(a.work, "%s-seed%d" % (label.replace(" ", "_"), seed))
-            fill, wall, _ = run(a.bin, reduced(a) + sets + ["dem.particles.seed=%d" % seed], out)
-            fills.setdefault(code, []).append(fill)
-            walls.setdefault(label, []).append(wall)
-            print("seed %d  %-26s fill ratio %.4f  wall %.1f s" % (seed, label, fill, wall),
-                  flush=True)
+    # First every seed on 1 worker (what the fill ratio needs), then the 2-worker configurations
+    # on the first --timing-seeds seeds, interleaved with each other, for the wall time.
+    order = [(seed, c) for seed in a.seeds for c in configurations(a.codes) if c[0].split()[1] == "1"]
+    order += [(seed, c) for seed in a.seeds[:a.timing_seeds] for c in configurations(a.codes)
+              if c[0].split()[1] == "2"]
+    for seed, (label, code, sets) in order:
+        out = os.path.join(a.work, "%s-seed%d" % (label.replace(" ", "_"), seed))
+        fill, wall = run(a.bin, reduced(a) + sets + ["dem.particles.seed=%d" % seed], out)
+        fills.setdefault(code, []).append(fill)
+        walls.setdefault(label, []).append(wall)
+        print("seed %d  %-26s fill ratio %.4f  wall %.1f s" % (seed, label, fill, wall),
+              flush=True)
     print("load after:", uptime())
     stats = {}
     for code, f in fills.items():
