@@ -92,9 +92,10 @@ Aabb domain_of(const v1::DemScene& d, const dem::FilledParticles& start, double 
     return {box.min - margin, box.max + margin};
 }
 
-// Up to this many particles the neighbour lists are built by all pairs (nsq): LIGGGHTS' bins
-// are sized by the contact distance over the whole shrink-wrapped box, so a few particles
-// falling through a tall domain would need millions of bins, cleared at every rebuild.
+// Up to this many particles, and without walls, the neighbour lists are built by all pairs
+// (nsq): LIGGGHTS' bins are sized by the contact distance over the whole shrink-wrapped box, so
+// a few particles falling through a tall domain would need millions of bins, cleared at every
+// rebuild. (Mesh walls need bins: LIGGGHTS refuses nsq with them.)
 constexpr std::int64_t kNsqMaxParticles = 1000;
 
 std::string data_file(const dem::FilledParticles& p, const TypeTable& types, const Aabb& box) {
@@ -197,7 +198,8 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
         "newton off",
         "communicate single vel yes",
         "read_data granair_particles.data",
-        "neighbor " + num(skin) + (count_ <= kNsqMaxParticles ? " nsq" : " bin"),
+        "neighbor " + num(skin) +
+            (count_ <= kNsqMaxParticles && d.walls_size() == 0 ? " nsq" : " bin"),
         "neigh_modify delay 0"};
     for (std::string& c : contact_commands(types, d.particle_particle(), d.particle_wall()))
         cmd.push_back(std::move(c));
