@@ -9,5 +9,5 @@ target_include_directories(liggghts_adapter SYSTEM PUBLIC ${LIGGGHTS_INCLUDE_DIR
 target_link_libraries(liggghts_adapter PUBLIC liggghts_deck granair_node ${LIGGGHTS_LIBRARY}
                       MPI::MPI_CXX PRIVATE granair_warnings)
 
-add_executable(liggghts-node main.cpp)
+add_executable(liggghts-node main.cpp lsan_suppressions.cpp)
 target_link_libraries(liggghts-node PRIVATE liggghts_adapter granair_warnings)
