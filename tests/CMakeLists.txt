@@ -1,4 +1,4 @@
-# Test suites. CTest labels: unit, protocol, system, validation; every test has a TIMEOUT.
+# Test suites. CTest labels: unit, protocol, system, validation, conformance; every test has a TIMEOUT.
 #
 # Optional parts, chosen at configure time (-D<option>=ON|OFF). Each is a long run that adds no
 # code path beyond the rest of its suite; under GRANAIR_SANITIZE (-O1 plus instrumentation, 10-25x
@@ -35,6 +35,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(protocol)
   add_subdirectory(system)
   add_subdirectory(validation)
+  add_subdirectory(conformance)
+endif()
+# liggghts-node against the conformance suite, alone and as rank 0 of two MPI ranks.
+if(GRANAIR_HAVE_LIGGGHTS AND COMMAND granair_add_conformance)
+  granair_add_conformance(liggghts-node dem $<TARGET_FILE:liggghts-node>)
+  granair_add_conformance(liggghts-node-2-ranks dem ${MPIEXEC_EXECUTABLE} --allow-run-as-root
+                          --oversubscribe -np 2 $<TARGET_FILE:liggghts-node>)
 endif()
 
 # The code follows .clang-format. clang-format is installed by tools/granair.sh.
