@@ -203,14 +203,24 @@ void Engine::do_fluid(const std::string& bytes) {
     auto** f_atom = static_cast<double**>(lammps_extract_fix(lmp_, "dragforce", 1, 2, 0, 0));
     core::check(tag && k_atom && u_atom && f_atom,
                 "LIGGGHTS has no atom ids or no Ksl/uf/dragforce (fix couple/cfd/force/implicit)");
+    // The next step's opening half kick uses the force array of the last step, which holds the
+    // old fluid terms: swap them for the new ones there too (with the velocity at hand), so that
+    // the new terms act from the interval's first kick, as in dem-node.
+    auto** f = static_cast<double**>(lammps_extract_atom(lmp_, "f"));
+    auto** v = static_cast<double**>(lammps_extract_atom(lmp_, "v"));
+    core::check(f && v, "LIGGGHTS has no force or velocity arrays");
     for (int i = 0; i < nlocal; ++i) {
         const auto row = static_cast<std::size_t>(tag[i] - 1);
         core::check(row < ksl.size(), "LIGGGHTS atom tag ", tag[i], " has no fluid terms");
-        k_atom[i] = ksl[row];
         for (int c = 0; c < 3; ++c) {
-            u_atom[i][c] = uf[3 * row + static_cast<std::size_t>(c)];
-            f_atom[i][c] = force[3 * row + static_cast<std::size_t>(c)];
+            const double u_new = uf[3 * row + static_cast<std::size_t>(c)];
+            const double f_new = force[3 * row + static_cast<std::size_t>(c)];
+            f[i][c] += (ksl[row] * (u_new - v[i][c]) + f_new) -
+                       (k_atom[i] * (u_atom[i][c] - v[i][c]) + f_atom[i][c]);
+            u_atom[i][c] = u_new;
+            f_atom[i][c] = f_new;
         }
+        k_atom[i] = ksl[row];
     }
 }
 

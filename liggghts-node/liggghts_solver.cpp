@@ -98,6 +98,16 @@ Aabb domain_of(const v1::DemScene& d, const dem::FilledParticles& start, double 
 // rebuild. (Mesh walls need bins: LIGGGHTS refuses nsq with them.)
 constexpr std::int64_t kNsqMaxParticles = 1000;
 
+// LIGGGHTS' neighbour bins: half the neighbour cutoff (its default), but no more bins than
+// twice the particles in the start box. Bins of the cutoff over a sparse box (the conformance
+// suite's 2000 spheres of 50 um in 2 cm) would be 1e8, cleared and scanned at every rebuild.
+double bin_size(const Aabb& box, const dem::FilledParticles& p, double skin) {
+    const double half_cut = 0.5 * (2 * p.radius.maxCoeff() + skin);
+    const Vec3 size = box.max - box.min;
+    const double sparse = std::cbrt(size.prod() / (2.0 * static_cast<double>(p.radius.size())));
+    return std::max(half_cut, sparse);
+}
+
 std::string data_file(const dem::FilledParticles& p, const TypeTable& types, const Aabb& box) {
     std::ostringstream out;
     out << "granair particles for LIGGGHTS (liggghts-node)\n\n"
@@ -200,7 +210,7 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
         "read_data granair_particles.data",
         "neighbor " + num(skin) +
             (count_ <= kNsqMaxParticles && d.walls_size() == 0 ? " nsq" : " bin"),
-        "neigh_modify delay 0"};
+        "neigh_modify delay 0 binsize " + num(bin_size(box, start, skin))};
     for (std::string& c : contact_commands(types, d.particle_particle(), d.particle_wall()))
         cmd.push_back(std::move(c));
     cmd.push_back("timestep " + num(dt_));
@@ -254,6 +264,12 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
         progress.begin(settle_steps);
         run_steps(settle_steps, [&](std::int64_t done) { progress.set(done); });
         core::log_info("settled ", count_, " particles for ", settle_steps * dt_, " s");
+    } else {
+        // LIGGGHTS sets itself up at the first `run` (and its CFD coupling fix clears the fluid
+        // terms then): once here, before any ParticleFluidForces, so that every later run goes
+        // on from where the last one stopped (pre no) with the terms accept() wrote.
+        engine_.commands({"run 0"});
+        fresh_run_ = false;
     }
     const AtomData atoms = engine_.gather();
     core::check_input(atoms.count == count_, "after granair's setup and the deck LIGGGHTS has ",

@@ -37,11 +37,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(validation)
   add_subdirectory(conformance)
 endif()
-# liggghts-node against the conformance suite, alone and as rank 0 of two MPI ranks.
+# liggghts-node against the conformance suite (one rank: under mpirun the Hello's pid is rank
+# 0's, not that of the mpirun the suite spawned, which its handshake check fails by design).
 if(GRANAIR_HAVE_LIGGGHTS AND COMMAND granair_add_conformance)
   granair_add_conformance(liggghts-node dem $<TARGET_FILE:liggghts-node>)
-  granair_add_conformance(liggghts-node-2-ranks dem ${MPIEXEC_EXECUTABLE} --allow-run-as-root
-                          --oversubscribe -np 2 $<TARGET_FILE:liggghts-node>)
 endif()
 
 # The code follows .clang-format. clang-format is installed by tools/granair.sh.
