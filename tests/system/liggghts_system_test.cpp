@@ -162,35 +162,35 @@ constexpr double kRestitutionTolerance = 0.01;
 constexpr double kPeerTolerance = 1e-4;
 constexpr double kPeerWallTolerance = 2e-3;
 
-TEST(LiggghtsNode, MovingWallSendsAParticleOffWithTheWallRestitution) {
+// The collision scene with the start `positions` (CSV rows) run by `node` ("": dem-node); the
+// final x velocities by id.
+std::vector<double> collide(const std::string& positions, double e_wall, double e_particle,
+                            int count, const std::string& node) {
     TempDir dir;
-    write_file(dir / "positions.csv", "x,y,z\n0,0,0\n");
-    const SceneRun r = run_with(dir, collision_scene(0.5, 0.5, 1), mpirun_node(1));
-    ASSERT_EQ(r.code, 0) << r.log;
-    const auto vx = final_vx(dir);
+    write_file(dir / "positions.csv", "x,y,z\n" + positions);
+    const SceneRun r = run_with(dir, collision_scene(e_wall, e_particle, count), node);
+    EXPECT_EQ(r.code, 0) << r.log;
+    return r.code == 0 ? final_vx(dir) : std::vector<double>{};
+}
+
+TEST(LiggghtsNode, MovingWallSendsAParticleOffWithTheWallRestitution) {
+    const auto vx = collide("0,0,0\n", 0.5, 0.5, 1, mpirun_node(1));
     ASSERT_EQ(vx.size(), 1u);
     EXPECT_NEAR(vx[0] / kV, 1.5, 1.5 * kRestitutionTolerance);
-    TempDir peer;
-    write_file(peer / "positions.csv", "x,y,z\n0,0,0\n");
-    ASSERT_EQ(run_with(peer, collision_scene(0.5, 0.5, 1), "").code, 0);
-    EXPECT_NEAR(vx[0] / final_vx(peer)[0], 1.0, kPeerWallTolerance);
+    const auto peer = collide("0,0,0\n", 0.5, 0.5, 1, "");
+    ASSERT_EQ(peer.size(), 1u);
+    EXPECT_NEAR(vx[0] / peer[0], 1.0, kPeerWallTolerance);
 }
 
 TEST(LiggghtsNode, ParticleDrivenIntoAnotherOnTwoRanksGivesTheParticleRestitution) {
-    TempDir dir;
-    write_file(dir / "positions.csv", "x,y,z\n0,0,0\n0.0025,0,0\n");
-    const SceneRun r = run_with(dir, collision_scene(1.0, 0.5, 2), mpirun_node(2));
-    ASSERT_EQ(r.code, 0) << r.log;
-    const auto vx = final_vx(dir);
+    const auto vx = collide("0,0,0\n0.0025,0,0\n", 1.0, 0.5, 2, mpirun_node(2));
     ASSERT_EQ(vx.size(), 2u);
     EXPECT_NEAR(vx[1] / kV, 1.5, 1.5 * kRestitutionTolerance);  // B: (1 + e_p) V
     EXPECT_NEAR(vx[0] / kV, 1.5, 1.5 * kRestitutionTolerance);  // A, after the wall's second push
-    TempDir peer;
-    write_file(peer / "positions.csv", "x,y,z\n0,0,0\n0.0025,0,0\n");
-    ASSERT_EQ(run_with(peer, collision_scene(1.0, 0.5, 2), "").code, 0);
-    const auto peer_vx = final_vx(peer);
-    EXPECT_NEAR(vx[0] / peer_vx[0], 1.0, kPeerTolerance);
-    EXPECT_NEAR(vx[1] / peer_vx[1], 1.0, kPeerTolerance);
+    const auto peer = collide("0,0,0\n0.0025,0,0\n", 1.0, 0.5, 2, "");
+    ASSERT_EQ(peer.size(), 2u);
+    EXPECT_NEAR(vx[0] / peer[0], 1.0, kPeerTolerance);
+    EXPECT_NEAR(vx[1] / peer[1], 1.0, kPeerTolerance);
 }
 
 TEST(LiggghtsNode, PourWithContactsGivesTheSameParticlesOnOneAndTwoRanks) {
