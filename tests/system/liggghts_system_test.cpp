@@ -22,10 +22,12 @@
 namespace granair::testing {
 namespace {
 
-// mpirun as tests and CI run it: as root in a container, 2 ranks on however many cores.
+// mpirun as tests and CI run it: as root in a container, 2 ranks on however many cores, ranks
+// that wait yielding the core (OpenMPI polls otherwise, which starves a loaded machine).
 std::string mpirun_node(int ranks) {
     if (ranks == 1) return bin("liggghts-node");
-    return std::string(GRANAIR_MPIEXEC) + " --allow-run-as-root --oversubscribe -np " +
+    return std::string(GRANAIR_MPIEXEC) +
+           " --allow-run-as-root --oversubscribe --mca mpi_yield_when_idle 1 -np " +
            std::to_string(ranks) + " " + bin("liggghts-node");
 }
 
