@@ -92,10 +92,21 @@ Aabb domain_of(const v1::DemScene& d, const dem::FilledParticles& start, double 
     return {box.min - margin, box.max + margin};
 }
 
-// Up to this many particles the neighbour lists are built by all pairs (nsq): LIGGGHTS' bins
-// are sized by the contact distance over the whole shrink-wrapped box, so a few particles
-// falling through a tall domain would need millions of bins, cleared at every rebuild.
+// Up to this many particles, and without walls, the neighbour lists are built by all pairs
+// (nsq): LIGGGHTS' bins are sized by the contact distance over the whole shrink-wrapped box, so
+// a few particles falling through a tall domain would need millions of bins, cleared at every
+// rebuild. (Mesh walls need bins: LIGGGHTS refuses nsq with them.)
 constexpr std::int64_t kNsqMaxParticles = 1000;
+
+// LIGGGHTS' neighbour bins: half the neighbour cutoff (its default), but no more bins than
+// twice the particles in the start box. Bins of the cutoff over a sparse box (the conformance
+// suite's 2000 spheres of 50 um in 2 cm) would be 1e8, cleared and scanned at every rebuild.
+double bin_size(const Aabb& box, const dem::FilledParticles& p, double skin) {
+    const double half_cut = 0.5 * (2 * p.radius.maxCoeff() + skin);
+    const Vec3 size = box.max - box.min;
+    const double sparse = std::cbrt(size.prod() / (2.0 * static_cast<double>(p.radius.size())));
+    return std::max(half_cut, sparse);
+}
 
 std::string data_file(const dem::FilledParticles& p, const TypeTable& types, const Aabb& box) {
     std::ostringstream out;
@@ -197,8 +208,9 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
         "newton off",
         "communicate single vel yes",
         "read_data granair_particles.data",
-        "neighbor " + num(skin) + (count_ <= kNsqMaxParticles ? " nsq" : " bin"),
-        "neigh_modify delay 0"};
+        "neighbor " + num(skin) +
+            (count_ <= kNsqMaxParticles && d.walls_size() == 0 ? " nsq" : " bin"),
+        "neigh_modify delay 0 binsize " + num(bin_size(box, start, skin))};
     for (std::string& c : contact_commands(types, d.particle_particle(), d.particle_wall()))
         cmd.push_back(std::move(c));
     cmd.push_back("timestep " + num(dt_));
@@ -252,6 +264,12 @@ v1::Ready LiggghtsSolver::setup(const v1::Setup& setup, node::Progress& progress
         progress.begin(settle_steps);
         run_steps(settle_steps, [&](std::int64_t done) { progress.set(done); });
         core::log_info("settled ", count_, " particles for ", settle_steps * dt_, " s");
+    } else {
+        // LIGGGHTS sets itself up at the first `run` (and its CFD coupling fix clears the fluid
+        // terms then): once here, before any ParticleFluidForces, so that every later run goes
+        // on from where the last one stopped (pre no) with the terms accept() wrote.
+        engine_.commands({"run 0"});
+        fresh_run_ = false;
     }
     const AtomData atoms = engine_.gather();
     core::check_input(atoms.count == count_, "after granair's setup and the deck LIGGGHTS has ",

@@ -1,4 +1,4 @@
-# Test suites. CTest labels: unit, protocol, system, validation; every test has a TIMEOUT.
+# Test suites. CTest labels: unit, protocol, system, validation, conformance; every test has a TIMEOUT.
 #
 # Optional parts, chosen at configure time (-D<option>=ON|OFF). Each is a long run that adds no
 # code path beyond the rest of its suite; under GRANAIR_SANITIZE (-O1 plus instrumentation, 10-25x
@@ -35,6 +35,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(protocol)
   add_subdirectory(system)
   add_subdirectory(validation)
+  add_subdirectory(conformance)
+endif()
+# liggghts-node against the conformance suite (one rank: under mpirun the Hello's pid is rank
+# 0's, not that of the mpirun the suite spawned, which its handshake check fails by design).
+if(GRANAIR_HAVE_LIGGGHTS AND COMMAND granair_add_conformance)
+  granair_add_conformance(liggghts-node dem $<TARGET_FILE:liggghts-node>)
 endif()
 
 # The code follows .clang-format. clang-format is installed by tools/granair.sh.
