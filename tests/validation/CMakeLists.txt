@@ -72,12 +72,7 @@ if(GRANAIR_VALIDATION_FLUIDIZATION)
   target_link_libraries(bed_validation_tests PRIVATE test_support granair_io cfd_physics
                         GTest::gtest_main granair_warnings)
   add_dependencies(bed_validation_tests coordinator dem-node cfd-node)
-  # liggghts-node's instance waits for it to set up a scene of <= 1000 particles with walls:
-  # its `neighbor ... nsq` for so few particles is refused by LIGGGHTS with mesh walls ("Please
-  # use style 'bin' in the 'neighbor' command together with triangular walls"). Configure with
-  # -DGRANAIR_BED_LIGGGHTS=ON to run it.
-  option(GRANAIR_BED_LIGGGHTS "bed_validation_tests: run the bed with liggghts-node too" OFF)
-  if(TARGET liggghts-node AND GRANAIR_BED_LIGGGHTS)
+  if(TARGET liggghts-node)
     target_compile_definitions(bed_validation_tests PRIVATE GRANAIR_HAVE_LIGGGHTS_NODE)
     add_dependencies(bed_validation_tests liggghts-node)
   endif()
