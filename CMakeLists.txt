@@ -61,6 +61,10 @@ add_subdirectory(proto)
 add_subdirectory(common)
 add_subdirectory(dem-node)
 add_subdirectory(cfd-node)
+include(liggghts-node/liggghts.cmake)  # GRANAIR_LIGGGHTS: AUTO, ON, OFF
+if(GRANAIR_HAVE_LIGGGHTS)
+  add_subdirectory(liggghts-node)
+endif()
 add_subdirectory(coordinator)
 add_subdirectory(python-node)  # bin/python-dem-node, when Debian's Python modules are there
 if(GRANAIR_TESTS)

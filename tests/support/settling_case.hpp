@@ -1,7 +1,8 @@
 #pragma once
 // The settling sphere through the real coordinator and nodes: one scene and one check, shared by
 // every DEM node that is validated on it (dem-node in tests/system/coupled_system_test.cpp,
-// python-dem-node in tests/system/python_node_test.cpp). The reference is the published
+// python-dem-node in tests/system/python_node_test.cpp, liggghts-node in
+// tests/validation/liggghts_validation_test.cpp), at the same tolerances. The reference is the published
 // Schiller-Naumann (1933) correlation (drag_reference.hpp), not the library's drag law.
 #include <gtest/gtest.h>
 
@@ -43,7 +44,8 @@ inline std::string settling_case_name(const ::testing::TestParamInfo<SettlingCas
 // F / (8 pi mu r) at r ~ 1 cm, is ~3 mm/s), 30 cells tall so the particle stays inside the
 // grid (it falls ~0.2 m). No walls touched: the contact stiffness only fixes the time step
 // check (t_c/20 = 1.8e-4 s >= dt).
-inline std::string settling_scene(const SettlingCase& c) {
+// `nodes_extra`: lines of its nodes section ("  dem: {program: liggghts-node}\n"), "" for none.
+inline std::string settling_scene(const SettlingCase& c, const std::string& nodes_extra = "") {
     std::ostringstream s;
     s << "scene: {name: settling, duration: 0.4}\n"
       << "dem:\n  dt: 1.0e-4\n  fluid_force: " << c.fluid_force << "\n"
@@ -56,6 +58,7 @@ inline std::string settling_scene(const SettlingCase& c) {
       << "  grid: {cells: [3, 3, 30], min: [0, 0, 0], max: [0.03, 0.03, 0.3]}\n"
       << "coupling: {interval: 10, order: " << c.order << "}\n"
       << "output:\n  particle_interval: 500\n";
+    if (!nodes_extra.empty()) s << "nodes:\n" << nodes_extra;
     return s.str();
 }
 

@@ -59,3 +59,23 @@ if(GRANAIR_PYTHON_NODE)
   gtest_discover_tests(python_node_tests TEST_FILTER "-*PythonNodeSettling*"
                        PROPERTIES LABELS system TIMEOUT 300 DISCOVERY_TIMEOUT 30)
 endif()
+
+# A DEM node under mpirun (nodes.dem.mpi_ranks): the spawn secret, rank 0's pid and segments, the
+# whole tree ended; the scene's node programs. Skipped where no mpirun is on PATH.
+add_executable(mpi_launch_system_tests mpi_launch_system_test.cpp)
+target_link_libraries(mpi_launch_system_tests PRIVATE test_support granair_io GTest::gmock
+                      GTest::gtest_main granair_warnings)
+add_dependencies(mpi_launch_system_tests coordinator dem-node)
+gtest_discover_tests(mpi_launch_system_tests PROPERTIES LABELS system TIMEOUT 300
+                     DISCOVERY_TIMEOUT 30)
+
+# liggghts-node end to end, alone and under mpirun -np 2 (when LIGGGHTS is built).
+if(GRANAIR_HAVE_LIGGGHTS)
+  add_executable(liggghts_system_tests liggghts_system_test.cpp)
+  target_link_libraries(liggghts_system_tests PRIVATE test_support granair_io GTest::gtest_main
+                        granair_warnings)
+  target_compile_definitions(liggghts_system_tests PRIVATE GRANAIR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(liggghts_system_tests coordinator dem-node liggghts-node)
+  gtest_discover_tests(liggghts_system_tests PROPERTIES LABELS system TIMEOUT 300
+                       DISCOVERY_TIMEOUT 30)
+endif()
