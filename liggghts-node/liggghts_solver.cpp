@@ -144,7 +144,8 @@ v1::Capabilities LiggghtsSolver::capabilities() const {
     // No checkpoint: LIGGGHTS' restart files are not granair's state bytes.
     for (const char* m :
          {models::gravity, models::contact_hooke_history, models::moving_walls,
-          models::pressure_gradient_force, models::drag_per_substep, models::fluid_force_fixed})
+          models::pressure_gradient_force, models::drag_per_substep, models::fluid_force_fixed,
+          models::liggghts_input})  // a deck of its own in Setup.node_config
         c.add_models(m);
     return c;
 }

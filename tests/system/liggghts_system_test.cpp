@@ -220,5 +220,37 @@ TEST(LiggghtsNode, PourWithContactsGivesTheSameParticlesOnOneAndTwoRanks) {
     EXPECT_LT(worst, 1e-9);
 }
 
+// The scene's own LIGGGHTS deck (dem.liggghts.input, shipped in Setup.node_config) runs after
+// granair's commands: `fix freeze` there zeroes the force gravity's fix put on the particles
+// before it, so the free-fall scene's layer stays where it started, to the bit, while the same
+// scene without the deck falls g t^2 / 2 (0.49 mm in 0.01 s).
+TEST(LiggghtsNode, TheScenesDeckRunsAfterGranairsCommands) {
+    TempDir dir;
+    write_file(dir / "freeze.in", "fix user_freeze all freeze\n");
+    // kFreeFall ends in its output section: the deck goes under dem, before it.
+    const std::string with_deck =
+        std::string(kFreeFall).replace(std::string(kFreeFall).find("output:"), 0,
+                                       "  liggghts: {input: freeze.in}\n") +
+        "nodes: {dem: {program: liggghts-node}}\n";
+    const SceneRun r = run_coordinator(dir, write_scene(dir, with_deck), {}, 240s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    io::ResultsReader results(dir / "out/results.h5");
+    const auto first = results.particle_frame(0);
+    const auto last = results.particle_frame(results.particle_frame_count() - 1);
+    ASSERT_DOUBLE_EQ(last.time, 0.01);
+    ASSERT_EQ(first.position.size(), last.position.size());
+    for (std::size_t i = 0; i < first.position.size(); ++i)
+        EXPECT_EQ(first.position[i], last.position[i]) << "component " << i;
+
+    TempDir plain_dir;
+    const SceneRun plain = run_with(plain_dir, kFreeFall, mpirun_node(1));
+    ASSERT_EQ(plain.code, 0) << plain.log;
+    io::ResultsReader fell(plain_dir / "out/results.h5");
+    const auto end = fell.particle_frame(fell.particle_frame_count() - 1);
+    // Velocity Verlet samples the parabola exactly under a constant force: round-off only.
+    EXPECT_NEAR(end.position[2] - fell.particle_frame(0).position[2], 0.5 * kG * 0.01 * 0.01,
+                1e-12);
+}
+
 }  // namespace
 }  // namespace granair::testing
