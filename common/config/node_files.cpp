@@ -11,9 +11,12 @@ namespace granair::config {
 
 namespace {
 
-std::filesystem::path beside_scene(const Document& document, const std::string& written) {
+// `written` at key `key`, relative to the file that wrote the key (the scene file, or the
+// section's own file: dem: {file: ...}).
+std::filesystem::path beside_scene(const Document& document, const std::string& key,
+                                   const std::string& written) {
     std::filesystem::path path(written);
-    if (path.is_relative()) path = std::filesystem::path(document.source()).parent_path() / path;
+    if (path.is_relative()) path = std::filesystem::path(document.directory_of(key)) / path;
     return path;
 }
 
@@ -21,7 +24,7 @@ std::filesystem::path beside_scene(const Document& document, const std::string& 
 std::string read_bounded(const Document& document, const std::string& key,
                          const std::string& written, std::size_t limit) {
     const Place place = document.place_of(key);
-    const std::filesystem::path path = beside_scene(document, written);
+    const std::filesystem::path path = beside_scene(document, key, written);
     std::error_code ec;
     // Only a regular file: a directory reads as empty, a device or a pipe could be read for ever.
     if (!std::filesystem::exists(path, ec))
@@ -90,7 +93,7 @@ void read_node_programs(const Document& document, const Values& values, Nodes& n
         if (written.empty()) fail(document.place_of(key), key, "must not be empty");
         // A bare name is the coordinator's to find (next to itself); a path is the scene's.
         p.bare = written.find('/') == std::string::npos;
-        p.program = p.bare ? written : beside_scene(document, written).string();
+        p.program = p.bare ? written : beside_scene(document, key, written).string();
         p.key = key;
         p.where = document.place_of(key).prefix();
     };

@@ -102,6 +102,27 @@ TEST_F(NodeFiles, TheDeckAndItsFilesAreReadBesideTheSceneUnderTheirPlainNames) {
     EXPECT_EQ(s.dem.liggghts.files[1].content, mesh);
 }
 
+// A dem section in a file of its own (dem: {file: parts/dem.yaml}) names its deck relative to
+// that file, as every path in it is (docs/scene.md, "Sections in files of their own").
+TEST_F(NodeFiles, ADeckNamedInAnIncludedSectionIsFoundBesideThatFile) {
+    fs::create_directories(dir_ / "parts");
+    put("parts/in.deck", "fix user all freeze\n");
+    const std::string full = scene_text("  liggghts:\n    input: in.deck\n");
+    // The dem section as its own file, the scene file naming it.
+    const std::string dem = full.substr(full.find("dem:\n") + 5);
+    std::string indented;
+    std::size_t from = 0;
+    while (from < dem.size()) {
+        const std::size_t end = dem.find('\n', from);
+        indented += dem.substr(from + 2, end - from - 2) + "\n";  // one level less
+        from = end + 1;
+    }
+    put("parts/dem.yaml", indented);
+    const Scene s = load(full.substr(0, full.find("dem:\n")) + "dem: {file: parts/dem.yaml}\n");
+    ASSERT_EQ(s.dem.liggghts.files.size(), 1u);
+    EXPECT_EQ(s.dem.liggghts.files[0].content, "fix user all freeze\n");
+}
+
 TEST_F(NodeFiles, AMissingFileIsNamedWithTheKeyAndThePathTried) {
     put("in.deck", "x");
     const std::string e =
