@@ -2,6 +2,7 @@
 #include "coordinator/child_process.hpp"
 
 #include <fcntl.h>
+#include <linux/close_range.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -51,6 +52,11 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, std::vector<std::strin
         ::close(fds[0]);
         ::prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (::getppid() != parent) ::_exit(127);  // the parent died before prctl
+        // The node gets none of the coordinator's files (results.h5, sockets, the lock): every
+        // descriptor above stderr closes at exec, whoever opened it without O_CLOEXEC.
+        if (::close_range(3, ~0U, CLOSE_RANGE_CLOEXEC) != 0)
+            for (int fd = 3; fd < 65536; ++fd)
+                ::fcntl(fd, F_SETFD, FD_CLOEXEC);
         ::execve(args[0], args.data(), envp.data());
         const int err = errno;
         [[maybe_unused]] auto n = ::write(fds[1], &err, sizeof err);

@@ -16,10 +16,10 @@
 
 namespace {
 
-// Closes the regular files this process inherited (fds >= 3): a parent that opened its output
-// without O_CLOEXEC (the coordinator's results.h5) would otherwise stay locked by this process,
-// which outlives the coordinator by LIGGGHTS' and MPI's shutdown. Sockets, pipes and devices are
-// left alone (a launcher may pass them).
+// Closes the regular files this process inherited (fds >= 3): the coordinator hands down none
+// (child_process.cpp), but another launcher's open output would otherwise stay locked by this
+// process, which outlives its parent by LIGGGHTS' and MPI's shutdown. Sockets, pipes and devices
+// are left alone (a launcher may pass them).
 void close_inherited_files() {
     std::vector<int> fds;
     if (DIR* d = ::opendir("/proc/self/fd")) {

@@ -302,6 +302,24 @@ TEST(BoundedInputCheck, AScenePastTheMachinesMemoryIsRefusedWithTheEstimate) {
     if (refused == 0) GTEST_SKIP() << "this machine has " << available << " B available";
 }
 
+// A node inherits none of the coordinator's open files: not results.h5 (a node that outlived
+// the coordinator, such as an MPI rank, would hold HDF5's lock on it) and not the --out lock
+// (a next run on that folder would be refused while the node lives). The wrapper lists the
+// files it was started with (ls inherits them), then runs dem-node.
+TEST(OutputLock, NodesInheritNoneOfTheCoordinatorsFiles) {
+    TempDir dir;
+    const std::string script = dir / "listing-dem-node";
+    write_file(script, "#!/bin/sh\nls -l /proc/self/fd/ > " + (dir / "fds.txt") + "\nexec " +
+                           bin("dem-node") + " \"$@\"\n");
+    fs::permissions(script, fs::perms::owner_all);
+    const auto r = run_coordinator(dir, source(kVacuum), {"--dem-node", script}, 60s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    const std::string fds = read_file(dir / "fds.txt");
+    ASSERT_THAT(fds, HasSubstr("/proc/"));  // ls's own listing of its fds
+    EXPECT_THAT(fds, ::testing::Not(HasSubstr("results.h5"))) << fds;
+    EXPECT_THAT(fds, ::testing::Not(HasSubstr(".lock"))) << fds;
+}
+
 // fault_node as the DEM, with one bad value in its ParticleState of tick 20.
 SceneRun run_with_bad_array(const TempDir& dir, const std::string& fault) {
     return run_coordinator(
