@@ -2,8 +2,8 @@
 // The settling sphere through the real coordinator and nodes: one scene and one check, shared by
 // every DEM node that is validated on it (dem-node in tests/system/coupled_system_test.cpp,
 // python-dem-node in tests/system/python_node_test.cpp, liggghts-node in
-// tests/validation/liggghts_validation_test.cpp), at the same tolerances. The reference is the published
-// Schiller-Naumann (1933) correlation (drag_reference.hpp), not the library's drag law.
+// tests/validation/liggghts_validation_test.cpp), at the same tolerances. The reference is the
+// published Schiller-Naumann (1933) correlation (drag_reference.hpp), not the library's drag law.
 #include <gtest/gtest.h>
 
 #include <cmath>
