@@ -16,6 +16,7 @@
 #include <cmath>
 #include <string>
 
+#include "tests/support/free_fall_layer.hpp"
 #include "tests/support/results_reader.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -45,22 +46,9 @@ constexpr double kDt = 1e-5;
 constexpr double kG = -9.81;
 
 // 16 spheres in one lattice layer, no walls, no contacts (the layer falls as one): gravity alone.
-const char* kFreeFall = R"(scene: {name: liggghts_free_fall, duration: 0.01}
-dem:
-  dt: 1.0e-5
-  gravity: [0, 0, -9.81]
-  contact:
-    particle_particle: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
-    particle_wall: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
-  particles:
-    count: 16
-    radius: 5.0e-5
-    density: 2500
-    region: {min: [0, 0, 0.010], max: [0.00043, 0.00043, 0.01012]}
-    seed: 3
-output:
-  particle_interval: 100
-)";
+const std::string kHeader = "scene: {name: liggghts_free_fall, duration: 0.01}\n";
+const std::string kOutput = "output:\n  particle_interval: 100\n";
+const std::string kFreeFall = kHeader + kFreeFallLayerDem + kOutput;
 
 TEST(LiggghtsNode, FreeFallIsTheVerletParabolaOnOneAndTwoRanksFromDemNodesPacking) {
     TempDir dem_dir;
@@ -227,11 +215,8 @@ TEST(LiggghtsNode, PourWithContactsGivesTheSameParticlesOnOneAndTwoRanks) {
 TEST(LiggghtsNode, TheScenesDeckRunsAfterGranairsCommands) {
     TempDir dir;
     write_file(dir / "freeze.in", "fix user_freeze all freeze\n");
-    // kFreeFall ends in its output section: the deck goes under dem, before it.
-    const std::string with_deck =
-        std::string(kFreeFall).replace(std::string(kFreeFall).find("output:"), 0,
-                                       "  liggghts: {input: freeze.in}\n") +
-        "nodes: {dem: {program: liggghts-node}}\n";
+    const std::string with_deck = kHeader + kFreeFallLayerDem + "  liggghts: {input: freeze.in}\n" +
+                                  kOutput + "nodes: {dem: {program: liggghts-node}}\n";
     const SceneRun r = run_coordinator(dir, write_scene(dir, with_deck), {}, 240s);
     ASSERT_EQ(r.code, 0) << r.log;
     io::ResultsReader results(dir / "out/results.h5");

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "tests/support/free_fall_layer.hpp"
 #include "tests/support/results_reader.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -42,20 +43,8 @@ constexpr double kBoxBottom = 0.00975;  // m: the count_in_box probe's lower fac
 // Contact stiffness 0.05 N/m keeps dem.dt = 1e-5 s below t_c / 20 of these light spheres
 // (t_c ~ pi sqrt(m / 2k) ~ 3.6e-4 s); no contact happens anyway.
 std::string free_fall_scene(double duration) {
-    return R"(scene: {name: probe_free_fall, duration: )" + std::to_string(duration) + R"(}
-dem:
-  dt: 1.0e-5
-  gravity: [0, 0, -9.81]
-  contact:
-    particle_particle: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
-    particle_wall: {stiffness: 0.05, restitution: 0.9, friction: 0.5}
-  particles:
-    count: 16
-    radius: 5.0e-5
-    density: 2500
-    region: {min: [0, 0, 0.010], max: [0.00043, 0.00043, 0.01012]}
-    seed: 3
-coupling: {interval: 10, order: serial}
+    return "scene: {name: probe_free_fall, duration: " + std::to_string(duration) + "}\n" +
+           kFreeFallLayerDem + R"(coupling: {interval: 10, order: serial}
 output:
   particle_interval: 100
   probe_interval: 10
