@@ -106,9 +106,21 @@ def common(grain, width, gas):
     return ["dem.threads=1", "dem.coarse_grain=%d" % grain] + geometry(width, gas)
 
 
+_SETTLE_LOCKS = {}
+_SETTLE_LOCKS_GUARD = threading.Lock()
+
+
 def settle(bindir, scene, grain, width, seed, work):
-    """Settles the powder of seed `seed` once; returns the CSV of its tick-0 parcels (by id)."""
+    """Settles the powder of seed `seed` once; returns the CSV of its tick-0 parcels (by id).
+    With --jobs > 1 the runs of one seed wait for its one settle instead of starting another."""
     tag = "%s_l%d_w%g_s%d" % (scene, grain, width * 1e3, seed)
+    with _SETTLE_LOCKS_GUARD:
+        lock = _SETTLE_LOCKS.setdefault(tag, threading.Lock())
+    with lock:
+        return _settle(bindir, scene, grain, width, seed, work, tag)
+
+
+def _settle(bindir, scene, grain, width, seed, work, tag):
     csv = os.path.join(work, "settled_%s.csv" % tag)
     if os.path.exists(csv):
         return csv
