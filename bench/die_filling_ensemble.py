@@ -202,6 +202,27 @@ def analyse(rows, seeds, speeds, full, resamples=2000):
         out["speeds"].append(entry)
     complete = [s for s in seeds if all((m, v, s) in rows for m in ("air", "vacuum")
                                         for v in speeds)]
+    out["fit"] = fit_law(rows, complete, speeds, out["speeds"], full, resamples)
+    # The law through the two slowest speeds a medium leaves partly empty: v_c is where delta
+    # reaches 1, so this local fit extrapolates least; it differs from the global one where
+    # ln delta is not linear in ln v.
+    for medium in ("air", "vacuum"):
+        partial = [e["speed"] for e in out["speeds"]
+                   if medium in e and e[medium]["mean"] < full][:2]
+        if len(partial) == 2 and len(partial) < len(speeds):
+            out.setdefault("fit_slowest", {})[medium] = partial
+    if "fit_slowest" in out:
+        sub = sorted(set(v for vs in out["fit_slowest"].values() for v in vs))
+        out["fit_slowest"] = fit_law(rows, complete, sub, out["speeds"], full, resamples)
+        out["fit_slowest"]["speeds"] = sub
+    out["seeds_in_fit"] = complete
+    return out
+
+
+def fit_law(rows, complete, speeds, per_speed, full, resamples):
+    """The fit delta = (v_c/v)^n over `speeds` per medium, bootstrap intervals over the seeds
+    `complete` (the same resample for air and vacuum), and each speed's residual."""
+    res = {}
     fits = {}
     for medium in ("air", "vacuum"):
         fits[medium] = fit([(v, rows[(medium, v, s)]) for s in complete for v in speeds], full)
@@ -224,16 +245,27 @@ def analyse(rows, seeds, speeds, full, resamples=2000):
             for key in ("v_c", "n"):
                 xs = [b[key] for b in boot[medium]]
                 f[key + "_ci95"] = [percentile(xs, 0.025), percentile(xs, 0.975)]
-        out["fit"][medium] = f
+        if f:
+            # Lack of fit: the law against each speed's mean. The bootstrap intervals hold the
+            # seeds' scatter only; where a mean misses the law by more than its own interval,
+            # the law's form, not the seeds, limits what v_c and n say.
+            f["residuals"] = []
+            for e in per_speed:
+                m = e.get(medium)
+                if e["speed"] in speeds and m and 0 < m["mean"] < full:
+                    law = (f["v_c"] / e["speed"]) ** f["n"]
+                    f["residuals"].append({"speed": e["speed"], "relative": m["mean"] / law - 1,
+                                           "within_ci": bool(abs(m["mean"] - law) <= m["ci95"])})
+            f["law_within_scatter"] = all(r["within_ci"] for r in f["residuals"])
+        res[medium] = f
     for key in ("diff_v_c", "diff_n"):
         if len(boot[key]) > 100 and fits["air"] and fits["vacuum"]:
             lo, hi = percentile(boot[key], 0.025), percentile(boot[key], 0.975)
             name = key[5:]
-            out["fit"]["air_minus_vacuum_" + name] = {
+            res["air_minus_vacuum_" + name] = {
                 "value": fits["air"][name] - fits["vacuum"][name], "ci95": [lo, hi],
                 "significant": bool(lo > 0 or hi < 0)}
-    out["seeds_in_fit"] = complete
-    return out
+    return res
 
 
 def plot(res, path):
@@ -258,6 +290,10 @@ def plot(res, path):
                 vv = [v0 * (v1 / v0) ** (j / 50) for j in range(51)]
                 ax.plot(vv, [min(1, (f["v_c"] / v) ** f["n"]) for v in vv], style, color=c,
                         lw=1, label="fit: v_c = %.3f m/s, n = %.2f" % (f["v_c"], f["n"]))
+            f2 = (r.get("fit_slowest") or {}).get(medium)
+            if f2:
+                ax.plot(vv, [min(1, (f2["v_c"] / v) ** f2["n"]) for v in vv], ":", color=c,
+                        lw=1, label="two slowest: v_c = %.3f m/s, n = %.2f" % (f2["v_c"], f2["n"]))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("shoe speed v (m/s)")
@@ -291,23 +327,41 @@ def markdown(res):
                 e["speed"], fmt_ci(e["air"]) if "air" in e else "-",
                 fmt_ci(e["vacuum"]) if "vacuum" in e else "-",
                 fmt_ci(d) if d else "-", ("yes" if d["significant"] else "no") if d else "-"))
-        lines += ["", "| medium | v_c (m/s) | 95 % CI | n | 95 % CI | runs fitted |",
-                  "|---|---|---|---|---|---|"]
-        for medium in ("air", "vacuum"):
-            f = r["fit"].get(medium)
-            if not f:
-                lines.append("| %s | - | - | - | - | - |" % medium)
+        for fkey, title in (("fit", "over every speed"),
+                            ("fit_slowest", "through the two slowest speeds")):
+            law = r.get(fkey)
+            if not law:
                 continue
-            ci = lambda k: ("[%.3f, %.3f]" % tuple(f[k])) if k in f else "-"
-            lines.append("| %s | %.3f | %s | %.2f | %s | %d |" % (
-                medium, f["v_c"], ci("v_c_ci95"), f["n"], ci("n_ci95"), f["points"]))
-        for key, unit in (("v_c", " m/s"), ("n", "")):
-            d = r["fit"].get("air_minus_vacuum_" + key)
-            if d:
-                lines.append("")
-                lines.append("Air - vacuum, %s: %.3f%s, 95 %% CI [%.3f, %.3f]: %s." % (
-                    key, d["value"], unit, d["ci95"][0], d["ci95"][1],
-                    "significant" if d["significant"] else "not significant"))
+            lines += ["", "Fit %s%s:" % (title, " (%s m/s)" % ", ".join(
+                "%g" % v for v in law["speeds"]) if "speeds" in law else ""), "",
+                "| medium | v_c (m/s) | 95 % CI | n | 95 % CI | runs fitted |",
+                "|---|---|---|---|---|---|"]
+            for medium in ("air", "vacuum"):
+                f = law.get(medium)
+                if not f:
+                    lines.append("| %s | - | - | - | - | - |" % medium)
+                    continue
+                ci = lambda k: ("[%.3f, %.3f]" % tuple(f[k])) if k in f else "-"
+                lines.append("| %s | %.3f | %s | %.2f | %s | %d |" % (
+                    medium, f["v_c"], ci("v_c_ci95"), f["n"], ci("n_ci95"), f["points"]))
+            for medium in ("air", "vacuum"):
+                f = law.get(medium)
+                if f and len(f.get("residuals", [])) > 2:
+                    lines.append("")
+                    lines.append("Residuals, %s (mean / law - 1): %s; %s." % (
+                        medium, ", ".join("%g m/s %+.1f %%" % (x["speed"], 100 * x["relative"])
+                                          for x in f["residuals"]),
+                        "every mean within its 95 % interval of the law"
+                        if f["law_within_scatter"] else "the law misses some means by more "
+                        "than their intervals, so the intervals on v_c and n (the seeds' "
+                        "scatter) understate their uncertainty"))
+            for key, unit in (("v_c", " m/s"), ("n", "")):
+                d = law.get("air_minus_vacuum_" + key)
+                if d:
+                    lines.append("")
+                    lines.append("Air - vacuum, %s: %.3f%s, 95 %% CI [%.3f, %.3f]: %s." % (
+                        key, d["value"], unit, d["ci95"][0], d["ci95"][1],
+                        "significant" if d["significant"] else "not significant"))
         lines += ["", "Wall time: %.0f s over %d runs (mean %.0f s air, %.0f s vacuum)." % (
             r["wall_s"], r["runs"], r["mean_wall_s"].get("air", 0),
             r["mean_wall_s"].get("vacuum", 0)), ""]

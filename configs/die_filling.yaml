@@ -20,7 +20,7 @@
 # Coarse graining (docs/coarse-graining.md): the DEM moves parcels of 2 x 2 x 2 particles
 # (22,500 parcels of 0.4 mm, 25 across the die); the gas force on a parcel is 8 times that on one
 # 0.2 mm particle. `--set dem.coarse_grain=1` runs every particle (the full resolution: 8 times
-# the parcels, about 6 times the wall time).
+# the parcels, 9.7 times the CPU time, about 65 min; it fills 10 % more in air: bench/die_filling.md).
 scene:
   name: die_filling
   duration: 0.19           # s: the shoe has left the die by 0.17 s; by 0.2 s its powder would
