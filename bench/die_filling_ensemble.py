@@ -40,6 +40,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench", "die_filling"))
+import power_law  # noqa: E402
 import runner  # noqa: E402
 import variants  # noqa: E402  (the slab's overrides)
 
@@ -160,22 +161,6 @@ def mean_ci(values):
     return m, sd, t975(n - 1) * sd / math.sqrt(n)
 
 
-def fit(points, full):
-    """Least squares ln delta = n ln v_c - n ln v over (v, delta) with 0 < delta < full."""
-    pts = [(math.log(v), math.log(d)) for v, d in points if 0 < d < full]
-    if len(pts) < 2 or len(set(x for x, _ in pts)) < 2:
-        return None
-    mx = sum(x for x, _ in pts) / len(pts)
-    my = sum(y for _, y in pts) / len(pts)
-    sxx = sum((x - mx) ** 2 for x, _ in pts)
-    sxy = sum((x - mx) * (y - my) for x, y in pts)
-    slope = sxy / sxx
-    n = -slope
-    if n <= 0:
-        return None
-    return {"n": n, "v_c": math.exp((my - slope * mx) / n), "points": len(pts)}
-
-
 def percentile(xs, q):
     xs = sorted(xs)
     k = (len(xs) - 1) * q
@@ -225,13 +210,13 @@ def fit_law(rows, complete, speeds, per_speed, full, resamples):
     res = {}
     fits = {}
     for medium in ("air", "vacuum"):
-        fits[medium] = fit([(v, rows[(medium, v, s)]) for s in complete for v in speeds], full)
+        fits[medium] = power_law.fit([(v, rows[(medium, v, s)]) for s in complete for v in speeds], full)
     rng = random.Random(1)
     boot = {"air": [], "vacuum": [], "diff_v_c": [], "diff_n": []}
     if len(complete) >= 2:
         for _ in range(resamples):
             pick = [rng.choice(complete) for _ in complete]
-            f = {m: fit([(v, rows[(m, v, s)]) for s in pick for v in speeds], full)
+            f = {m: power_law.fit([(v, rows[(m, v, s)]) for s in pick for v in speeds], full)
                  for m in ("air", "vacuum")}
             for m in ("air", "vacuum"):
                 if f[m]:
@@ -284,16 +269,12 @@ def plot(res, path):
                         yerr=[p[1]["ci95"] if p[1]["ci95"] == p[1]["ci95"] else 0 for p in pts],
                         fmt=marker, color=c, mfc="none" if medium == "vacuum" else c, capsize=3,
                         label="%s, %s" % (name, medium))
-            f = r["fit"].get(medium)
-            if f:
-                v0, v1 = min(p[0] for p in pts), max(p[0] for p in pts)
-                vv = [v0 * (v1 / v0) ** (j / 50) for j in range(51)]
-                ax.plot(vv, [min(1, (f["v_c"] / v) ** f["n"]) for v in vv], style, color=c,
-                        lw=1, label="fit: v_c = %.3f m/s, n = %.2f" % (f["v_c"], f["n"]))
-            f2 = (r.get("fit_slowest") or {}).get(medium)
-            if f2:
-                ax.plot(vv, [min(1, (f2["v_c"] / v) ** f2["n"]) for v in vv], ":", color=c,
-                        lw=1, label="two slowest: v_c = %.3f m/s, n = %.2f" % (f2["v_c"], f2["n"]))
+            v0, v1 = min(p[0] for p in pts), max(p[0] for p in pts)
+            for key, line, what in (("fit", style, "fit"), ("fit_slowest", ":", "two slowest")):
+                f = (r.get(key) or {}).get(medium)
+                if f:
+                    ax.plot(*power_law.curve(f, v0, v1), line, color=c, lw=1,
+                            label="%s: v_c = %.3f m/s, n = %.2f" % (what, f["v_c"], f["n"]))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("shoe speed v (m/s)")

@@ -25,7 +25,6 @@ import argparse
 import concurrent.futures
 import datetime
 import json
-import math
 import os
 import sys
 import threading
@@ -33,6 +32,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench", "die_filling"))
+import power_law  # noqa: E402
 import runner  # noqa: E402
 import variants  # noqa: E402
 
@@ -54,24 +54,6 @@ def settle(bindir, regime, work, threads):
     return runner.write_settled(out, csv)
 
 
-def fit(points, full):
-    """Least-squares delta = (v_c/v)^n over the points (v, delta) with delta < full."""
-    pts = [(math.log(v), math.log(d)) for v, d in points if 0 < d < full]
-    if len(pts) < 2:
-        return None
-    mx = sum(x for x, _ in pts) / len(pts)
-    my = sum(y for _, y in pts) / len(pts)
-    sxx = sum((x - mx) ** 2 for x, _ in pts)
-    sxy = sum((x - mx) * (y - my) for x, y in pts)
-    slope = sxy / sxx
-    n = -slope
-    intercept = my - slope * mx
-    ss_tot = sum((y - my) ** 2 for _, y in pts)
-    ss_res = sum((y - (intercept + slope * x)) ** 2 for x, y in pts)
-    return {"n": n, "v_c": math.exp(intercept / n) if n > 0 else float("nan"),
-            "r2": 1 - ss_res / ss_tot if ss_tot > 0 else 1.0, "points": len(pts)}
-
-
 def plot(res, path):
     import matplotlib
     matplotlib.use("Agg")
@@ -88,9 +70,8 @@ def plot(res, path):
                     label="%s, %s" % (regime, medium))
             f = r["fit"].get(medium)
             if f:
-                vs = [max(f["v_c"], min(p[0] for p in pts)), max(p[0] for p in pts)]
-                vv = [vs[0] * (vs[1] / vs[0]) ** (k / 50) for k in range(51)]
-                ax.plot(vv, [min(1, (f["v_c"] / v) ** f["n"]) for v in vv], style,
+                ax.plot(*power_law.curve(f, max(f["v_c"], min(p[0] for p in pts)),
+                                         max(p[0] for p in pts)), style,
                         color=colours[regime], lw=1,
                         label="fit: v_c = %.3f m/s, n = %.2f" % (f["v_c"], f["n"]))
     ax.set_xscale("log")
@@ -167,7 +148,7 @@ def main():
              "free_fall_m_s": variants.free_fall_speed(), "runs": sorted(rows, key=lambda x: (x["medium"], x["speed"])),
              "fit": {}}
         for medium in ("air", "vacuum"):
-            r["fit"][medium] = fit([(x["speed"], x["delta"]) for x in rows if x["medium"] == medium], a.full)
+            r["fit"][medium] = power_law.fit([(x["speed"], x["delta"]) for x in rows if x["medium"] == medium], a.full)
         res["regimes"][regime] = r
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "shoe_speed_latest.json"), "w") as f:
@@ -196,7 +177,7 @@ def main():
         for medium in ("air", "vacuum"):
             f = r["fit"][medium]
             lines.append("| %s | %s |" % (medium, "%.3f | %.2f | %.3f | %d" % (f["v_c"], f["n"], f["r2"], f["points"])
-                                          if f else "too few runs with delta < %.2f | | |" % a.full))
+                                          if f else "no fit: fewer than 2 speeds with delta < %.2f, or delta not falling | | |" % a.full))
         lines.append("")
     with open(os.path.join(a.out, "shoe_speed_latest.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
