@@ -17,12 +17,14 @@
 #include "common/geometry/motion.hpp"
 #include "common/geometry/primitives.hpp"
 #include "common/geometry/sdf.hpp"
+#include "tests/unit/dem/dem_test_particles.hpp"
 
 namespace granair::dem {
 namespace {
 
-constexpr double kRadius = 0.5e-3;
-constexpr double kDensity = 2500;
+using unit_test::kDensity;
+using unit_test::kRadius;
+using unit_test::particles;
 const double kMass = kDensity * 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
 
 DemParameters params(double dt, double skin = 0, int threads = 1) {
@@ -33,15 +35,6 @@ DemParameters params(double dt, double skin = 0, int threads = 1) {
     p.skin = skin;
     p.threads = threads;
     return p;
-}
-
-FilledParticles particles(std::vector<Vec3> x, double r = kRadius) {
-    FilledParticles f;
-    f.position.resize(3, static_cast<Eigen::Index>(x.size()));
-    for (std::size_t i = 0; i < x.size(); ++i)
-        f.position.col(static_cast<Eigen::Index>(i)) = x[i];
-    f.radius = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(x.size()), r);
-    return f;
 }
 
 FilledParticles pour(std::int64_t count, std::uint64_t seed = 3) {

@@ -16,12 +16,14 @@
 #include "dem-node/physics/dem_model.hpp"
 #include "dem-node/physics/neighbor_list.hpp"
 #include "dem-node/physics/particles.hpp"
+#include "tests/unit/dem/dem_test_particles.hpp"
 
 namespace granair::dem {
 namespace {
 
-constexpr double kRadius = 0.5e-3;
-constexpr double kDensity = 2500;
+using unit_test::kDensity;
+using unit_test::kRadius;
+using unit_test::particles;
 
 PeriodicBox box_of(double lo, double length, bool x, bool y, bool z) {
     PeriodicBox b;
@@ -43,15 +45,6 @@ DemParameters params(double dt, const PeriodicBox& periodic, int threads = 1) {
     p.balance_by_speed = false;  // reproducible at a thread count
     p.periodic = periodic;
     return p;
-}
-
-FilledParticles particles(const std::vector<Vec3>& x, double r = kRadius) {
-    FilledParticles f;
-    f.position.resize(3, static_cast<Eigen::Index>(x.size()));
-    for (std::size_t i = 0; i < x.size(); ++i)
-        f.position.col(static_cast<Eigen::Index>(i)) = x[i];
-    f.radius = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(x.size()), r);
-    return f;
 }
 
 TEST(PeriodicBox, WrapsIntoTheBoxAndTakesTheNearestImage) {
