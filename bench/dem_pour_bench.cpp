@@ -25,7 +25,8 @@
 // Memory: the process's resident set before anything is allocated and its peak (VmHWM) at the end.
 //
 // Usage: dem_pour_bench [--particles N] [--steps S] [--warmup W] [--threads T] [--reps R]
-//                       [--balance speed|work] [--dashpot half_step|implicit] [--json FILE]
+//                       [--balance speed|work] [--team fixed|adaptive] [--dashpot
+//                       half_step|implicit] [--json FILE]
 //                       [--write-liggghts FILE]
 #include <sys/resource.h>
 
@@ -74,6 +75,7 @@ struct Options {
     bool separate_kick = false;  // DemParameters::fuse_kick = false
     int steps_per_sweep = granair::dem::DemParameters{}.steps_per_sweep;
     std::string balance = "speed";      // dem.load_balance: speed or work
+    std::string team = "fixed";         // dem.thread_team: fixed or adaptive
     std::string dashpot = "half_step";  // dem.contact.dashpot: half_step or implicit
     bool periodic = false;              // x and y periodic over the box, the floor the only wall
     int reps = 1;
@@ -150,6 +152,7 @@ dem::DemParameters make_parameters(const Options& o, const Setup& s) {
         p.periodic.length[1] = s.ly;
     }
     p.balance_by_speed = o.balance != "work";
+    p.adaptive_threads = o.team == "adaptive";
     return p;
 }
 
@@ -220,6 +223,8 @@ struct RepResult {
     std::int64_t final_contacts = 0, final_wall_contacts = 0, pairs = 0;
     double kinetic_energy = 0;
     std::uint64_t state_hash = 0;
+    dem::DemModel::TeamStats team;
+    int last_team = 1;
 };
 
 // FNV-1a over the bytes of the final positions, velocities and spins in id order: equal for
@@ -277,6 +282,8 @@ RepResult run_once(const Options& o, const Setup& s) {
         samples ? sum_w / static_cast<double>(samples) : static_cast<double>(c.wall_contacts);
     r.kinetic_energy = model.kinetic_energy();
     r.state_hash = state_hash(model);
+    r.team = model.team_stats();
+    r.last_team = model.threads();
     return r;
 }
 
@@ -311,6 +318,10 @@ int main(int argc, char** argv) {
                    "threads' ranges by measured speed or by counted work alone (reproducible), "
                    "as dem.load_balance (default speed)")
         ->check(CLI::IsMember({"speed", "work"}));
+    app.add_option("--team", o.team,
+                   "fixed: always --threads; adaptive: one thread while that measures faster, "
+                   "as dem.thread_team (default fixed)")
+        ->check(CLI::IsMember({"fixed", "adaptive"}));
     app.add_option("--dashpot", o.dashpot,
                    "the contacts' dashpot treatment, as dem.contact.dashpot (default half_step)")
         ->check(CLI::IsMember({"half_step", "implicit"}));
@@ -370,6 +381,13 @@ int main(int argc, char** argv) {
             {"wall_contacts_mean", med.mean_wall_contacts},
             {"kinetic_energy_final", med.kinetic_energy},
             {"state_hash", fmt_hash(med.state_hash)},
+            {"team",
+             {{"policy", o.team},
+              {"probes", med.team.probes},
+              {"switches", med.team.switches},
+              {"seconds_per_step_one", med.team.seconds_per_step_one},
+              {"seconds_per_step_all", med.team.seconds_per_step_all},
+              {"last", med.last_team}}},
             {"rss_start_bytes", rss_start},
             {"peak_rss_bytes", peak},
             {"peak_rss_bytes_per_particle", static_cast<double>(peak - rss_start) / n},
@@ -410,6 +428,12 @@ int main(int argc, char** argv) {
             med.mean_contacts, med.mean_contacts / n, med.mean_wall_contacts,
             static_cast<double>(peak) / (1 << 20), static_cast<double>(peak - rss_start) / n,
             fmt_hash(med.state_hash).c_str());
+        if (o.team == "adaptive")
+            std::printf(
+                "team: adaptive, %lld probes, %lld switches, last on %d thread(s); %.3g "
+                "s per step on one, %.3g on all\n",
+                static_cast<long long>(med.team.probes), static_cast<long long>(med.team.switches),
+                med.last_team, med.team.seconds_per_step_one, med.team.seconds_per_step_all);
         if (!o.json_path.empty()) std::ofstream(o.json_path) << j.dump(2) << "\n";
     } catch (const std::exception& e) {
         std::cerr << "dem_pour_bench: error: " << e.what() << "\n";

@@ -19,6 +19,7 @@ add_library(
   physics/particles.cpp
   physics/state_io.cpp
   physics/sweep_bound.cpp
+  physics/team_choice.cpp
   physics/thread_ranges.cpp
   physics/wall_candidates.cpp)
 target_link_libraries(dem_physics PUBLIC granair_core granair_geometry OpenMP::OpenMP_CXX

@@ -32,6 +32,19 @@ ContactParams contact_params(const v1::ContactPairing& c, const char* pairing) {
 
 }  // namespace
 
+DemSolver::~DemSolver() {
+    if (!model_ || !model_->parameters().adaptive_threads || model_->max_threads() < 2) return;
+    const DemModel::TeamStats t = model_->team_stats();
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "DEM threads (dem.thread_team: adaptive): last on %d of %d; %lld probes, %lld "
+                  "switches; %.3g s a step on one thread, %.3g on %d",
+                  model_->threads(), model_->max_threads(), static_cast<long long>(t.probes),
+                  static_cast<long long>(t.switches), t.seconds_per_step_one,
+                  t.seconds_per_step_all, model_->max_threads());
+    core::log_info(line);
+}
+
 v1::Capabilities DemSolver::capabilities() const {
     v1::Capabilities c;
     namespace arrays = messaging::arrays;
@@ -104,6 +117,7 @@ v1::Ready DemSolver::setup(const v1::Setup& setup, node::Progress& progress) {
     params.fluid_force =
         d.fluid_force() == v1::FIXED ? FluidForceMode::fixed : FluidForceMode::per_substep;
     params.balance_by_speed = d.load_balance() != v1::BY_WORK;
+    params.adaptive_threads = !d.fixed_threads();
     core::check(v1::DashpotTreatment_IsValid(d.dashpot()),
                 "the setup names an unknown dashpot treatment ", static_cast<int>(d.dashpot()));
     if (d.dashpot() == v1::IMPLICIT)

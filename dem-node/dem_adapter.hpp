@@ -11,6 +11,8 @@ namespace granair::dem {
 
 class DemSolver final : public node::NodeSolver {
   public:
+    // Logs how an adaptive team was chosen (DemParameters::adaptive_threads).
+    ~DemSolver() override;
     v1::Role role() const override { return v1::ROLE_DEM; }
     v1::Capabilities capabilities() const override;
     v1::Ready setup(const v1::Setup& setup, node::Progress& progress) override;

@@ -107,7 +107,8 @@ struct WallScene {
 };
 
 enum class FluidForce { per_substep, fixed };
-enum class LoadBalance { speed, work };  // dem.load_balance
+enum class LoadBalance { speed, work };     // dem.load_balance
+enum class ThreadTeam { adaptive, fixed };  // dem.thread_team
 
 // A node's own configuration (dem.liggghts.*): files it reads, which the coordinator ships
 // in Setup.node_config. `input` names the file of `files` that is its input deck; "" when the
@@ -130,6 +131,7 @@ struct DemScene {
     double neighbor_skin = 0;   // m; 0: 0.1 x the largest diameter
     FluidForce fluid_force = FluidForce::per_substep;
     LoadBalance load_balance = LoadBalance::speed;
+    ThreadTeam thread_team = ThreadTeam::adaptive;
     ContactScene contact;
     ParticleSet particles;
     std::vector<WallScene> walls;

@@ -489,6 +489,7 @@ Scene build_scene(const Document& document, const Values& values) {
     dem.neighbor_skin = values.number("dem.neighbor_skin");
     dem.fluid_force = values.choice<FluidForce>("dem.fluid_force");
     dem.load_balance = values.choice<LoadBalance>("dem.load_balance");
+    dem.thread_team = values.choice<ThreadTeam>("dem.thread_team");
     dem.contact.particle_particle = contact_pairing(values, "dem.contact.particle_particle");
     dem.contact.particle_wall = contact_pairing(values, "dem.contact.particle_wall");
     dem.contact.dashpot = values.choice<Dashpot>("dem.contact.dashpot");

@@ -6,6 +6,7 @@
 // Also the names of the gas domain's faces.
 //   dem.fluid_force          FluidForce        output.probes[].kind      ProbeKind
 //   dem.load_balance         LoadBalance       nodes.launch              Launch
+//   dem.thread_team          ThreadTeam
 //   walls[].shape            WallShape         nodes.transport           Transport
 //   walls[].op               CsgOp
 //   gas.boundaries.*.type    GasBoundaryType   nodes.checksum_arrays,
@@ -45,6 +46,11 @@ template <>
 struct OptionNames<config::LoadBalance> {
     static constexpr std::array<OptionName<config::LoadBalance>, 2> all{
         {{config::LoadBalance::speed, "speed"}, {config::LoadBalance::work, "work"}}};
+};
+template <>
+struct OptionNames<config::ThreadTeam> {
+    static constexpr std::array<OptionName<config::ThreadTeam>, 2> all{
+        {{config::ThreadTeam::adaptive, "adaptive"}, {config::ThreadTeam::fixed, "fixed"}}};
 };
 template <>
 struct OptionNames<config::WallShape> {

@@ -165,8 +165,17 @@ std::vector<KeySpec> make_listed_keys() {
         {"dem.gravity",             T::vec3,    "m/s^2",  "[0, 0, -9.81]", any(),                {},
          "Gravitational acceleration."},
         {"dem.threads",             T::integer, "",       "1",             closed(0, 1024),      {},
-         "Threads of the DEM; 0: one per core of the dem-node's host. With 1 a run is "
-         "reproducible bit for bit; with more, see dem.load_balance."},
+         "Threads of the DEM (at most, with dem.thread_team: adaptive); 0: one per core of the "
+         "dem-node's host. With 1 a run is reproducible bit for bit; with more, see "
+         "dem.load_balance and dem.thread_team."},
+        {"dem.thread_team",         T::choice,  "",       "adaptive",      any(),
+         core::option_names<ThreadTeam>(),
+         "With dem.threads above 1. adaptive: the DEM times its steps and runs them on one "
+         "thread while that is faster than on all (another process sharing a core makes the "
+         "threads wait for each other at every step), measuring the other team now and then "
+         "(at most ~1 % of the time is lost to that); runs then differ at round-off. fixed: "
+         "always dem.threads, which on a shared machine can run several times slower than one "
+         "thread (bench/dem_pour.md)."},
         {"dem.load_balance",        T::choice,  "",       "speed",         any(),
          core::option_names<LoadBalance>(),
          "How a DEM on several threads shares out the particles. speed: by counted work and "

@@ -24,7 +24,7 @@ inline constexpr std::uint32_t kProtocolMajor = v1::PROTOCOL_MAJOR;
 // cannot cross, for the gas node's void fraction), DemScene.dashpot (dem.contact.dashpot) and
 // the other additions of docs/protocol.md; 1.8: periodic particle boundaries (DemScene
 // periodic_x/y/z, CfdScene particle_periodic_x/y/z)
-inline constexpr std::uint32_t kProtocolMinor = 8;
+inline constexpr std::uint32_t kProtocolMinor = 9;
 
 // Printable names ("ADVANCE") for logs and errors.
 std::string type_name(v1::MessageType type);

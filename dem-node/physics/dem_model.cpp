@@ -114,9 +114,13 @@ DemModel::DemModel(const DemParameters& params, FilledParticles particles, std::
                       " kg; contact duration t_c = ", t_c, " s)");
 
     threads_ = team_for(params.threads > 0 ? params.threads : omp_get_max_threads());
+    max_threads_ = threads_;
+    // Adaptive, the team the choice starts on (team_choice.hpp).
+    threads_ = detail::TeamChoice(max_threads_, params.adaptive_threads).team();
     // kRangesPerThread ranges per thread (thread_ranges.hpp).
     const int ranges = threads_ > 1 ? detail::kRangesPerThread * threads_ : 1;
-    impl_ = std::make_unique<Impl>(ranges, threads_);
+    impl_ = std::make_unique<Impl>(ranges, threads_, max_threads_, params.adaptive_threads,
+                                   params.team_switch_every);
     impl_->lists.skin = params.skin > 0 ? params.skin : 0.2 * particles_.radius.maxCoeff();
     // A pair has one nearest image, and a centre that strays past a face by less than the skin
     // still finds it (PeriodicBox::image), while the period exceeds twice the pair cut-off.

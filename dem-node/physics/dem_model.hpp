@@ -81,6 +81,13 @@ struct DemParameters {
     // speed). Then two runs differ at round-off (which slot's forces are deferred depends on
     // the timing); false: ranges by work alone, reproducible bit for bit.
     bool balance_by_speed = true;
+    // With threads > 1: run the steps on one thread while that measures faster than on all
+    // (another process sharing a core), probing the other team now and then (team_choice.hpp).
+    // Switching rebuilds the lists, so runs differ at round-off; false: always `threads`.
+    bool adaptive_threads = false;
+    // Tests of the switch: with adaptive_threads, change the team every this many steps (0: by
+    // the measured times).
+    std::int64_t team_switch_every = 0;
     FluidForceMode fluid_force = FluidForceMode::per_substep;
     // The deepest overlap (particle-particle or particle-wall) allowed at the start, relative to
     // the smaller radius. 1e-9: none but round-off (a fill() lattice, hand-placed particles);
@@ -205,7 +212,15 @@ class DemModel {
     const DemParameters& parameters() const { return params_; }
     // The threads the model runs on: DemParameters::threads, or fewer where OpenMP gives fewer
     // (OMP_THREAD_LIMIT, a model built inside another parallel region).
+    // With DemParameters::adaptive_threads, the team of the last step: 1 or threads.
     int threads() const { return threads_; }
+    int max_threads() const { return max_threads_; }
+    // How the team was chosen (adaptive_threads): probes, switches, seconds per step measured.
+    struct TeamStats {
+        std::int64_t probes = 0, switches = 0;
+        double seconds_per_step_one = 0, seconds_per_step_all = 0;  // 0: not measured
+    };
+    TeamStats team_stats() const;
 
   private:
     // Everything else the model keeps: the neighbour lists, the thread ranges, the force pass's
@@ -255,6 +270,10 @@ class DemModel {
     detail::Particles particles_;  // by slot (particles.hpp)
     DemCounters counters_;
     int threads_ = 1;
+    int max_threads_ = 1;
+    // neighbor_build.cpp: the ranges, histories and force-pass scratch for a team of `threads`
+    // (their contents start empty: a rebuild or a restored state fills them).
+    void resize_team(int threads);
 };
 
 }  // namespace granair::dem

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 
 #include "common/core/check.hpp"
@@ -14,6 +15,10 @@
 #include "dem-node/physics/model_state.hpp"
 
 namespace granair::dem {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+}  // namespace
 
 DemModel::Drift DemModel::kick(double h, double drift) {
     detail::Particles& p = particles_;
@@ -95,11 +100,22 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
     const bool can_fuse = params_.fuse_kick && !m.fluid.any();
     // Several steps per sweep (steps_for_one_sweep): one range, fused kicks, walls that are
     // static shapes (moved, if at all, by their prescribed motion).
-    const bool sweepable =
-        can_fuse && params_.steps_per_sweep > 1 && m.histories.size() == 1 && m.wall_shapes_static;
+    // (One range: a team of one thread, which TeamChoice may change between steps.)
+    const auto sweepable = [&] {
+        return can_fuse && params_.steps_per_sweep > 1 && m.histories.size() == 1 &&
+               m.wall_shapes_static;
+    };
     bool fused = false;
     Drift fused_drift{0, 0};
     m.run_max_speed2 = 0;
+    // Each step's wall time goes to the team choice; a new team is taken up at the next step's
+    // rebuild (whose time is not the team's: it is counted for neither).
+    Clock::time_point started = Clock::now();
+    const auto timed = [&](std::int64_t steps) {
+        const Clock::time_point now = Clock::now();
+        m.team.record(steps, std::chrono::duration<double>(now - started).count());
+        started = now;
+    };
     for (std::int64_t s = 0; s < count; ++s) {
         const double wall_next = move_clock ? time_ + dt : 0.0;
         // The first step's half kick; after it, the previous step's closing half kick and this
@@ -112,13 +128,21 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
         m.lists.travel += dt * std::sqrt(d.max_speed2);
         // A non-finite velocity forces a rebuild, which names the particle (its position is
         // non-finite too by now, or will be after the next drift).
-        if (d.non_finite > 0 || needs_rebuild(wall_next)) rebuild_neighbors(wall_next);
+        if (m.team.team() != threads_) {
+            const Clock::time_point before = Clock::now();
+            rebuild_neighbors(wall_next);
+            const Clock::time_point after = Clock::now();
+            m.team.switched(std::chrono::duration<double>(after - before).count());
+            started += after - before;
+        } else if (d.non_finite > 0 || needs_rebuild(wall_next)) {
+            rebuild_neighbors(wall_next);
+        }
         // Steps left after this one's pass: the run's last pass leaves its forces for the
         // closing half kick, so it is a pass of its own.
         int group = 1;
         // The walls' time at the steps of a sweep: the clock's, advanced as the steps would.
         std::array<double, kMaxStepsPerSweep> wall_times{};
-        if (sweepable && d.non_finite == 0 && count - s > 2) {
+        if (sweepable() && d.non_finite == 0 && count - s > 2) {
             const auto most =
                 static_cast<int>(std::min<std::int64_t>(params_.steps_per_sweep, count - s - 1));
             wall_times[0] = wall_next;
@@ -133,12 +157,14 @@ void DemModel::run(std::int64_t count, bool move_clock, const std::function<void
             finish_sweep(group, drifts.data(), move_clock, after_each);
             s += group - 1;
             fused = true;  // s + 1 < count
+            timed(group);
             continue;
         }
         fused = can_fuse && s + 1 < count;
         fused_drift = compute_forces(wall_next, false, fused);
         ++counters_.steps;
         if (after_each) after_each();
+        timed(1);
     }
     kick(0.5 * dt, 0.0);  // the closing half kick: velocities at the whole step again
 }

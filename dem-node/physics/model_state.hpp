@@ -11,15 +11,17 @@
 #include "dem-node/physics/force_pass.hpp"
 #include "dem-node/physics/neighbor_list.hpp"
 #include "dem-node/physics/sweep_bound.hpp"
+#include "dem-node/physics/team_choice.hpp"
 #include "dem-node/physics/thread_ranges.hpp"
 
 namespace granair::dem {
 
 struct DemModel::Impl {
-    Impl(int range_count, int threads)
+    Impl(int range_count, int threads, int most_threads, bool adaptive, std::int64_t switch_every)
         : ranges(range_count),
           histories(static_cast<std::size_t>(range_count)),
-          force_pass(range_count, threads) {}
+          force_pass(range_count, threads),
+          team(most_threads, adaptive, switch_every) {}
 
     // The walls as the contacts see them: moving(shape, motion), or the shape where the wall
     // stays at rest (dem_model.cpp).
@@ -40,6 +42,7 @@ struct DemModel::Impl {
     detail::FluidForces fluid;                      // fluid_forces.cpp
     detail::SweepLimits sweep;                      // sweep_bound.cpp
     detail::LastPass last_pass;                     // written by force_pass.cpp
+    detail::TeamChoice team;                        // team_choice.cpp, read by integrator.cpp
     // integrator.cpp: whether the forces are still to be computed for the first time, and the
     // largest squared speed of any step of the last run().
     bool first_forces = true;

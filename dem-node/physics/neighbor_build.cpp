@@ -63,6 +63,8 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // The histories of the pairs in contact back into the list's per-pair array (the old
     // list's ranges), for the search to carry over.
     detail::expand_histories(m.histories, m.ranges.first, lists.pairs, threads_);
+    // A new team (TeamChoice) takes over here, where the ranges are drawn anew anyway.
+    if (m.team.team() != threads_) resize_team(m.team.team());
 
     // The old lists and histories move to the scratch (swap: both keep their storage).
     detail::PairList& pairs = lists.pairs;
@@ -102,6 +104,20 @@ void DemModel::rebuild_neighbors(double wall_time) {
     ++counters_.neighbor_builds;
     counters_.pairs = pairs.row_start[n];
     counters_.distance_checks = search.checks;
+}
+
+void DemModel::resize_team(int threads) {
+    Impl& m = *impl_;
+    threads_ = threads;
+    const int ranges = threads > 1 ? detail::kRangesPerThread * threads : 1;
+    m.ranges = detail::ThreadRanges(ranges);
+    m.histories.assign(static_cast<std::size_t>(ranges), {});
+    m.force_pass = detail::ForcePass(ranges, threads);
+}
+
+DemModel::TeamStats DemModel::team_stats() const {
+    const detail::TeamChoice::Stats& s = impl_->team.stats();
+    return {s.probes, s.switches, s.one, s.all};
 }
 
 bool DemModel::needs_rebuild(double wall_time) {

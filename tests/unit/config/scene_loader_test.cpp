@@ -864,7 +864,7 @@ INSTANTIATE_TEST_SUITE_P(
                        .scene = kVacuum + "  time_step: 1\n",
                        .at = "time_step:",
                        .message = "dem.time_step: unknown key (section 'dem' holds: dt, gravity, "
-                                  "threads, load_balance, neighbor_skin, fluid_force, "
+                                  "threads, thread_team, load_balance, neighbor_skin, fluid_force, "
                                   "coarse_grain, periodic, contact, particles, liggghts)"},
         SceneErrorCase{.name = "UnknownKeyWithoutCloseMatchListsTheSection_Section",
                        .scene = kVacuum + "solver:\n  kind: x\n",

@@ -824,5 +824,70 @@ TEST(DemModel, UnstableStepInsideASweepIsNamedAsWithOneStepPerSweep) {
     EXPECT_GT(grouped, 0);  // the steps before the edge ran grouped
 }
 
+// The adaptive team (DemParameters::adaptive_threads, team_choice.hpp) switches between one
+// thread and two at a neighbour build, which redraws the ranges and carries the tangential
+// histories across. Forced to switch every 37 steps, the dense lattice of the fused-kick test
+// (many contacts with histories, rebuilds, a wall) keeps the trajectory of a run on one thread:
+// they differ only in the order of sums (the ranges, the extra builds), so by round-off grown
+// over the steps, bounded here by 1e-9 d. A history lost at a switch would restart a tangential
+// spring of k_t * slip: with slips of ~1e-7 m at these speeds, a change of ~1e-9 m in the
+// particle's place within a step, growing in the steps after.
+TEST(DemModel, SwitchingTeamsKeepsTheTrajectoryOfOneThread) {
+    const std::vector<Vec3> lattice = overlapping_lattice();
+    auto run = [&](int threads, std::int64_t switch_every) {
+        DemParameters p = params(2e-6, 0, threads);
+        p.balance_by_speed = false;
+        p.start_overlap = 0.01;
+        p.adaptive_threads = switch_every > 0;
+        p.team_switch_every = switch_every;
+        DemModel m(p, particles(lattice), box_walls());
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> speed(-0.3, 0.3);
+        for (std::int64_t id = 0; id < m.size(); ++id)
+            m.set_velocity(id, Vec3(speed(rng), speed(rng), speed(rng)));
+        m.steps(600);
+        return m;
+    };
+    const DemModel one = run(1, 0);
+    const DemModel switching = run(2, 37);
+    ASSERT_EQ(switching.max_threads(), 2);
+    // (A switch falls at the end of a sweep of up to kMaxStepsPerSweep steps.)
+    EXPECT_GE(switching.team_stats().switches, 600 / (37 + kMaxStepsPerSweep));
+    const ParticlesById a = one.by_id(), b = switching.by_id();
+    const double d = 2 * kRadius;
+    EXPECT_LT((a.position - b.position).cwiseAbs().maxCoeff(), 1e-9 * d);
+    // Velocities: the same bound over the step's travel, 1e-9 d / dt.
+    EXPECT_LT((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 1e-9 * d / 2e-6);
+}
+
+// A checkpoint of an adaptive model holds the team it ran on; a model that restores it takes
+// that team up (it starts on one thread) and runs on: here saved on two threads after 45 steps,
+// restored, and both run 100 steps more, to the bound of the test above (round-off).
+TEST(DemModel, AnAdaptiveModelRestoresAStateSavedOnTheOtherTeam) {
+    const std::vector<Vec3> lattice = overlapping_lattice();
+    auto make = [&](std::int64_t switch_every) {
+        DemParameters p = params(2e-6, 0, 2);
+        p.balance_by_speed = false;
+        p.start_overlap = 0.01;
+        p.adaptive_threads = true;
+        p.team_switch_every = switch_every;
+        DemModel m(p, particles(lattice), box_walls());
+        for (std::int64_t id = 0; id < m.size(); ++id)
+            m.set_velocity(id, Vec3(0.1, -0.2, 0.05 * static_cast<double>(id % 5)));
+        return m;
+    };
+    DemModel saved = make(30);
+    saved.steps(45);
+    ASSERT_EQ(saved.threads(), 2);
+    DemModel restored = make(1000000);  // on one thread until it restores
+    ASSERT_EQ(restored.threads(), 1);
+    restored.restore_state(saved.save_state());
+    EXPECT_EQ(restored.threads(), 2);
+    saved.steps(100);
+    restored.steps(100);
+    const double d = 2 * kRadius;
+    EXPECT_LT((saved.by_id().position - restored.by_id().position).cwiseAbs().maxCoeff(), 1e-9 * d);
+}
+
 }  // namespace
 }  // namespace granair::dem
