@@ -91,7 +91,9 @@ void dem_scene(const config::Scene& scene, v1::DemScene* d) {
     d->set_neighbor_skin(dem.neighbor_skin);
     d->set_fluid_force(fluid_force_proto(dem.fluid_force));
     d->set_load_balance(dem.load_balance == config::LoadBalance::work ? v1::BY_WORK : v1::BY_SPEED);
-    d->set_fixed_threads(dem.thread_team == config::ThreadTeam::fixed);
+    // A run balanced by work is reproducible bit for bit: its team does not change either.
+    d->set_fixed_threads(dem.thread_team == config::ThreadTeam::fixed ||
+                         dem.load_balance == config::LoadBalance::work);
     d->set_dashpot(dem.contact.dashpot == config::Dashpot::implicit ? v1::IMPLICIT : v1::HALF_STEP);
     if (p.coarse_grain > 1) d->set_coarse_grain(p.coarse_grain);  // unset (0): none
     if (auto x = periodic_axis(dem, 0)) *d->mutable_periodic_x() = *x;

@@ -170,8 +170,9 @@ std::vector<KeySpec> make_listed_keys() {
          "dem.load_balance and dem.thread_team."},
         {"dem.thread_team",         T::choice,  "",       "adaptive",      any(),
          core::option_names<ThreadTeam>(),
-         "With dem.threads above 1. adaptive: the DEM times its steps and runs them on one "
-         "thread while that is faster than on all (another process sharing a core makes the "
+         "With dem.threads above 1 (and dem.load_balance: speed; work fixes the team). "
+         "adaptive: the DEM times its steps and runs them on one thread while that is faster "
+         "than on all (another process sharing a core makes the "
          "threads wait for each other at every step), measuring the other team now and then "
          "(at most ~1 % of the time is lost to that); runs then differ at round-off. fixed: "
          "always dem.threads, which on a shared machine can run several times slower than one "
@@ -181,7 +182,7 @@ std::vector<KeySpec> make_listed_keys() {
          "How a DEM on several threads shares out the particles. speed: by counted work and "
          "the measured speed of each thread (faster where the cores differ in speed, but runs "
          "differ at round-off); work: by counted work alone, so a run is reproducible bit for "
-         "bit at a given dem.threads."},
+         "bit at a given dem.threads (which it then always runs on: dem.thread_team fixed)."},
         {"dem.neighbor_skin",       T::number,  "m",      "0",             at_least(0),          {},
          "Skin of the neighbour list (pairs closer than the radii plus this are listed); "
          "0: 0.1 x the largest particle diameter."},

@@ -150,6 +150,19 @@ TEST(SceneToSetup, EveryDemSceneFieldLandsInItsProtoField) {
     EXPECT_EQ(d.load_balance(), v1::BY_WORK);
 }
 
+// dem.thread_team: a team that may change (adaptive, the default) unless the scene fixes it, or
+// balances by work (a run reproducible bit for bit may not change its ranges by timing).
+TEST(SceneToSetup, TheDemTeamIsFixedByThreadTeamFixedOrBalanceByWork) {
+    config::Scene s = full_scene();
+    s.dem.load_balance = config::LoadBalance::speed;
+    EXPECT_FALSE(setup_for(s, v1::ROLE_DEM).dem().fixed_threads());
+    s.dem.thread_team = config::ThreadTeam::fixed;
+    EXPECT_TRUE(setup_for(s, v1::ROLE_DEM).dem().fixed_threads());
+    s.dem.thread_team = config::ThreadTeam::adaptive;
+    s.dem.load_balance = config::LoadBalance::work;
+    EXPECT_TRUE(setup_for(s, v1::ROLE_DEM).dem().fixed_threads());
+}
+
 TEST(SceneToSetup, DemDefaultsAreSentAsThemselves) {
     config::Scene s = full_scene();
     s.dem.fluid_force = config::FluidForce::per_substep;
