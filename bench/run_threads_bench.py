@@ -11,6 +11,10 @@ default), in three conditions, interleaved in one run:
         particles and 48 x 12 x 140 gas cells: its cfd-node computes ~98 % of the time), also in
         a session of its own.
 
+With --die, each condition also runs the default die filling (configs/die_filling.yaml,
+shortened by --die-set: a settle of 0.02 s and 0.03 s of the shoe) on dem.threads 1 and 2
+(adaptive), and reports wall time and the dem-node's compute time from summary.json.
+
 Each condition runs the three settings --reps times, interleaved, and keeps each setting's
 fastest run (another process only ever slows a run down). Reported: seconds, ns per
 particle-step, the speed-up over one thread, the team the adaptive run ended on and its probes.
@@ -94,6 +98,21 @@ def run_bench(bindir, work, args, threads, team, tag):
         return json.load(f)
 
 
+def run_die(bindir, work, threads, tag, extra):
+    out = os.path.join(work, "die_%s" % tag)
+    cmd = [os.path.join(bindir, "coordinator"), os.path.join(ROOT, "configs", "die_filling.yaml"),
+           "--out", out, "--progress", "never", "--quiet", "--set", "dem.threads=%s" % threads]
+    for kv in extra:
+        cmd += ["--set", kv]
+    t0 = time.monotonic()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    wall = time.monotonic() - t0
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    dem = [n for n in summary["nodes"] if n["role"] == "dem"][0]
+    return {"threads": threads, "wall_s": wall, "dem_compute_s": dem["compute_s"]}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "ci", "bin"))
@@ -104,6 +123,9 @@ def main():
     ap.add_argument("--quiet-load", type=float, default=0.5)
     ap.add_argument("--tolerance", type=float, default=0.05,
                     help="timing noise allowed in 'never slower' (default 0.05)")
+    ap.add_argument("--die", action="store_true", help="also the shortened die filling")
+    ap.add_argument("--die-set", default="dem.particles.settle_time=0.02,scene.duration=0.03,"
+                    "output.particle_interval=0,output.field_interval=0")
     ap.add_argument("--quick", action="store_true", help="2000 particles, 500 steps, 1 rep")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     args = ap.parse_args()
@@ -132,6 +154,16 @@ def main():
                     print("%-4s %s thread(s) %-8s %7.3f s  %6.1f ns/particle-step  load %s"
                           % (cond, s[0], s[1], r["seconds"], r["ns_per_particle_step"],
                              load_seen[-1]), flush=True)
+            die = []
+            if args.die:
+                for threads in ("1", "2"):
+                    d = run_die(args.bin, work, threads, "%s_%s" % (cond, threads),
+                                args.die_set.split(","))
+                    d["load"] = loadavg()
+                    die.append(d)
+                    print("%-4s die filling, dem.threads %s: %.1f s wall, DEM %.1f s  load %s"
+                          % (cond, threads, d["wall_s"], d["dem_compute_s"], d["load"]),
+                          flush=True)
         finally:
             stop_load(load)
         best = {s: min(runs[s], key=lambda r: r["seconds"]) for s in SETTINGS}
@@ -143,7 +175,8 @@ def main():
                           "seconds_all": [r["seconds"] for r in runs[s]],
                           "ns_per_particle_step": best[s]["ns_per_particle_step"],
                           "speedup_over_one": one / best[s]["seconds"],
-                          "team_stats": best[s].get("team", {})} for s in SETTINGS]}
+                          "team_stats": best[s].get("team", {})} for s in SETTINGS],
+            "die_filling": die}
     checks = []
     for cond, c in results["conditions"].items():
         adaptive = c["settings"][2]["speedup_over_one"]
@@ -155,8 +188,6 @@ def main():
     results["checks"] = checks
     os.makedirs(args.out, exist_ok=True)
     stem = os.path.join(args.out, "threads_quick" if args.quick else "threads_latest")
-    with open(stem + ".json", "w") as f:
-        json.dump(results, f, indent=2)
     lines = ["# DEM threads on a shared machine (%s, commit %s)" % (results["date"], results["commit"]),
              "",
              "The pour of %d spheres, %d steps, fastest of %d interleaved runs per setting "
@@ -173,11 +204,27 @@ def main():
                      % (cond, cells[0], cells[1], cells[2], t.get("last", "?"),
                         t.get("probes", "?"), c["load"][-1]))
     lines += ["", "×: speed over one thread (its time over theirs).", ""]
+    if args.die:
+        lines += ["The default die filling, shortened (`--set %s`), wall time (DEM compute time):"
+                  % " --set ".join(args.die_set.split(",")), "",
+                  "| Condition | dem.threads 1 | dem.threads 2 (adaptive) | speed-up |",
+                  "|---|---:|---:|---:|"]
+        for cond, c in results["conditions"].items():
+            d = c["die_filling"]
+            lines.append("| %s | %.1f s (%.1f s) | %.1f s (%.1f s) | **%.2f×** |"
+                         % (cond, d[0]["wall_s"], d[0]["dem_compute_s"], d[1]["wall_s"],
+                            d[1]["dem_compute_s"], d[0]["wall_s"] / d[1]["wall_s"]))
+            checks.append({"condition": cond, "check": "die filling, 2 threads never slower",
+                           "value": d[0]["wall_s"] / d[1]["wall_s"],
+                           "pass": d[0]["wall_s"] / d[1]["wall_s"] >= 1 - args.tolerance})
+        lines.append("")
     for ch in checks:
         lines.append("- %s, %s: %.2f× — %s" % (ch["condition"], ch["check"], ch["value"],
                                                 "met" if ch["pass"] else "**not met**"))
     with open(stem + ".md", "w") as f:
         f.write("\n".join(lines) + "\n")
+    with open(stem + ".json", "w") as f:
+        json.dump(results, f, indent=2)
     print("\n".join(lines))
     return 0 if all(ch["pass"] for ch in checks) else 1
 
