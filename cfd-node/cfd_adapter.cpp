@@ -82,6 +82,8 @@ v1::Capabilities CfdSolver::capabilities() const {
     c.add_models(models::inlet_ramp);  // GasBoundary.speed_knots
     c.add_models(models::coarse_grain);
     c.add_models(models::periodic_particles);  // CfdScene.particle_periodic_x/y/z
+    c.add_models(models::one_way_coupling);    // CfdScene.one_way
+    c.add_models(models::fluid_force_terms);   // CfdScene.drag_off, pressure_gradient_off
     return c;
 }
 
@@ -151,6 +153,14 @@ v1::Ready CfdSolver::setup(const v1::Setup& setup, node::Progress& /*progress: q
                           ", ", hi, "]");
         s.periodic[static_cast<std::size_t>(a)] = true;
     }
+    s.one_way = c.one_way();
+    s.drag = !c.drag_off();
+    s.pressure_gradient = !c.pressure_gradient_off();
+    core::check_input(s.drag || s.pressure_gradient,
+                      "the CFD scene switches off both the drag and the pressure-gradient force");
+    if (s.one_way) s.solids_velocity = false;  // the gas sees no particle volume flux
+    drag_ = s.drag;
+    pressure_gradient_ = s.pressure_gradient;
     coupling_ = std::make_unique<ParticleCoupling>(grid, s);
     fixed_force_ = c.fluid_force() == v1::FIXED;
     dem_dt_ = setup.schedule().dem_dt_s();
@@ -233,12 +243,17 @@ void CfdSolver::outputs(const v1::Advance& request, node::Outbox& out) {
             arrays.push_back(
                 messaging::Array::copy_f64(messaging::arrays::force, f.data(), n, 3, out.pool));
         } else {
-            arrays.push_back(messaging::Array::copy_f64(messaging::arrays::drag_coefficient,
-                                                        t.drag_coefficient.data(), n, 1, out.pool));
-            arrays.push_back(messaging::Array::copy_f64(messaging::arrays::gas_velocity,
-                                                        t.gas_velocity.data(), n, 3, out.pool));
-            arrays.push_back(messaging::Array::copy_f64(
-                messaging::arrays::pressure_gradient, t.pressure_gradient.data(), n, 3, out.pool));
+            if (drag_) {
+                arrays.push_back(messaging::Array::copy_f64(messaging::arrays::drag_coefficient,
+                                                            t.drag_coefficient.data(), n, 1,
+                                                            out.pool));
+                arrays.push_back(messaging::Array::copy_f64(messaging::arrays::gas_velocity,
+                                                            t.gas_velocity.data(), n, 3, out.pool));
+            }
+            if (pressure_gradient_)
+                arrays.push_back(messaging::Array::copy_f64(messaging::arrays::pressure_gradient,
+                                                            t.pressure_gradient.data(), n, 3,
+                                                            out.pool));
         }
         out.messages.push_back({v1::PARTICLE_FLUID_FORCES, std::move(forces), std::move(arrays)});
     }

@@ -40,6 +40,9 @@ class CfdSolver final : public node::NodeSolver {
     std::vector<ImmersedWall> walls_;
     std::vector<geometry::Sdf> particle_walls_;  // CfdScene.particle_walls: confine the weights
     bool fixed_force_ = false;  // dem.fluid_force = fixed: send one force per particle
+    // CfdScene.drag_off / pressure_gradient_off (since 1.9): the arrays of a term switched off
+    // are not sent.
+    bool drag_ = true, pressure_gradient_ = true;
     // The particles of the last ParticleState (in its row order) and its time.
     std::vector<std::uint64_t> ids_;
     ParticleSample particles_;

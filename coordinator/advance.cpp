@@ -1,7 +1,9 @@
 // A batch of Advances and the checks of their replies (advance.hpp).
 #include "coordinator/advance.hpp"
 
+#include <algorithm>
 #include <map>
+#include <string_view>
 
 #include "common/core/check.hpp"
 #include "common/messaging/names.hpp"
@@ -24,18 +26,34 @@ void check_tick(Node& n, const char* what, std::int64_t tick, std::int64_t targe
 }
 
 void check_particle_state(Node& n, const Message& m, std::int64_t target,
-                          const std::string& expected) {
+                          const std::string& expected, bool kinematics_only) {
     if (n.role != v1::ROLE_DEM) unexpected(n, m, expected);
     const auto ps = m.parse<v1::ParticleState>();
     check_tick(n, "particles", ps.tick(), target);
     // Check the arrays now, so a bad one is this node's error.
     const auto count = static_cast<std::int64_t>(ps.count());
     m.array(arrays::id, v1::UINT64, 1, count);
-    for (const char* a : {arrays::position, arrays::velocity, arrays::angular_velocity})
+    for (const char* a : {arrays::position, arrays::velocity})
         m.array(a, v1::FLOAT64, 3, count);
     m.array(arrays::radius, v1::FLOAT64, 1, count);
     // Optional (older nodes do not send it), but checked when present.
     if (m.find(arrays::force)) m.array(arrays::force, v1::FLOAT64, 3, count);
+    // Left out of a kinematics_only state (since 1.9), else required.
+    if (!kinematics_only || m.find(arrays::angular_velocity))
+        m.array(arrays::angular_velocity, v1::FLOAT64, 3, count);
+}
+
+// A ParticleState as `to` gets it: "id" and the arrays it consumes (Node::consumes), so that a
+// gas node is not sent the angular velocities and forces only the coordinator records. Other
+// messages, and every message to a node that declared no consumes, go as they came.
+Message for_node(const Node& to, const Message& m) {
+    if (m.type() != v1::PARTICLE_STATE || to.consumes.empty()) return m;
+    Message out = m;
+    std::erase_if(out.arrays, [&](const messaging::Array& a) {
+        return a.name() != arrays::id &&
+               std::find(to.consumes.begin(), to.consumes.end(), a.name()) == to.consumes.end();
+    });
+    return out;
 }
 
 void check_fields(Node& n, const Message& m, std::int64_t target) {
@@ -60,13 +78,8 @@ void check_fluid_forces(Node& n, const Message& m, std::int64_t target, const st
         fail(n, concat(n.label(), " sent fluid forces for ", ff.count(), " particles; the DEM has ",
                        rules.particle_count));
     m.array(arrays::id, v1::UINT64, 1, count);
-    if (rules.fluid_force == config::FluidForce::fixed) {
-        m.array(arrays::force, v1::FLOAT64, 3, count);
-    } else {
-        m.array(arrays::drag_coefficient, v1::FLOAT64, 1, count);
-        m.array(arrays::gas_velocity, v1::FLOAT64, 3, count);
-        m.array(arrays::pressure_gradient, v1::FLOAT64, 3, count);
-    }
+    for (const char* a : rules.fluid_terms)
+        m.array(a, v1::FLOAT64, a == std::string_view(arrays::drag_coefficient) ? 1 : 3, count);
 }
 
 // Advanced: the target reached, after everything asked for. The node is then ready.
@@ -96,13 +109,14 @@ void advance(NodeLinks& links, const std::vector<Step>& batch, const ReplyRules&
         const Request& r = *s.request;
         if (r.target_tick != target) throw InternalError("a batch of Advances to several ticks");
         Node& n = *s.node;
-        if (s.input) links.forward(n, *s.input);
+        if (s.input) links.forward(n, for_node(n, *s.input));
         v1::Advance a;
         a.set_target_tick(r.target_tick);
         a.set_substeps(r.substeps);
         a.set_send_particle_state(r.send_particle_state);
         a.set_send_fields(r.send_fields);
         a.set_send_fluid_forces(r.send_fluid_forces);
+        a.set_kinematics_only(r.kinematics_only);
         n.start_advance(r.target_tick, r.substeps);
         links.send(n, v1::ADVANCE, a);
         waiting[&n] = &r;
@@ -118,7 +132,7 @@ void advance(NodeLinks& links, const std::vector<Step>& batch, const ReplyRules&
         try {
             switch (m.type()) {
                 case v1::PARTICLE_STATE:
-                    check_particle_state(n, m, target, expected);
+                    check_particle_state(n, m, target, expected, waiting.at(&n)->kinematics_only);
                     check_values(n, m, "its ParticleState", target);
                     n.particle_state = m;
                     break;

@@ -35,7 +35,9 @@ struct Step {
 // What the replies are checked against, beyond the requests.
 struct ReplyRules {
     std::uint64_t particle_count = 0;  // the DEM's, from its Ready
-    config::FluidForce fluid_force = config::FluidForce::per_substep;
+    // The arrays of the gas node's ParticleFluidForces besides "id" (fluid_terms(), of
+    // dem.fluid_force and coupling.forces).
+    std::vector<const char*> fluid_terms;
 };
 
 // Every step's target_tick must be the same (the batch's).

@@ -51,6 +51,9 @@ struct Node {
     std::string identity;  // routing id of its command connection
     long pid = 0;
     std::string host, software;
+    // The arrays it declared it consumes (Hello.capabilities): the coordinator forwards it no
+    // others.
+    std::vector<std::string> consumes;
     std::unique_ptr<ChildProcess> child;  // when the coordinator started it
 
     // Liveness: heard = any message, heartbeats included; progress = (tick, substep) of its

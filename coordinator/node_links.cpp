@@ -353,6 +353,8 @@ bool NodeLinks::on_hello(const std::string& peer, const Message& m) {
     node->pid = hello.pid();
     node->host = hello.host();
     node->software = hello.software();
+    node->consumes.assign(hello.capabilities().consumes().begin(),
+                          hello.capabilities().consumes().end());
     if (child) {
         // Adopt the child: its exit is now this node's, and its pid is the one known for
         // certain (the Hello's is only claimed).

@@ -124,7 +124,10 @@ void Recorder::particles(std::int64_t tick, const Message& m, bool frame, bool p
     f.id = m.array(arrays::id, v1::UINT64, 1, count).as_u64().data();
     f.position = m.array(arrays::position, v1::FLOAT64, 3, count).as_f64().data();
     f.velocity = m.array(arrays::velocity, v1::FLOAT64, 3, count).as_f64().data();
-    f.angular_velocity = m.array(arrays::angular_velocity, v1::FLOAT64, 3, count).as_f64().data();
+    // A frame's state has the angular velocities; another may leave them out (kinematics_only).
+    if (frame || m.find(arrays::angular_velocity))
+        f.angular_velocity =
+            m.array(arrays::angular_velocity, v1::FLOAT64, 3, count).as_f64().data();
     f.radius = m.array(arrays::radius, v1::FLOAT64, 1, count).as_f64().data();
     if (m.find(arrays::force))
         f.force = m.array(arrays::force, v1::FLOAT64, 3, count).as_f64().data();

@@ -96,6 +96,9 @@ void dem_scene(const config::Scene& scene, v1::DemScene* d) {
     if (auto x = periodic_axis(dem, 0)) *d->mutable_periodic_x() = *x;
     if (auto y = periodic_axis(dem, 1)) *d->mutable_periodic_y() = *y;
     if (auto z = periodic_axis(dem, 2)) *d->mutable_periodic_z() = *z;
+    // Since 1.9; left unset while on, so that a scene with every term reads as before.
+    if (!scene.coupling.drag) d->set_drag_off(true);
+    if (!scene.coupling.pressure_gradient) d->set_pressure_gradient_off(true);
 }
 
 void cfd_scene(const config::Scene& scene, v1::CfdScene* c) {
@@ -115,6 +118,9 @@ void cfd_scene(const config::Scene& scene, v1::CfdScene* c) {
     if (auto x = periodic_axis(scene.dem, 0)) *c->mutable_particle_periodic_x() = *x;
     if (auto y = periodic_axis(scene.dem, 1)) *c->mutable_particle_periodic_y() = *y;
     if (auto z = periodic_axis(scene.dem, 2)) *c->mutable_particle_periodic_z() = *z;
+    if (scene.coupling.feedback == config::Feedback::one_way) c->set_one_way(true);
+    if (!scene.coupling.drag) c->set_drag_off(true);
+    if (!scene.coupling.pressure_gradient) c->set_pressure_gradient_off(true);
     for (const config::GasBoundary& b : gas.boundaries) {
         auto* out = c->add_boundaries();
         out->set_type(boundary_type_proto(b.type));
@@ -131,11 +137,24 @@ void cfd_scene(const config::Scene& scene, v1::CfdScene* c) {
         *(w.gas ? c->add_walls() : c->add_particle_walls()) = wall_proto(w);
 }
 
-// The per-particle fluid terms of dem.fluid_force (exchange.proto ParticleFluidForces).
+// Whether the scene switches a fluid force term off (coupling.forces.*; model
+// fluid_force_terms).
+bool terms_switched_off(const config::Scene& scene) {
+    return scene.gas && (!scene.coupling.drag || !scene.coupling.pressure_gradient);
+}
+
+}  // namespace
+
 std::vector<const char*> fluid_terms(const config::Scene& scene) {
     if (scene.dem.fluid_force == config::FluidForce::fixed) return {arrays::force};
-    return {arrays::drag_coefficient, arrays::gas_velocity, arrays::pressure_gradient};
+    std::vector<const char*> terms;
+    if (scene.coupling.drag)
+        terms.insert(terms.end(), {arrays::drag_coefficient, arrays::gas_velocity});
+    if (scene.coupling.pressure_gradient) terms.push_back(arrays::pressure_gradient);
+    return terms;
 }
+
+namespace {
 
 void require_gas(const config::Scene& scene, const char* what) {
     if (!scene.gas) throw InternalError(std::string(what) + " of a CFD node for a vacuum scene");
@@ -249,7 +268,16 @@ std::vector<MinorRequirement> minor_requirements(const config::Scene& scene, v1:
     if (has_csg_wall(scene, role))
         r.push_back({7, std::string("this scene's csg walls need ") +
                             (role == v1::ROLE_CFD ? "a gas" : "a DEM") + " node of 1.7 or later"});
+    // 1.9 added DemScene/CfdScene drag_off and pressure_gradient_off: an older node would
+    // compute the term anyway (and a DEM would refuse fluid forces without its arrays).
+    if (terms_switched_off(scene))
+        r.push_back({9, std::string("this scene's coupling.forces (a term switched off) needs ") +
+                            (role == v1::ROLE_CFD ? "a gas" : "a DEM") + " node of 1.9 or later"});
     if (role == v1::ROLE_CFD) {
+        // 1.9 added CfdScene.one_way: an older gas node would feel the particles.
+        if (scene.coupling.feedback == config::Feedback::one_way)
+            r.push_back(
+                {9, "this scene's coupling.feedback: one_way needs a gas node of 1.9 or later"});
         // 1.1 added the CFD's ParticleFluidForces (Advance.send_fluid_forces): a 1.0 gas node
         // would ignore the request and the run would stop at its first interval.
         r.push_back({1, "a gas node must speak 1.1 or later (it sends ParticleFluidForces)"});
@@ -305,6 +333,8 @@ v1::Capabilities required_capabilities(const config::Scene& scene, v1::Role role
     if (scene.dem.particles.coarse_grain > 1) c.add_models(messaging::models::coarse_grain);
     // A node that ignored the periods would keep the particles (or their volume) off the faces.
     if (scene.dem.any_periodic()) c.add_models(messaging::models::periodic_particles);
+    // A node that ignored a term switched off would compute it, or refuse the forces without it.
+    if (terms_switched_off(scene)) c.add_models(messaging::models::fluid_force_terms);
     if (role == v1::ROLE_DEM) {
         if (!scene.dem.liggghts.empty()) c.add_models(messaging::models::liggghts_input);
         if (scene.dem.particles.has_initial_velocity())
@@ -325,7 +355,10 @@ v1::Capabilities required_capabilities(const config::Scene& scene, v1::Role role
     add(c.mutable_consumes(),
         std::vector<const char*>{arrays::id, arrays::position, arrays::velocity, arrays::radius});
     namespace models = messaging::models;
-    c.add_models(models::name(scene.gas->drag_law));
+    // The drag law runs only where the drag does.
+    if (scene.coupling.drag) c.add_models(models::name(scene.gas->drag_law));
+    if (scene.coupling.feedback == config::Feedback::one_way)
+        c.add_models(models::one_way_coupling);
     c.add_models(models::name(scene.gas->void_fraction_model));
     const auto& faces = scene.gas->boundaries;
     if (std::any_of(faces.begin(), faces.end(),
@@ -356,7 +389,10 @@ std::string missing_capability(const v1::Capabilities& required, const v1::Capab
                         ? " (dem.contact.dashpot: implicit; dem.contact.dashpot: half_step runs "
                           "on every DEM node)"
                     : m == messaging::models::periodic_particles ? " (dem.periodic)"
-                                                                 : "");
+                    : m == messaging::models::one_way_coupling   ? " (coupling.feedback: one_way)"
+                    : m == messaging::models::fluid_force_terms
+                        ? " (coupling.forces: a fluid force term switched off)"
+                        : "");
     return "";
 }
 

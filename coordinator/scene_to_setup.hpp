@@ -40,6 +40,10 @@ struct MinorRequirement {
 // In the order the handshake checks them; a node below any is refused with the first.
 std::vector<MinorRequirement> minor_requirements(const config::Scene& scene, v1::Role role);
 
+// The per-particle arrays of the gas node's ParticleFluidForces (exchange.proto) for this scene:
+// those of dem.fluid_force, less the terms coupling.forces switches off.
+std::vector<const char*> fluid_terms(const config::Scene& scene);
+
 // What this scene needs a node of `role` to provide and consume (the arrays it exchanges,
 // exchange.proto) and implement (models, common/messaging/names.hpp), in the order checked.
 v1::Capabilities required_capabilities(const config::Scene& scene, v1::Role role);

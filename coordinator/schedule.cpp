@@ -59,6 +59,7 @@ Interval CouplingSchedule::first() const {
     Request dem;
     dem.node = v1::ROLE_DEM;
     dem.send_particle_state = true;
+    dem.kinematics_only = !particle_frame_due(0);
     iv.batches.push_back({dem});
     const bool gas = spec_.order != ScheduleSpec::Order::vacuum;
     if (gas) {
@@ -111,6 +112,7 @@ Interval CouplingSchedule::next() {
         dem.target_tick = target;
         dem.substeps = target - t;
         dem.send_particle_state = state;
+        dem.kinematics_only = state && !iv.outputs.particle_frame;
         iv.batches.push_back({dem});
     } else {
         // With gas the DEM sends its state every interval (the gas maps it onto its grid) and
@@ -123,6 +125,7 @@ Interval CouplingSchedule::next() {
         dem.target_tick = target;
         dem.substeps = spec_.interval;
         dem.send_particle_state = true;
+        dem.kinematics_only = !iv.outputs.particle_frame;
         Request cfd;
         cfd.node = v1::ROLE_CFD;
         cfd.forward = Forward::particle_state;

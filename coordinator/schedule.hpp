@@ -21,6 +21,8 @@
 //             ticks ahead (so that the progress line moves); the DEM sends its state only when
 //             an output at T (or the end) needs it. No CFD node takes part.
 //
+// Every DEM request that asks for the state sets kinematics_only unless a particle frame falls
+// at its target: the angular velocities and forces only a frame records stay in the DEM.
 // Outputs at an interval's end tick T: a particle frame when output.particle_interval (> 0)
 // divides T or T = end_tick; a field frame (with gas) when output.field_interval (> 0) divides
 // T or T = end_tick; a probe sample when the scene has probes and output.probe_interval (> 0)
@@ -63,6 +65,9 @@ struct Request {
     std::int64_t target_tick = 0;
     std::int64_t substeps = 0;
     bool send_particle_state = false, send_fields = false, send_fluid_forces = false;
+    // DEM: the state may leave out the angular velocities and forces (Advance.kinematics_only):
+    // set unless a particle frame (which records them) falls at target_tick.
+    bool kinematics_only = false;
     bool operator==(const Request&) const = default;
 };
 

@@ -237,7 +237,8 @@ class Session {
     void drive() {
         CouplingSchedule schedule(ScheduleSpec::of(scene_));
         progress_.start(opt_.progress, scene_.duration, scene_.end_tick);
-        const ReplyRules rules{particle_count_, scene_.dem.fluid_force};
+        const ReplyRules rules{particle_count_,
+                               gas() ? fluid_terms(scene_) : std::vector<const char*>{}};
         Latest dem_state, forces;
         if (scene_.output.checkpoint_interval > 0 && clear_checkpoints(opt_.out_dir))
             core::log_info("removed the checkpoints of an earlier run in ", opt_.out_dir);
@@ -374,6 +375,7 @@ class Session {
         d.scene_file = scene_.source;
         d.scene_includes = scene_.included_files;
         d.scene_warnings = scene_.warnings;
+        d.models = models_of(scene_);
         d.sim_time_target_s = scene_.duration;
         d.ticks_reached = sim_ticks_reached_ ? sim_ticks_reached_ : last_completed_tick();
         d.sim_time_reached_s = static_cast<double>(d.ticks_reached) * scene_.dem.dt;

@@ -1,15 +1,58 @@
 // summary.json from a SummaryData (summary.hpp).
 #include "coordinator/summary.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
+#include "common/config/scene_choices.hpp"
 #include "common/core/check.hpp"
+#include "common/messaging/names.hpp"
 
 namespace granair::coordinator {
+
+std::vector<std::pair<std::string, std::string>> models_of(const config::Scene& scene) {
+    std::vector<std::pair<std::string, std::string>> m;
+    const auto on = [](bool b) { return std::string(b ? "on" : "off"); };
+    const auto name = [](auto option) { return std::string(core::option_name(option)); };
+    if (scene.dem.liggghts.empty()) {
+        m.emplace_back("contact", messaging::models::contact_hooke_history);
+        m.emplace_back("dashpot", name(scene.dem.contact.dashpot));
+    } else {
+        m.emplace_back("contact", "liggghts_deck");
+    }
+    m.emplace_back("gas", on(scene.gas.has_value()));
+    if (scene.gas) {
+        const config::GasScene& gas = *scene.gas;
+        const bool two_way = scene.coupling.feedback == config::Feedback::two_way;
+        m.emplace_back("feedback", name(scene.coupling.feedback));
+        m.emplace_back("drag", scene.coupling.drag ? name(gas.drag_law) : "off");
+        m.emplace_back("pressure_gradient", on(scene.coupling.pressure_gradient));
+        m.emplace_back("fluid_force", name(scene.dem.fluid_force));
+        m.emplace_back("void_fraction", two_way ? name(gas.void_fraction_model) : "off");
+        if (two_way) m.emplace_back("continuity", name(gas.continuity));
+        const auto immersed = std::count_if(scene.dem.walls.begin(), scene.dem.walls.end(),
+                                            [](const config::WallScene& w) { return w.gas; });
+        m.emplace_back("immersed_walls", std::to_string(immersed));
+        if (immersed > 0) m.emplace_back("immersed_forcing", name(gas.immersed_forcing));
+        const auto particle_only = static_cast<std::ptrdiff_t>(scene.dem.walls.size()) - immersed;
+        if (particle_only > 0) m.emplace_back("particle_walls", std::to_string(particle_only));
+    }
+    if (scene.dem.particles.coarse_grain > 1) {
+        std::ostringstream l;
+        l << scene.dem.particles.coarse_grain;
+        m.emplace_back("coarse_grain", l.str());
+    }
+    std::string axes;
+    for (std::size_t a = 0; a < 3; ++a)
+        if (scene.dem.periodic[a].on) axes += "xyz"[a];
+    if (!axes.empty()) m.emplace_back("periodic", axes);
+    return m;
+}
 
 void write_summary_json(const std::string& path, const SummaryData& d) {
     using nlohmann::json;
@@ -77,6 +120,9 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
                            {"die_mass_kg", d.fill_ratio->die_mass_kg},
                            {"die_volume_m3", d.fill_ratio->die_volume_m3},
                            {"bulk_density_kg_m3", d.fill_ratio->bulk_density_kg_m3}};
+    j["models"] = json::object();
+    for (const auto& [model, what] : d.models)
+        j["models"][model] = what;
     j["scene_warnings"] = json::array();
     for (const config::SceneWarning& w : d.scene_warnings)
         j["scene_warnings"].push_back({{"rule", w.rule}, {"keys", w.keys}, {"message", w.message}});

@@ -12,6 +12,7 @@
 //   latest sample (coordinator/probes.hpp); a probe never sampled is left out; {} without
 //   probes,
 //   fill_ratio {value, die_mass_kg, die_volume_m3, bulk_density_kg_m3} (with output.fill_ratio),
+//   models {<model>: <what ran>}: the models of the resolved scene (models_of below),
 //   scene_warnings [{rule, keys [...], message}]: the rules the scene passed with a warning at
 //   load (config::SceneWarning; [] when none),
 //   coordinator {messages_sent, messages_received, bytes_sent, bytes_received, messaging_s,
@@ -77,8 +78,25 @@ struct SummaryData {
     };
     std::optional<FillRatio> fill_ratio;
     LostSummary lost_particles;
-    std::vector<config::SceneWarning> scene_warnings;  // Scene::warnings
+    std::vector<config::SceneWarning> scene_warnings;         // Scene::warnings
+    std::vector<std::pair<std::string, std::string>> models;  // models_of(scene)
 };
+
+// The models a run of `scene` runs, in this order, each with what it is (an option's name,
+// "on" or "off", a count):
+//   contact          hooke_history (eq. 2-6), or liggghts_deck (the deck's own law)
+//   dashpot          dem.contact.dashpot (not with a deck)
+//   gas              on, off (vacuum: no cfd-node; nothing below)
+//   feedback         coupling.feedback: two_way, one_way
+//   drag             gas.drag (gidaspow, di_felice), or off (coupling.forces.drag: false)
+//   pressure_gradient  on, off (coupling.forces.pressure_gradient)
+//   fluid_force      dem.fluid_force: per_substep, fixed
+//   void_fraction    gas.void_fraction.model, or off (one_way: eps = 1, nothing deposited)
+//   continuity       gas.continuity (two_way only: one-way the gas continuity has no eps)
+//   immersed_walls   the number of walls with gas: true; immersed_forcing with any
+//   particle_walls   the number of walls with gas: false (when any)
+//   coarse_grain     l (when above 1); periodic: the periodic axes, "x", "xy", ... (when any)
+std::vector<std::pair<std::string, std::string>> models_of(const config::Scene& scene);
 
 // Writes atomically (temp file + rename). Throws core::Error naming the path.
 void write_summary_json(const std::string& path, const SummaryData& data);

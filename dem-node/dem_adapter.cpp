@@ -47,7 +47,7 @@ v1::Capabilities DemSolver::capabilities() const {
           models::pressure_gradient_force, models::drag_per_substep, models::fluid_force_fixed,
           models::void_fraction_cell_centre, models::checkpoint, models::initial_velocity,
           models::csg_walls, models::dashpot_implicit, models::coarse_grain,
-          models::periodic_particles})
+          models::periodic_particles, models::fluid_force_terms})
         c.add_models(m);
     return c;
 }
@@ -176,6 +176,10 @@ v1::Ready DemSolver::setup(const v1::Setup& setup, node::Progress& progress) {
     }
     if (!setup.restore()) start_velocities(ps);
     if (setup.gas_coupled()) coupling_grid_ = from_proto(d.coupling_grid());
+    drag_ = !d.drag_off();
+    pressure_gradient_ = !d.pressure_gradient_off();
+    core::check_input(drag_ || pressure_gradient_,
+                      "the DEM scene switches off both the drag and the pressure-gradient force");
     v1::Ready ready;
     ready.set_tick(tick_);
     ready.set_particle_count(static_cast<std::uint64_t>(model_->size()));
@@ -211,10 +215,18 @@ void DemSolver::accept(const messaging::Message& m) {
     if (model_->parameters().fluid_force == FluidForceMode::fixed) {
         model_->set_fixed_fluid_force(by_id(messaging::arrays::force, 3));
     } else {
+        // A term switched off is not sent: zero (no drag: beta = 0, the kick then only adds
+        // -V grad p; no pressure gradient: grad p = 0).
         FluidDrag drag;
-        drag.beta = by_id(messaging::arrays::drag_coefficient, 1).row(0).transpose();
-        drag.gas_velocity = by_id(messaging::arrays::gas_velocity, 3);
-        drag.pressure_gradient = by_id(messaging::arrays::pressure_gradient, 3);
+        drag.beta =
+            drag_
+                ? Eigen::VectorXd(by_id(messaging::arrays::drag_coefficient, 1).row(0).transpose())
+                : Eigen::VectorXd::Zero(n);
+        drag.gas_velocity = drag_ ? Eigen::Matrix3Xd(by_id(messaging::arrays::gas_velocity, 3))
+                                  : Eigen::Matrix3Xd::Zero(3, n);
+        drag.pressure_gradient =
+            pressure_gradient_ ? Eigen::Matrix3Xd(by_id(messaging::arrays::pressure_gradient, 3))
+                               : Eigen::Matrix3Xd::Zero(3, n);
         model_->set_fluid_drag(std::move(drag));
     }
 }
@@ -250,12 +262,15 @@ void DemSolver::outputs(const v1::Advance& request, node::Outbox& out) {
                                                     n, 3, out.pool));
         arrays.push_back(messaging::Array::copy_f64(messaging::arrays::velocity, p.velocity.data(),
                                                     n, 3, out.pool));
-        arrays.push_back(messaging::Array::copy_f64(messaging::arrays::angular_velocity,
-                                                    p.angular_velocity.data(), n, 3, out.pool));
         arrays.push_back(
             messaging::Array::copy_f64(messaging::arrays::radius, p.radius.data(), n, 1, out.pool));
-        arrays.push_back(
-            messaging::Array::copy_f64(messaging::arrays::force, p.force.data(), n, 3, out.pool));
+        // Since 1.9: left out when no output of this interval reads them.
+        if (!request.kinematics_only()) {
+            arrays.push_back(messaging::Array::copy_f64(messaging::arrays::angular_velocity,
+                                                        p.angular_velocity.data(), n, 3, out.pool));
+            arrays.push_back(messaging::Array::copy_f64(messaging::arrays::force, p.force.data(), n,
+                                                        3, out.pool));
+        }
         out.messages.push_back({v1::PARTICLE_STATE, std::move(state), std::move(arrays)});
     }
     if (request.send_fields() && coupling_grid_) {

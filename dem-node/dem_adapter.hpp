@@ -28,6 +28,9 @@ class DemSolver final : public node::NodeSolver {
     std::unique_ptr<DemModel> model_;
     std::optional<GridShape> coupling_grid_;  // set when the scene has gas
     double dt_ = 0;
+    // DemScene.drag_off / pressure_gradient_off (since 1.9): the gas node sends no arrays of a
+    // term switched off, and the term does not act.
+    bool drag_ = true, pressure_gradient_ = true;
     std::int64_t tick_ = 0;
     std::int64_t steps_ = 0;
 };

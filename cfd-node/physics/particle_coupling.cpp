@@ -90,6 +90,15 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
                          particle_walls_time_, particle_walls_solid_, settings_.periodic);
     if (!alpha_.empty()) exclude_walls(weights_, alpha_);
 
+    if (settings_.one_way) {
+        // The gas sees no particles (CouplingSettings::one_way): nothing is deposited.
+        std::fill(eps_.begin(), eps_.end(), 1.0);
+        std::fill(beta_.begin(), beta_.end(), 0.0);
+        std::fill(v_s_.begin(), v_s_.end(), 0.0);
+        vsolid_.clear();
+        particle_drag(p, gas_velocity);
+        return;
+    }
     // eps per cell (header, step 1).
     Eigen::RowVectorXd volume(n);
     for (Eigen::Index q = 0; q < n; ++q)
@@ -150,30 +159,11 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
                 }
     }
 
-    // gamma per particle, from the slip against the gas velocity at the particle.
-    const Eigen::MatrixXd u_p = interpolate(weights_, gas_velocity, 3, 0.0);
-    gamma_.setZero(n);
-    outside_ = 0;
-    // eps = 1 exactly (a lone particle in a huge cell, or a cell of a covered region) is the
-    // limit gamma of an isolated sphere; the drag law's gamma needs eps < 1 (it is written for
-    // eq. 7's beta / (1 - eps)), and 1 - 2^-53 changes it by ~1e-16 relative.
-    const double eps_max = std::nextafter(1.0, 0.0);
-    // A parcel (coarse_grain l) is l^3 particles of diameter 2 r / l: l^3 the drag of one.
-    const double l = settings_.coarse_grain, parcel = l * l * l;
-    for (Eigen::Index q = 0; q < n; ++q) {
-        const std::int64_t cell = grid_.locate(p.position.col(q));
-        if (cell < 0) {
-            ++outside_;
-            continue;
-        }
-        gamma_[q] =
-            parcel * particle_drag_coefficient(
-                         settings_.drag_law,
-                         DragInput{.eps = std::min(eps_[static_cast<std::size_t>(cell)], eps_max),
-                                   .slip = (u_p.col(q) - p.velocity.col(q)).norm(),
-                                   .d = 2 * p.radius[q] / l,
-                                   .rho_f = settings_.gas_density,
-                                   .mu_f = settings_.gas_viscosity});
+    particle_drag(p, gas_velocity);
+    if (!settings_.drag) {  // no drag: no momentum exchange either
+        std::fill(beta_.begin(), beta_.end(), 0.0);
+        std::fill(v_s_.begin(), v_s_.end(), 0.0);
+        return;
     }
 
     // Exchange fields, in one pass: beta_c V_c = sum w gamma, beta_c v_s,c V_c = sum w gamma v.
@@ -191,6 +181,37 @@ void ParticleCoupling::map_particles(const ParticleSample& p,
     }
 }
 
+// gamma per particle (header, step 1), from the slip against the gas velocity at the particle
+// and the eps of its cell (1 one-way); zero without the drag. Counts the particles outside.
+void ParticleCoupling::particle_drag(const ParticleSample& p,
+                                     const std::vector<double>& gas_velocity) {
+    const Eigen::Index n = p.radius.size();
+    gamma_.setZero(n);
+    outside_ = 0;
+    for (Eigen::Index q = 0; q < n; ++q)
+        if (grid_.locate(p.position.col(q)) < 0) ++outside_;
+    if (!settings_.drag) return;
+    const Eigen::MatrixXd u_p = interpolate(weights_, gas_velocity, 3, 0.0);
+    // eps = 1 exactly (a lone particle in a huge cell, or a cell of a covered region) is the
+    // limit gamma of an isolated sphere; the drag law's gamma needs eps < 1 (it is written for
+    // eq. 7's beta / (1 - eps)), and 1 - 2^-53 changes it by ~1e-16 relative.
+    const double eps_max = std::nextafter(1.0, 0.0);
+    // A parcel (coarse_grain l) is l^3 particles of diameter 2 r / l: l^3 the drag of one.
+    const double l = settings_.coarse_grain, parcel = l * l * l;
+    for (Eigen::Index q = 0; q < n; ++q) {
+        const std::int64_t cell = grid_.locate(p.position.col(q));
+        if (cell < 0) continue;
+        gamma_[q] =
+            parcel * particle_drag_coefficient(
+                         settings_.drag_law,
+                         DragInput{.eps = std::min(eps_[static_cast<std::size_t>(cell)], eps_max),
+                                   .slip = (u_p.col(q) - p.velocity.col(q)).norm(),
+                                   .d = 2 * p.radius[q] / l,
+                                   .rho_f = settings_.gas_density,
+                                   .mu_f = settings_.gas_viscosity});
+    }
+}
+
 ParticleFluidTerms ParticleCoupling::particle_terms(const GasSolver& gas) const {
     core::check(!weights_.offset.empty(), "coupling: particle_terms before map_particles");
     // u and grad p in one pass over the weights (6 values per cell).
@@ -203,9 +224,13 @@ ParticleFluidTerms ParticleCoupling::particle_terms(const GasSolver& gas) const 
         }
     const Eigen::MatrixXd at_particles = interpolate(weights_, both, 6, 0.0);
     ParticleFluidTerms t;
+    const Eigen::Index n = gamma_.size();
     t.drag_coefficient = gamma_;
-    t.gas_velocity = at_particles.topRows<3>();
-    t.pressure_gradient = at_particles.bottomRows<3>();
+    t.gas_velocity =
+        settings_.drag ? Eigen::Matrix3Xd(at_particles.topRows<3>()) : Eigen::Matrix3Xd::Zero(3, n);
+    t.pressure_gradient = settings_.pressure_gradient
+                              ? Eigen::Matrix3Xd(at_particles.bottomRows<3>())
+                              : Eigen::Matrix3Xd::Zero(3, n);
     return t;
 }
 

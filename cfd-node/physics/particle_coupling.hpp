@@ -67,6 +67,16 @@ struct CouplingSettings {
     double coarse_grain = 1;
     // The particles' periodic axes (void_fraction.hpp, PeriodicAxes): the weights wrap there.
     PeriodicAxes periodic{};
+    // One-way coupling (CfdScene.one_way): the gas sees no particles. map_particles leaves
+    // eps = 1 in every cell (no particle volume is deposited), beta_c = 0 and v_s,c = 0 (no
+    // momentum source), no solids velocity; gamma_p is the drag law's at eps = 1 (an isolated
+    // sphere). The weights are still built: u_p and grad p_p are interpolated with them.
+    bool one_way = false;
+    // The terms that run (CfdScene.drag_off, pressure_gradient_off): without the drag gamma_p
+    // is not computed (0: no drag, no momentum exchange) and particle_terms leaves u_p out (0);
+    // without the pressure gradient it leaves grad p_p out (0).
+    bool drag = true;
+    bool pressure_gradient = true;
 };
 
 // The particles as the coupling needs them (3 x N positions in m, velocities in m/s; N radii).
@@ -112,6 +122,8 @@ class ParticleCoupling {
     ParticleFluidTerms particle_terms(const GasSolver& gas) const;
 
   private:
+    void particle_drag(const ParticleSample& particles, const std::vector<double>& gas_velocity);
+
     GridShape grid_;
     CouplingSettings settings_;
     std::vector<double> alpha_;

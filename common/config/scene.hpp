@@ -182,10 +182,15 @@ struct GasScene {
 };
 
 enum class CouplingOrder { serial, parallel };
+// coupling.feedback: whether the particles act back on the gas.
+enum class Feedback { two_way, one_way };
 
 struct Coupling {
     std::int64_t interval = 1;  // ticks (DEM steps) per coupling interval
     CouplingOrder order = CouplingOrder::serial;
+    Feedback feedback = Feedback::two_way;  // one_way: the gas sees no particles
+    bool drag = true;                       // coupling.forces.drag: the drag term runs
+    bool pressure_gradient = true;          // coupling.forces.pressure_gradient: -V grad p runs
 };
 
 struct Output {

@@ -472,6 +472,40 @@ Nodes build_nodes(const Document& document, const Values& values) {
     return nodes;
 }
 
+// coupling.feedback and coupling.forces: what does not follow from the schema's choices. Each
+// switch away from its default needs a gas section (without one there is no gas force to
+// switch), and at least one force must act on the particles (with neither, the gas would
+// carry no information to the particles: one-way it would be a run without gas at the cost
+// of one, two-way particles that push the gas and feel nothing back).
+void build_interactions(const Document& document, const Values& values, Scene& scene) {
+    Coupling& c = scene.coupling;
+    c.feedback = values.choice<Feedback>("coupling.feedback");
+    c.drag = values.flag("coupling.forces.drag");
+    c.pressure_gradient = values.flag("coupling.forces.pressure_gradient");
+    if (!scene.gas) {
+        const std::pair<const char*, bool> switched[] = {
+            {"coupling.feedback", c.feedback != Feedback::two_way},
+            {"coupling.forces.drag", !c.drag},
+            {"coupling.forces.pressure_gradient", !c.pressure_gradient}};
+        for (const auto& [key, off] : switched)
+            if (off)
+                fail(document.place_of(key), key,
+                     "switches a gas-particle interaction off, but this scene has no gas "
+                     "section (in vacuum there is none to switch)");
+        return;
+    }
+    if (!c.drag && !c.pressure_gradient)
+        fail(document.place_of_pair("coupling.forces.drag", "coupling.forces.pressure_gradient"),
+             "coupling.forces.drag",
+             "false with coupling.forces.pressure_gradient also false: no gas force would act "
+             "on the particles" +
+                 std::string(c.feedback == Feedback::one_way
+                                 ? " and, with coupling.feedback: one_way, they none on the gas "
+                                   "(leave out the gas section for a run without gas)"
+                                 : " while they still displace the gas (two_way): keep one of "
+                                   "the two, or leave out the gas section"));
+}
+
 }  // namespace
 
 Scene build_scene(const Document& document, const Values& values) {
@@ -509,6 +543,7 @@ Scene build_scene(const Document& document, const Values& values) {
 
     scene.coupling.interval = values.integer("coupling.interval");
     scene.coupling.order = values.choice<CouplingOrder>("coupling.order");
+    build_interactions(document, values, scene);
 
     scene.output = build_output(document, values, dem.particles.count);
     scene.nodes = build_nodes(document, values);

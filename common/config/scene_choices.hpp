@@ -10,6 +10,7 @@
 //   walls[].op               CsgOp
 //   gas.boundaries.*.type    GasBoundaryType   nodes.checksum_arrays,
 //   coupling.order           CouplingOrder       nodes.shared_memory     AutoSwitch
+//   coupling.feedback        Feedback
 //   scene.on_lost_particles  OnLostParticles
 #include <array>
 
@@ -74,6 +75,11 @@ template <>
 struct OptionNames<config::CouplingOrder> {
     static constexpr std::array<OptionName<config::CouplingOrder>, 2> all{
         {{config::CouplingOrder::serial, "serial"}, {config::CouplingOrder::parallel, "parallel"}}};
+};
+template <>
+struct OptionNames<config::Feedback> {
+    static constexpr std::array<OptionName<config::Feedback>, 2> all{
+        {{config::Feedback::two_way, "two_way"}, {config::Feedback::one_way, "one_way"}}};
 };
 template <>
 struct OptionNames<config::ProbeKind> {

@@ -404,6 +404,30 @@ std::vector<KeySpec> make_listed_keys() {
         {"coupling.order",          T::choice,  "",       "serial",        any(),
          core::option_names<CouplingOrder>(),
          "serial: gas and particles advance one after the other; parallel: at the same time."},
+        {"coupling.feedback",       T::choice,  "",       "two_way",       any(),
+         core::option_names<Feedback>(),
+         "Whether the particles act back on the gas (Elghobashi 1994; docs/references.md, "
+         "\"One-way coupling\"). two_way: the gas sees the particles' void fraction and takes "
+         "the drag's reaction as a momentum source. one_way: the gas moves the particles and "
+         "they do not act back: the gas runs as if alone (void fraction 1 in every cell, no "
+         "momentum source, no particle volume flux), and the drag on each particle is that of "
+         "an isolated sphere (the drag law at eps = 1), valid for dilute flows (solids volume "
+         "fraction below ~1e-6, mass loading well below 1). Saves the void-fraction and "
+         "momentum deposit of every interval. Needs a gas section and a gas node that "
+         "implements the model one_way_coupling (cfd-node)."},
+        {"coupling.forces.drag",    T::choice,  "",       "true",          any(),
+         {"true", "false"},
+         "Whether the gas drag acts on the particles (and, two_way, its reaction on the gas). "
+         "false: the drag is neither computed nor exchanged (the gas node sends no "
+         "drag_coefficient or gas_velocity). Needs a gas section, coupling.forces."
+         "pressure_gradient true, and nodes that implement the model fluid_force_terms "
+         "(dem-node, cfd-node)."},
+        {"coupling.forces.pressure_gradient", T::choice, "", "true",        any(),
+         {"true", "false"},
+         "Whether the pressure-gradient force -V_p grad p (eq. 1: buoyancy in still gas) acts "
+         "on the particles. false: it is neither computed nor exchanged (no pressure_gradient "
+         "array). Needs a gas section, coupling.forces.drag true, and nodes that implement "
+         "the model fluid_force_terms."},
 
         {"output.particle_interval",T::integer, "ticks",  "0",             at_least(0),          {},
          "Ticks between particle frames; 0: none. A multiple of coupling.interval."},
@@ -513,7 +537,9 @@ std::vector<SectionSpec> make_sections() {
          false},
         {"gas", true,
          "The gas (CFD) on a regular grid. Optional: without it, vacuum (no cfd-node).", true},
-        {"coupling", false, "How often and in which order the particles and the gas exchange."},
+        {"coupling", false,
+         "How often and in which order the particles and the gas exchange, and which of the "
+         "gas-particle interactions run."},
         {"output", false, "What is written to the results file, and how often."},
         {"nodes", false, "How the coordinator starts and watches the node processes."},
     };

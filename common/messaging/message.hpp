@@ -23,8 +23,10 @@ inline constexpr std::uint32_t kProtocolMajor = v1::PROTOCOL_MAJOR;
 // files: a LIGGGHTS deck and its meshes); 1.7: CfdScene.particle_walls (the walls the particles
 // cannot cross, for the gas node's void fraction), DemScene.dashpot (dem.contact.dashpot) and
 // the other additions of docs/protocol.md; 1.8: periodic particle boundaries (DemScene
-// periodic_x/y/z, CfdScene particle_periodic_x/y/z)
-inline constexpr std::uint32_t kProtocolMinor = 8;
+// periodic_x/y/z, CfdScene particle_periodic_x/y/z); 1.9: the interactions a scene switches off
+// (CfdScene.one_way, DemScene/CfdScene drag_off, pressure_gradient_off) and
+// Advance.kinematics_only
+inline constexpr std::uint32_t kProtocolMinor = 9;
 
 // Printable names ("ADVANCE") for logs and errors.
 std::string type_name(v1::MessageType type);

@@ -61,6 +61,13 @@ inline constexpr const char* coarse_grain = "coarse_grain";
 // DemScene.periodic_x/y/z: wrap, minimum-image contacts; CfdScene.particle_periodic_x/y/z: the
 // void fraction and drag wrap round those faces); a scene with any refuses a node without it.
 inline constexpr const char* periodic_particles = "periodic_particles";
+// A gas node's (since 1.9): CfdScene.one_way, the gas sees no particles (scene key
+// coupling.feedback: one_way); such a scene refuses a gas node without it.
+inline constexpr const char* one_way_coupling = "one_way_coupling";
+// A DEM node's and a gas node's (since 1.9): DemScene/CfdScene drag_off and
+// pressure_gradient_off, ParticleFluidForces without the arrays of a term switched off (scene
+// keys coupling.forces.*); a scene that switches one off refuses a node without it.
+inline constexpr const char* fluid_force_terms = "fluid_force_terms";
 // A DEM node's: gravity, the linear spring-dashpot contact with tangential history (eq. 2-6),
 // walls as signed distance functions, the -V grad p force, drag recomputed every substep or a
 // fixed fluid force (dem.fluid_force), the void fraction by cell centre.

@@ -1,6 +1,6 @@
 # System tests: whole runs of the shipped scenes, outputs read back from real files.
 add_executable(system_tests system_test.cpp coupled_system_test.cpp split_scene_system_test.cpp
-               dashpot_system_test.cpp periodic_system_test.cpp)
+               dashpot_system_test.cpp periodic_system_test.cpp models_system_test.cpp)
 target_link_libraries(system_tests PRIVATE test_support granair_io GTest::gtest_main
                       granair_warnings)
 add_dependencies(system_tests coordinator dem-node cfd-node)

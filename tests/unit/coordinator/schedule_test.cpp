@@ -28,10 +28,11 @@ std::vector<Interval> collect(const ScheduleSpec& spec) {
     return out;
 }
 
-// A request, written as the protocol tests' traces read: node, input, Advance, replies.
-Request dem(Forward f, std::int64_t f_tick, std::int64_t target, std::int64_t substeps,
-            bool state) {
-    return {DEM, f, f_tick, target, substeps, state, false, false};
+// A request, written as the protocol tests' traces read: node, input, Advance, replies (and
+// whether the state may leave out what only a particle frame records: Advance.kinematics_only).
+Request dem(Forward f, std::int64_t f_tick, std::int64_t target, std::int64_t substeps, bool state,
+            bool kinematics_only) {
+    return {DEM, f, f_tick, target, substeps, state, false, false, kinematics_only};
 }
 Request cfd(std::int64_t state_tick, std::int64_t target, std::int64_t substeps, bool fields) {
     return {CFD, Forward::particle_state, state_tick, target, substeps, false, fields, true};
@@ -65,15 +66,15 @@ TEST(CouplingSchedule, SerialSequenceWrittenOutByHand) {
     ASSERT_EQ(iv.size(), 4u);
     const auto N = Forward::nothing, FF = Forward::fluid_forces;
     // Tick 0: the DEM's initial state, then the gas maps it; both frames due at 0.
-    expect_interval(iv[0], 0, 0, {{dem(N, -1, 0, 0, true)}, {cfd(0, 0, 0, true)}},
+    expect_interval(iv[0], 0, 0, {{dem(N, -1, 0, 0, true, false)}, {cfd(0, 0, 0, true)}},
                     outputs(true, false, true, true, true));
     // The DEM with the forces of the interval's start; the gas with the DEM's newest state.
-    expect_interval(iv[1], 0, 10, {{dem(FF, 0, 10, 10, true)}, {cfd(10, 10, 2, false)}},
+    expect_interval(iv[1], 0, 10, {{dem(FF, 0, 10, 10, true, true)}, {cfd(10, 10, 2, false)}},
                     outputs(false, false, false, false));
-    expect_interval(iv[2], 10, 20, {{dem(FF, 10, 20, 10, true)}, {cfd(20, 20, 2, true)}},
+    expect_interval(iv[2], 10, 20, {{dem(FF, 10, 20, 10, true, false)}, {cfd(20, 20, 2, true)}},
                     outputs(true, false, true, true));
     // 30 is no multiple of 20, but the end: both frames, and the state kept for the summary.
-    expect_interval(iv[3], 20, 30, {{dem(FF, 20, 30, 10, true)}, {cfd(30, 30, 2, true)}},
+    expect_interval(iv[3], 20, 30, {{dem(FF, 20, 30, 10, true, false)}, {cfd(30, 30, 2, true)}},
                     outputs(true, false, true, true));
 }
 
@@ -81,14 +82,14 @@ TEST(CouplingSchedule, ParallelSequenceWrittenOutByHand) {
     const auto iv = collect(gas_spec(Order::parallel));
     ASSERT_EQ(iv.size(), 4u);
     const auto N = Forward::nothing, FF = Forward::fluid_forces;
-    expect_interval(iv[0], 0, 0, {{dem(N, -1, 0, 0, true)}, {cfd(0, 0, 0, true)}},
+    expect_interval(iv[0], 0, 0, {{dem(N, -1, 0, 0, true, false)}, {cfd(0, 0, 0, true)}},
                     outputs(true, false, true, true, true));
     // One batch: both at once, the gas with the state of the interval's start.
-    expect_interval(iv[1], 0, 10, {{dem(FF, 0, 10, 10, true), cfd(0, 10, 2, false)}},
+    expect_interval(iv[1], 0, 10, {{dem(FF, 0, 10, 10, true, true), cfd(0, 10, 2, false)}},
                     outputs(false, false, false, false));
-    expect_interval(iv[2], 10, 20, {{dem(FF, 10, 20, 10, true), cfd(10, 20, 2, true)}},
+    expect_interval(iv[2], 10, 20, {{dem(FF, 10, 20, 10, true, false), cfd(10, 20, 2, true)}},
                     outputs(true, false, true, true));
-    expect_interval(iv[3], 20, 30, {{dem(FF, 20, 30, 10, true), cfd(20, 30, 2, true)}},
+    expect_interval(iv[3], 20, 30, {{dem(FF, 20, 30, 10, true, false), cfd(20, 30, 2, true)}},
                     outputs(true, false, true, true));
 }
 
@@ -105,14 +106,22 @@ TEST(CouplingSchedule, VacuumSequenceWrittenOutByHand) {
     const auto iv = collect(s);
     ASSERT_GE(iv.size(), 8u);
     const auto N = Forward::nothing;
-    expect_interval(iv[0], 0, 0, {{dem(N, -1, 0, 0, true)}}, outputs(true, true, false, true));
-    expect_interval(iv[1], 0, 6, {{dem(N, -1, 6, 6, true)}}, outputs(false, true, false, true));
-    expect_interval(iv[2], 6, 12, {{dem(N, -1, 12, 6, true)}}, outputs(false, true, false, true));
-    expect_interval(iv[3], 12, 14, {{dem(N, -1, 14, 2, true)}}, outputs(true, false, false, true));
-    expect_interval(iv[4], 14, 18, {{dem(N, -1, 18, 4, true)}}, outputs(false, true, false, true));
-    expect_interval(iv[5], 18, 24, {{dem(N, -1, 24, 6, true)}}, outputs(false, true, false, true));
-    expect_interval(iv[6], 24, 28, {{dem(N, -1, 28, 4, true)}}, outputs(true, false, false, true));
-    expect_interval(iv[7], 28, 30, {{dem(N, -1, 30, 2, true)}}, outputs(false, true, false, true));
+    expect_interval(iv[0], 0, 0, {{dem(N, -1, 0, 0, true, false)}},
+                    outputs(true, true, false, true));
+    expect_interval(iv[1], 0, 6, {{dem(N, -1, 6, 6, true, true)}},
+                    outputs(false, true, false, true));
+    expect_interval(iv[2], 6, 12, {{dem(N, -1, 12, 6, true, true)}},
+                    outputs(false, true, false, true));
+    expect_interval(iv[3], 12, 14, {{dem(N, -1, 14, 2, true, false)}},
+                    outputs(true, false, false, true));
+    expect_interval(iv[4], 14, 18, {{dem(N, -1, 18, 4, true, true)}},
+                    outputs(false, true, false, true));
+    expect_interval(iv[5], 18, 24, {{dem(N, -1, 24, 6, true, true)}},
+                    outputs(false, true, false, true));
+    expect_interval(iv[6], 24, 28, {{dem(N, -1, 28, 4, true, false)}},
+                    outputs(true, false, false, true));
+    expect_interval(iv[7], 28, 30, {{dem(N, -1, 30, 2, true, true)}},
+                    outputs(false, true, false, true));
 }
 
 TEST(CouplingSchedule, VacuumWithoutOutputsGoesInChunksOfAtMostOneTwoHundredthOfTheRun) {
