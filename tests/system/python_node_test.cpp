@@ -196,6 +196,42 @@ TEST(PythonNodeErrors, APeriodicSceneIsRefusedAtTheHandshake) {
         << r.log;
 }
 
+// A scene that switches a fluid force term off (coupling.forces.drag: false) needs a DEM node of
+// protocol 1.9 with the model fluid_force_terms, which reads the gas node's fluid forces without
+// that term's arrays; python-dem-node speaks 1.5: refused at the handshake (exit 3), naming the
+// key. (coupling.feedback: one_way asks nothing of the DEM node: see
+// OneWaySettlingWithCfdNode.)
+TEST(PythonNodeErrors, ASceneWithoutTheDragIsRefusedAtTheHandshake) {
+    TempDir dir;
+    std::vector<std::string> args = python_dem();
+    for (const std::string& a : set_args({"coupling.forces.drag=false", "scene.duration=0.01"}))
+        args.push_back(a);
+    const auto r = run_coordinator(
+        dir, write_scene(dir, settling_scene({"serial", "per_substep"}), "settling.yaml"), args,
+        60s);
+    EXPECT_EQ(r.code, 3) << r.log;
+    EXPECT_NE(r.log.find("refused node 'dem'"), std::string::npos) << r.log;
+    EXPECT_NE(r.log.find("coupling.forces (a term switched off) needs a DEM node of 1.9 or later"),
+              std::string::npos)
+        << r.log;
+}
+
+// One-way coupling is the gas node's alone: python-dem-node takes part unchanged, and its sphere
+// settles at the Schiller-Naumann velocity (the two-way check's tolerances, which one-way, with
+// no gas dragged along, meets more closely).
+TEST(OneWaySettlingWithCfdNode, PythonDemNodeReachesSchillerNaumannTerminalVelocity) {
+    const SettlingCase c{"serial", "per_substep"};
+    TempDir dir;
+    std::vector<std::string> args = python_dem();
+    for (const std::string& a : set_args({"coupling.feedback=one_way"}))
+        args.push_back(a);
+    const auto r =
+        run_coordinator(dir, write_scene(dir, settling_scene(c), "settling.yaml"), args, 240s);
+    ASSERT_EQ(r.code, 0) << r.log;
+    EXPECT_EQ(r.summary["models"]["feedback"], "one_way");
+    expect_schiller_naumann_settling(dir / "out/results.h5", c);
+}
+
 TEST(PythonNodeErrors, NoCoordinatorWithinWaitIsExitFourAndABadCommandLineExitTwo) {
     TempDir dir;
     Process lonely(

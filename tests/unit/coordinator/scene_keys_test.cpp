@@ -5,7 +5,11 @@
 //    body's wall, an unknown body, a body without walls are refused naming the keys;
 //  - initial velocities, csg walls and inlet speed knots reach the Setup, need protocol 1.7 and
 //    their model, and their bad forms are refused naming file, line and key;
-//  - dem.periodic reaches both Setups, needs protocol 1.8 and the model periodic_particles.
+//  - dem.periodic reaches both Setups, needs protocol 1.8 and the model periodic_particles;
+//  - coupling.feedback and coupling.forces reach the Setups they concern, ask for protocol 1.9
+//    and their models only when switched away from the default, change the fluid-force arrays
+//    the coordinator expects, are refused without gas or with both forces off, and summary.json's
+//    models list follows them.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -17,6 +21,7 @@
 #include "common/core/check.hpp"
 #include "common/messaging/names.hpp"
 #include "coordinator/scene_to_setup.hpp"
+#include "coordinator/summary.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace granair::coordinator {
@@ -311,6 +316,139 @@ TEST(PeriodicScene, BadFormsAreRefusedNamingTheKey) {
     EXPECT_THAT(load_error(kBase + "  periodic: {y: [0.001, 0.009]}\n"),
                 HasSubstr("dem.periodic.y: dem.particles.region's y extent [0, 0.01] must lie "
                           "inside the period [0.001, 0.009]"));
+}
+
+// ---- the models a scene leaves out (coupling.feedback, coupling.forces) --------------------
+
+const std::string kStillGas =
+    "gas:\n  dt: 1.0e-4\n  grid: {cells: [4, 4, 4], min: [0, 0, 0], max: [0.01, 0.01, 0.01]}\n";
+
+bool needs_minor(const config::Scene& s, v1::Role role, std::uint32_t minor,
+                 const std::string& key) {
+    for (const MinorRequirement& m : minor_requirements(s, role))
+        if (m.minor == minor && m.why.find(key) != std::string::npos) return true;
+    return false;
+}
+
+std::vector<std::string> names(const std::vector<const char*>& list) {
+    return {list.begin(), list.end()};
+}
+
+// Defaults: two-way with both forces; nothing new in either Setup (proto3 defaults), no 1.9, no
+// new model, the three per_substep arrays.
+TEST(ModelSwitches, TheDefaultsAskNothingNew) {
+    const config::Scene s = config::load_scene_text(kBase + kStillGas, "scene.yaml");
+    EXPECT_FALSE(setup_for(s, v1::ROLE_CFD).cfd().one_way());
+    EXPECT_FALSE(setup_for(s, v1::ROLE_CFD).cfd().drag_off());
+    EXPECT_FALSE(setup_for(s, v1::ROLE_DEM).dem().pressure_gradient_off());
+    for (const v1::Role role : {v1::ROLE_DEM, v1::ROLE_CFD}) {
+        for (const MinorRequirement& m : minor_requirements(s, role))
+            EXPECT_LT(m.minor, 9u) << m.why;
+        EXPECT_FALSE(
+            has_model(required_capabilities(s, role), messaging::models::one_way_coupling));
+        EXPECT_FALSE(
+            has_model(required_capabilities(s, role), messaging::models::fluid_force_terms));
+    }
+    EXPECT_THAT(names(fluid_terms(s)),
+                ::testing::ElementsAre("drag_coefficient", "gas_velocity", "pressure_gradient"));
+}
+
+// One-way concerns the gas node alone: its Setup, 1.9 and one_way_coupling; the DEM's Setup
+// and requirements are those of two-way, and so are the arrays.
+TEST(ModelSwitches, OneWayReachesTheGasNodeOnly) {
+    const config::Scene s = config::load_scene_text(
+        kBase + kStillGas + "coupling: {feedback: one_way}\n", "scene.yaml");
+    EXPECT_TRUE(setup_for(s, v1::ROLE_CFD).cfd().one_way());
+    EXPECT_TRUE(needs_minor(s, v1::ROLE_CFD, 9, "coupling.feedback: one_way"));
+    EXPECT_TRUE(
+        has_model(required_capabilities(s, v1::ROLE_CFD), messaging::models::one_way_coupling));
+    EXPECT_FALSE(needs_minor(s, v1::ROLE_DEM, 9, "coupling"));
+    EXPECT_FALSE(
+        has_model(required_capabilities(s, v1::ROLE_DEM), messaging::models::one_way_coupling));
+    EXPECT_EQ(fluid_terms(s).size(), 3u);
+}
+
+// A force off reaches both Setups, needs 1.9 and fluid_force_terms of both nodes, and leaves its
+// arrays out of what the DEM consumes and the CFD provides; without the drag the drag law is no
+// longer asked of the gas node.
+TEST(ModelSwitches, AForceOffReachesBothSetupsAndDropsItsArrays) {
+    const config::Scene no_drag = config::load_scene_text(
+        kBase + kStillGas + "coupling: {forces: {drag: false}}\n", "scene.yaml");
+    EXPECT_TRUE(setup_for(no_drag, v1::ROLE_DEM).dem().drag_off());
+    EXPECT_TRUE(setup_for(no_drag, v1::ROLE_CFD).cfd().drag_off());
+    EXPECT_FALSE(setup_for(no_drag, v1::ROLE_CFD).cfd().pressure_gradient_off());
+    EXPECT_THAT(names(fluid_terms(no_drag)), ::testing::ElementsAre("pressure_gradient"));
+    for (const v1::Role role : {v1::ROLE_DEM, v1::ROLE_CFD}) {
+        EXPECT_TRUE(needs_minor(no_drag, role, 9, "coupling.forces"));
+        EXPECT_TRUE(
+            has_model(required_capabilities(no_drag, role), messaging::models::fluid_force_terms));
+    }
+    EXPECT_FALSE(has_model(required_capabilities(no_drag, v1::ROLE_CFD), "drag_gidaspow"));
+    const v1::Capabilities dem = required_capabilities(no_drag, v1::ROLE_DEM);
+    EXPECT_THAT(std::vector<std::string>(dem.consumes().begin(), dem.consumes().end()),
+                ::testing::ElementsAre("pressure_gradient"));
+
+    const config::Scene no_grad = config::load_scene_text(
+        kBase + kStillGas + "coupling: {forces: {pressure_gradient: false}}\n", "scene.yaml");
+    EXPECT_TRUE(setup_for(no_grad, v1::ROLE_DEM).dem().pressure_gradient_off());
+    EXPECT_TRUE(setup_for(no_grad, v1::ROLE_CFD).cfd().pressure_gradient_off());
+    EXPECT_THAT(names(fluid_terms(no_grad)),
+                ::testing::ElementsAre("drag_coefficient", "gas_velocity"));
+    EXPECT_TRUE(has_model(required_capabilities(no_grad, v1::ROLE_CFD), "drag_gidaspow"));
+    // A fixed force is one array whatever runs (the terms are summed into it).
+    const config::Scene fixed = config::load_scene_text(
+        kBase + "  fluid_force: fixed\n" + kStillGas + "coupling: {forces: {drag: false}}\n",
+        "scene.yaml");
+    EXPECT_THAT(names(fluid_terms(fixed)), ::testing::ElementsAre("force"));
+}
+
+// Contradictions, at the key's line: both forces off; a switch without a gas section.
+TEST(ModelSwitches, ContradictionsAreRefusedNamingTheKey) {
+    EXPECT_THAT(load_error(kBase + kStillGas +
+                           "coupling:\n  forces:\n    drag: false\n    pressure_gradient: false\n"),
+                HasSubstr("scene.yaml:17: coupling.forces.drag: false with "
+                          "coupling.forces.pressure_gradient also false"));
+    EXPECT_THAT(
+        load_error(kBase + kStillGas + "coupling: {feedback: one_way}\n",
+                   {"coupling.forces.drag=false", "coupling.forces.pressure_gradient=false"}),
+        HasSubstr("and, with coupling.feedback: one_way, they none on the gas"));
+    EXPECT_THAT(load_error(kBase + "coupling:\n  feedback: one_way\n"),
+                HasSubstr("scene.yaml:13: coupling.feedback: switches a gas-particle interaction "
+                          "off, but this scene has no gas section"));
+    EXPECT_THAT(
+        load_error(kBase + "coupling:\n  forces: {pressure_gradient: false}\n"),
+        HasSubstr("coupling.forces.pressure_gradient: switches a gas-particle interaction"));
+    EXPECT_THAT(load_error(kBase + kStillGas + "coupling: {feedback: three_way}\n"),
+                HasSubstr("coupling.feedback"));
+    // The defaults written out are no switch: a vacuum scene may name them.
+    EXPECT_EQ(load_error(kBase + "coupling: {feedback: two_way, forces: {drag: true}}\n"), "");
+}
+
+// summary.json's models: what the scene resolves to, in models_of's order.
+TEST(ModelSwitches, SummaryModelsFollowTheScene) {
+    using Models = std::vector<std::pair<std::string, std::string>>;
+    EXPECT_EQ(
+        models_of(config::load_scene_text(kBase, "scene.yaml")),
+        (Models{{"contact", "contact_hooke_history"}, {"dashpot", "half_step"}, {"gas", "off"}}));
+    const config::Scene s = config::load_scene_text(
+        kBase + kStillGas +
+            "walls:\n  - {name: floor, shape: plane, point: [0, 0, 0], normal: [0, 0, 1]}\n"
+            "  - {name: mesh, shape: plane, point: [0, 0, 0.005], normal: [0, 0, 1], gas: false}\n",
+        "scene.yaml",
+        {"dem.contact.dashpot=implicit", "dem.fluid_force=fixed", "gas.drag=di_felice",
+         "gas.void_fraction.model=centre", "coupling.forces.pressure_gradient=false"});
+    EXPECT_EQ(models_of(s), (Models{{"contact", "contact_hooke_history"},
+                                    {"dashpot", "implicit"},
+                                    {"gas", "on"},
+                                    {"feedback", "two_way"},
+                                    {"drag", "di_felice"},
+                                    {"pressure_gradient", "off"},
+                                    {"fluid_force", "fixed"},
+                                    {"void_fraction", "centre"},
+                                    {"continuity", "void_fraction"},
+                                    {"immersed_walls", "1"},
+                                    {"immersed_forcing", "sharp"},
+                                    {"particle_walls", "1"}}));
 }
 
 }  // namespace
