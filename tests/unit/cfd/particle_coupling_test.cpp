@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -174,6 +175,64 @@ TEST(ParticleCoupling, DragCoefficientIsTheDragLawAtTheParticlesCell) {
     // Exchange: each cell holds one particle, so beta_c = gamma / V_c and v_s = its velocity.
     EXPECT_NEAR(coupling.exchange_beta()[1] * 8e-9 / g1, 1.0, 1e-12);
     EXPECT_NEAR(coupling.exchange_velocity()[3], 0.1, 1e-15);
+}
+
+// One-way (CouplingSettings::one_way): the gas sees no particles, eps = 1 and no exchange in
+// every cell, and each particle's gamma is the drag law's at eps = 1, Schiller-Naumann (eq. 8-10
+// written out at eps = 1: Wen-Yu's eps^-2.65 is 1). Two-way, the same particles fill their cells.
+TEST(ParticleCoupling, OneWayTheGasSeesNoParticlesAndEachHasTheDragOfAnIsolatedSphere) {
+    const Case c = random_case(40, 11);
+    CouplingSettings s = settings(VoidFractionModel::kernel);
+    s.one_way = true;
+    s.solids_velocity = false;
+    ParticleCoupling one(c.g, s), two(c.g, settings(VoidFractionModel::kernel));
+    one.map_particles(c.p, c.u);
+    two.map_particles(c.p, c.u);
+    EXPECT_EQ(one.particles_outside(), 1);
+    for (std::size_t cell = 0; cell < one.void_fraction().size(); ++cell) {
+        EXPECT_EQ(one.void_fraction()[cell], 1.0);
+        EXPECT_EQ(one.exchange_beta()[cell], 0.0);
+    }
+    EXPECT_LT(*std::min_element(two.void_fraction().begin(), two.void_fraction().end()), 1.0);
+    const ParticleCellWeights w =
+        cell_weights(c.g, VoidFractionModel::kernel, c.p.position, c.p.radius);
+    const Eigen::MatrixXd u_p = interpolate(w, c.u, 3, 0.0);
+    EXPECT_EQ(one.drag_coefficient()[0], 0.0);  // outside the grid: no gas force
+    for (Eigen::Index q = 1; q < 40; ++q) {
+        const double sn =
+            wen_yu_gamma(1.0, (u_p.col(q) - c.p.velocity.col(q)).norm(), 2 * c.p.radius[q]);
+        // 1e-12: the formula above and the library differ in the order of operations, and the
+        // library's eps = 1 - 2^-53 changes gamma by 3e-16.
+        EXPECT_NEAR(one.drag_coefficient()[q] / sn, 1.0, 1e-12) << q;
+    }
+}
+
+// Without the drag no gamma is computed (0) and nothing is exchanged; particle_terms leaves out
+// u_p (0) and, without the pressure gradient, grad p_p (0), while the other term stays.
+TEST(ParticleCoupling, ATermSwitchedOffIsNeitherComputedNorSent) {
+    const Case c = random_case(40, 5);
+    GasSolverOptions o = air();
+    o.gravity = Vec3(0, 0, -9.81);
+    GasSolver gas(c.g, o);  // hydrostatic: grad p = rho g in every cell
+    CouplingSettings no_drag = settings(VoidFractionModel::centre);
+    no_drag.drag = false;
+    ParticleCoupling a(c.g, no_drag);
+    a.map_particles(c.p, c.u);
+    EXPECT_EQ(a.drag_coefficient().cwiseAbs().maxCoeff(), 0.0);
+    for (double b : a.exchange_beta())
+        EXPECT_EQ(b, 0.0);
+    const ParticleFluidTerms ta = a.particle_terms(gas);
+    EXPECT_EQ(ta.gas_velocity.cwiseAbs().maxCoeff(), 0.0);
+    // 1e-9 of rho g: the fresh solver's pressure is hydrostatic to round-off of its sums.
+    EXPECT_NEAR(ta.pressure_gradient(2, 1), -kRho * 9.81, 1e-9 * kRho * 9.81);
+
+    CouplingSettings no_grad = settings(VoidFractionModel::centre);
+    no_grad.pressure_gradient = false;
+    ParticleCoupling b(c.g, no_grad);
+    b.map_particles(c.p, c.u);
+    const ParticleFluidTerms tb = b.particle_terms(gas);
+    EXPECT_EQ(tb.pressure_gradient.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_GT(tb.drag_coefficient.maxCoeff(), 0.0);
 }
 
 // A parcel of coarse-graining ratio l (radius l r): its gamma is l^3 that of one particle of
