@@ -82,8 +82,8 @@ struct SummaryData {
     std::vector<std::pair<std::string, std::string>> models;  // models_of(scene)
 };
 
-// The models a run of `scene` runs, in this order, each with what it is (an option's name,
-// "on" or "off", a count):
+// The models a run of `scene` runs, in this order (summary.json's object lists them by name),
+// each with what it is (an option's name, "on" or "off", a count):
 //   contact          hooke_history (eq. 2-6), or liggghts_deck (the deck's own law)
 //   dashpot          dem.contact.dashpot (not with a deck)
 //   gas              on, off (vacuum: no cfd-node; nothing below)
