@@ -11,8 +11,9 @@
 namespace granair::cfd {
 namespace {
 
-constexpr double kGidaspowSwitch = 0.8;  // eq. (8): Ergun for eps <= 0.8
-constexpr double kReTurbulent = 1000;    // eq. (9): Cd = 0.44 above
+constexpr double kGidaspowSwitch = 0.8;    // eq. (8): Ergun for eps <= 0.8
+constexpr double kBlendSharpness = 262.5;  // Huilin & Gidaspow (2003): arctan(262.5 (eps - 0.8))
+constexpr double kReTurbulent = 1000;      // eq. (9): Cd = 0.44 above
 
 void check_input_values(const DragInput& in) {
     core::check(std::isfinite(in.eps) && in.eps > 0 && in.eps <= 1,
@@ -62,11 +63,19 @@ double per_solid(DragLaw law, const DragInput& in) {
             return in.eps <= kGidaspowSwitch ? ergun_per_solid(in) : wen_yu_per_solid(in);
         case DragLaw::di_felice:
             return di_felice_per_solid(in);
+        case DragLaw::gidaspow_blended: {
+            const double phi = gidaspow_blend_weight(in.eps);
+            return (1 - phi) * ergun_per_solid(in) + phi * wen_yu_per_solid(in);
+        }
     }
     throw core::Error("drag: unknown drag law value " + std::to_string(static_cast<int>(law)));
 }
 
 }  // namespace
+
+double gidaspow_blend_weight(double eps) {
+    return 0.5 + std::atan(kBlendSharpness * (eps - kGidaspowSwitch)) / std::numbers::pi;
+}
 
 double reynolds_number(const DragInput& in) {
     check_input_values(in);

@@ -25,6 +25,11 @@
 //    with the Schiller-Naumann Cd of eq. (9). The switch at eps = 0.8 is discontinuous: that
 //    is the published law (Ergun / Wen-Yu at eps = 0.8 is 1.153 as slip -> 0 and 1.212 at
 //    Re = 26.7, e.g. d = 1 mm in air at 0.5 m/s).
+//  - gidaspow_blended (Huilin & Gidaspow 2003, eq. 23-24 of their paper): the same two laws
+//    blended by a smooth weight instead of the switch,
+//      beta = (1 - phi) beta_Ergun + phi beta_WenYu,  phi = 1/2 + arctan(262.5 (eps - 0.8)) / pi,
+//    continuous (and smooth) in eps; phi = 1/2 at 0.8, < 0.0122 below eps = 0.7 and > 0.9878
+//    above 0.9 (1/(26.25 pi)), so it meets each law away from the switch.
 //  - di_felice (Di Felice 1994): the force on one particle is
 //      F_d = 1/2 Cd rho_f (pi d^2 / 4) eps^2 |u_f - v| (u_f - v) eps^-chi,
 //      Cd  = (0.63 + 4.8 / sqrt(Re))^2,
@@ -48,7 +53,7 @@ struct DragInput {
     double mu_f = 1.8e-5;  // gas dynamic viscosity, Pa s
 };
 
-// gidaspow (Ergun + Wen-Yu, eq. 8) or di_felice; named by core::option_name.
+// gidaspow (Ergun + Wen-Yu, eq. 8), di_felice or gidaspow_blended; named by core::option_name.
 using core::DragLaw;
 
 // Eq. (10): Re = slip eps rho_f d / mu_f.
@@ -62,6 +67,9 @@ double schiller_naumann_cd(double re);
 double ergun_beta(const DragInput& in);
 double wen_yu_beta(const DragInput& in);
 double di_felice_beta(const DragInput& in);
+
+// The weight of Wen-Yu in gidaspow_blended: phi = 1/2 + arctan(262.5 (eps - 0.8)) / pi.
+double gidaspow_blend_weight(double eps);
 
 // beta of eq. (7) for the chosen law (gidaspow switches at eps = 0.8: Ergun for eps <= 0.8).
 double drag_beta(DragLaw law, const DragInput& in);

@@ -367,7 +367,11 @@ std::vector<KeySpec> make_listed_keys() {
         {"gas.drag",                T::choice,  "",       "gidaspow",      any(),
          core::option_names<core::DragLaw>(),
          "Drag law: gidaspow (Yao et al. 2018, eq. 8-10: Ergun for eps <= 0.8, Wen-Yu with "
-         "Schiller-Naumann above) or di_felice (Di Felice 1994)."},
+         "Schiller-Naumann above; discontinuous at 0.8: Ergun / Wen-Yu there is 1.02-1.24 for "
+         "Re <= 30, 3.7 for Re >= 1000), di_felice (Di Felice "
+         "1994) or gidaspow_blended (Huilin & Gidaspow 2003: the two blended by the weight "
+         "phi = 1/2 + arctan(262.5 (eps - 0.8)) / pi, continuous at 0.8; phi < 0.0122 "
+         "below eps = 0.7 and > 0.9878 above 0.9)."},
         {"gas.void_fraction.model", T::choice,  "",       "kernel",        any(),
          core::option_names<core::VoidFractionModel>(),
          "How particles fill cells: kernel (smooth, a tent kernel at least one particle "

@@ -17,6 +17,9 @@ namespace granair::core {
 enum class DragLaw {
     gidaspow,   // Ergun (eps <= 0.8) + Wen-Yu (eps > 0.8): eq. (8) (docs/references.md)
     di_felice,  // Di Felice (1994)
+    // Ergun and Wen-Yu blended by the arctan weight of Huilin & Gidaspow (2003), continuous at
+    // eps = 0.8 (cfd-node/physics/drag.hpp)
+    gidaspow_blended,
 };
 
 // gas.void_fraction.model: how a particle's volume is shared among the gas cells.
@@ -47,8 +50,10 @@ struct OptionNames;
 
 template <>
 struct OptionNames<DragLaw> {
-    static constexpr std::array<OptionName<DragLaw>, 2> all{
-        {{DragLaw::gidaspow, "gidaspow"}, {DragLaw::di_felice, "di_felice"}}};
+    static constexpr std::array<OptionName<DragLaw>, 3> all{
+        {{DragLaw::gidaspow, "gidaspow"},
+         {DragLaw::di_felice, "di_felice"},
+         {DragLaw::gidaspow_blended, "gidaspow_blended"}}};
 };
 template <>
 struct OptionNames<VoidFractionModel> {

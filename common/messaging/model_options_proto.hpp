@@ -35,7 +35,9 @@ Wire option_to(Option option, const std::pair<Option, Wire> (&pairs)[N]) {
 }
 
 inline constexpr std::pair<core::DragLaw, v1::DragLaw> kDragLaws[] = {
-    {core::DragLaw::gidaspow, v1::GIDASPOW}, {core::DragLaw::di_felice, v1::DI_FELICE}};
+    {core::DragLaw::gidaspow, v1::GIDASPOW},
+    {core::DragLaw::di_felice, v1::DI_FELICE},
+    {core::DragLaw::gidaspow_blended, v1::GIDASPOW_BLENDED}};
 inline constexpr std::pair<core::VoidFractionModel, v1::VoidFractionModel> kVoidFractionModels[] = {
     {core::VoidFractionModel::kernel, v1::KERNEL}, {core::VoidFractionModel::centre, v1::CENTRE}};
 inline constexpr std::pair<core::ImmersedForcing, v1::ImmersedForcing> kImmersedForcings[] = {
