@@ -30,6 +30,12 @@ Range above(double lo) {
     return {lo, std::nullopt, true, false};
 }  // (lo, inf)
 
+// Why dem.contact.*.restitution stops above 0 (the message of a value out of range).
+constexpr std::string_view kRestitutionWhy =
+    "e = 0 (a perfectly plastic impact) has no linear spring-dashpot: the damping ratio of "
+    "eq. (5), -ln e / sqrt(pi^2 + ln^2 e), needs ln e, which diverges at 0; for a nearly "
+    "plastic impact write a small e such as 0.01";
+
 // The keys of the six faces of the gas domain, gas.boundaries.<face>.{type, speed, profile,
 // pressure} (their paths live in static storage: KeySpec holds string views).
 std::vector<KeySpec> boundary_keys() {
@@ -208,7 +214,8 @@ std::vector<KeySpec> make_listed_keys() {
          "Normal stiffness k_n of a contact between two particles."},
         {"dem.contact.particle_particle.restitution", T::number, "", std::nullopt,
          open_closed(0, 1), {},
-         "Coefficient of restitution e of a particle-particle impact (1: elastic)."},
+         "Coefficient of restitution e of a particle-particle impact (1: elastic).", {}, {},
+         kRestitutionWhy},
         {"dem.contact.particle_particle.friction", T::number, "", std::nullopt, at_least(0), {},
          "Coulomb friction coefficient mu between two particles."},
         {"dem.contact.particle_particle.tangential_stiffness", T::number, "N/m", "0",
@@ -218,7 +225,8 @@ std::vector<KeySpec> make_listed_keys() {
          "Normal stiffness k_n of a contact between a particle and a wall."},
         {"dem.contact.particle_wall.restitution", T::number, "", std::nullopt,
          open_closed(0, 1), {},
-         "Coefficient of restitution e of a particle-wall impact (1: elastic)."},
+         "Coefficient of restitution e of a particle-wall impact (1: elastic).", {}, {},
+         kRestitutionWhy},
         {"dem.contact.particle_wall.friction", T::number, "", std::nullopt, at_least(0), {},
          "Coulomb friction coefficient mu between a particle and a wall."},
         {"dem.contact.particle_wall.tangential_stiffness", T::number, "N/m", "0",

@@ -66,6 +66,9 @@ struct KeySpec {
     // the same section or list item is one of `when_values`, refused elsewhere.
     std::string_view when_key = {};
     std::vector<std::string_view> when_values = {};
+    // Why the range stops where it does and what to write instead, added to the message of a
+    // value out of range ("" when the range says enough).
+    std::string_view range_why = {};
 
     bool conditional() const { return !when_key.empty(); }
     bool required() const { return !default_yaml.has_value() && !conditional(); }

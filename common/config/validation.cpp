@@ -47,7 +47,8 @@ void check_range(const KeySpec& spec, const std::string& key, double value,
                  const std::string& written, const Place& place, const std::string& component) {
     if (spec.range.contains(value)) return;
     fail(place, key,
-         component + written + " is out of range " + spec.range.to_string() + unit_suffix(spec));
+         component + written + " is out of range " + spec.range.to_string() + unit_suffix(spec) +
+             (spec.range_why.empty() ? std::string() : ": " + std::string(spec.range_why)));
 }
 
 // `key` is the concrete path the messages name ("walls[2].radius" for spec "walls[].radius").

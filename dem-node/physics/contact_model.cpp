@@ -26,7 +26,11 @@ ContactParams::ContactParams(double normal_stiffness, double restitution, double
     core::check_input(k_n > 0, "contact normal stiffness k_n must be positive, got ", k_n, " N/m");
     core::check_input(k_t > 0, "contact tangential stiffness k_t must be positive, got ", k_t,
                       " N/m");
-    core::check_input(e > 0 && e <= 1, "coefficient of restitution e must be in (0, 1], got ", e);
+    core::check_input(
+        e > 0 && e <= 1,
+        "coefficient of restitution e must be in (0, 1] (at e = 0 the damping of eq. 5 "
+        "needs ln e, which diverges; use a small e such as 0.01), got ",
+        e);
     core::check_input(mu >= 0, "friction coefficient mu must be >= 0, got ", mu);
     zeta = damping_ratio(e);
     damping_n = 2.0 * zeta * std::sqrt(k_n);

@@ -1154,7 +1154,10 @@ INSTANTIATE_TEST_SUITE_P(
                        .overrides = {"dem.contact.particle_wall.restitution=0"},
                        .message = "--set dem.contact.particle_wall.restitution=0: "
                                   "dem.contact.particle_wall.restitution: 0 is out of range (0, "
-                                  "1]"},
+                                  "1]: e = 0 (a perfectly plastic impact) has no linear "
+                                  "spring-dashpot: the damping ratio of eq. (5), -ln e / sqrt(pi^2 "
+                                  "+ ln^2 e), needs ln e, which diverges at 0; for a nearly "
+                                  "plastic impact write a small e such as 0.01"},
         SceneErrorCase{.name = "ContactKeysAreRequiredAndChecked_Stiffness",
                        .scene = kVacuum,
                        .overrides = {"dem.contact.particle_particle.stiffness=0"},
