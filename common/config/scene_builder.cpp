@@ -91,6 +91,24 @@ void make_parcels(const Document& document, ParticleSet& particles) {
     particles.radius_max *= l;
 }
 
+// The largest ratio the scene allows: a parcel (diameter 2 l r_max) must fit the region the
+// particles are filled into along every axis, or the fill cannot place one.
+void check_parcels_fit(const Document& document, const ParticleSet& particles) {
+    const double l = particles.coarse_grain;
+    if (l == 1) return;
+    const Vec3 extent = particles.region.max - particles.region.min;
+    const double narrowest = extent.minCoeff();
+    const double diameter = 2 * particles.max_radius();  // of a parcel: l times the scene's
+    if (diameter <= narrowest) return;
+    fail(document.place_of_pair("dem.coarse_grain", "dem.particles.region.min"), "dem.coarse_grain",
+         format_number(l) + " makes parcels " + format_number(diameter) +
+             " m across, wider than dem.particles.region is along its narrowest axis (" +
+             format_number(narrowest) + " m): no parcel fits to be placed; lower " +
+             "dem.coarse_grain to at most " +
+             format_number(std::floor(100 * l * narrowest / diameter) / 100) +
+             " or widen the region");
+}
+
 ParticleSet build_particles(const Document& document, const Values& values) {
     ParticleSet particles;
     particles.count = values.integer("dem.particles.count");
@@ -112,6 +130,7 @@ ParticleSet build_particles(const Document& document, const Values& values) {
     }
     make_parcels(document, particles);
     particles.positions_file = values.text("dem.particles.positions_file");
+    if (particles.positions_file.empty()) check_parcels_fit(document, particles);
     if (!particles.positions_file.empty()) {
         StartPositions start = read_positions(document, particles);
         particles.positions = std::move(start.positions);

@@ -301,10 +301,14 @@ TEST(LiggghtsNode, AnImplicitDashpotIsRefusedAtTheHandshakeNamingTheModelAndTheK
 
 // A coarse-grained scene (dem.coarse_grain > 1, docs/coarse-graining.md) needs the model
 // coarse_grain, which liggghts-node does not declare (its particles and contact law may come from
-// the deck): it is refused at the handshake, naming the model, before any Setup.
+// the deck): it is refused at the handshake, naming the model, before any Setup. The region is
+// raised to 0.5 mm so that a parcel (0.2 mm across) fits it (the loader refuses one that does
+// not, before any node starts).
 TEST(LiggghtsNode, ACoarseGrainedSceneIsRefusedAtTheHandshakeNamingTheModel) {
     TempDir dir;
-    const SceneRun r = run_with(dir, kFreeFall, mpirun_node(1), {"dem.coarse_grain=2"});
+    const SceneRun r =
+        run_with(dir, kFreeFall, mpirun_node(1),
+                 {"dem.coarse_grain=2", "dem.particles.region.max=[0.00043, 0.00043, 0.0105]"});
     EXPECT_EQ(r.code, 3) << r.log;
     EXPECT_THAT(r.log, ::testing::HasSubstr("cannot take part in this scene"));
     EXPECT_THAT(r.log, ::testing::HasSubstr("coarse_grain"));
