@@ -1,4 +1,5 @@
-# Test suites. CTest labels: unit, protocol, system, validation, conformance; every test has a TIMEOUT.
+# Test suites. CTest labels: unit, protocol, system, validation, conformance, stability (the
+# numerical extremes: tests/stability); every test has a TIMEOUT.
 #
 # Optional parts, chosen at configure time (-D<option>=ON|OFF). Each is a long run that adds no
 # code path beyond the rest of its suite; under GRANAIR_SANITIZE (-O1 plus instrumentation, 10-25x
@@ -35,6 +36,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/support/CMakeLists.txt)
   add_subdirectory(protocol)
   add_subdirectory(system)
   add_subdirectory(validation)
+  add_subdirectory(stability)
   add_subdirectory(conformance)
 endif()
 # liggghts-node against the conformance suite (one rank: under mpirun the Hello's pid is rank

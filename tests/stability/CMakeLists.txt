@@ -1,0 +1,39 @@
+# Stability at the extremes (issue 25, point 4; docs/tests.md, "Stability"). CTest label:
+# stability. Each case probes a numerical extreme against an independent reference: no NaN,
+# energy bounded, no particle lost, the documented accuracy; what the method cannot handle is
+# refused before the run with a message naming the key.
+
+# The drag laws over Re 1e-8 to 1e4 and eps 0.36 to 1, the switch at 0.8 with and without the
+# blend (gas.drag: gidaspow_blended). Under a second in Release.
+add_executable(drag_stability_tests drag_stability_test.cpp)
+target_link_libraries(drag_stability_tests PRIVATE cfd_physics GTest::gtest_main granair_warnings)
+gtest_discover_tests(drag_stability_tests PROPERTIES LABELS stability TIMEOUT 120)
+
+# The DEM through DemModel: restitution 0.01 to 1, friction 0 and >= 1, a fast wall into a packed
+# bed (a few seconds), and the dense sheared bed at 0.95 t_c/20 over 1e5 steps (288 spheres,
+# ~10 s in Release on one core). Under GRANAIR_SANITIZE (10-25x slower) the sheared bed would
+# take minutes; it runs a code path the others run too, so it is left out there (as the long
+# tests of tests/CMakeLists.txt).
+add_executable(dem_stability_tests dem_stability_test.cpp)
+target_link_libraries(dem_stability_tests PRIVATE dem_physics granair_geometry GTest::gtest_main
+                      granair_warnings)
+if(GRANAIR_SANITIZE)
+  target_compile_definitions(dem_stability_tests PRIVATE GRANAIR_STABILITY_SHORT)
+endif()
+gtest_discover_tests(dem_stability_tests PROPERTIES LABELS stability TIMEOUT 300)
+
+# The scene loader's refusals at the extremes (e = 0, dem.dt over t_c/20, a coarse-grain parcel
+# that does not fit): each message names the key, says why and what to change.
+add_executable(scene_stability_tests scene_stability_test.cpp)
+target_link_libraries(scene_stability_tests PRIVATE granair_config GTest::gtest_main
+                      granair_warnings)
+gtest_discover_tests(scene_stability_tests PROPERTIES LABELS stability TIMEOUT 60)
+
+# The coupling interval of the order of the particle's relaxation time, through the coordinator
+# and both nodes (the settling sphere): two runs of a few seconds each.
+add_executable(coupled_stability_tests coupled_stability_test.cpp)
+target_link_libraries(coupled_stability_tests PRIVATE test_support granair_io GTest::gtest_main
+                      granair_warnings)
+add_dependencies(coupled_stability_tests coordinator dem-node cfd-node)
+gtest_discover_tests(coupled_stability_tests PROPERTIES LABELS stability TIMEOUT 300
+                     DISCOVERY_TIMEOUT 30)
