@@ -10,13 +10,14 @@ target_link_libraries(drag_stability_tests PRIVATE cfd_physics GTest::gtest_main
 gtest_discover_tests(drag_stability_tests PROPERTIES LABELS stability TIMEOUT 120)
 
 # The DEM through DemModel: restitution 0.01 to 1, friction 0 and >= 1, a fast wall into a packed
-# bed (a few seconds), and the dense sheared bed at 0.95 t_c/20 over 1e5 steps (288 spheres,
+# bed, the die-filling shoe over the die at 0.1 and 1 m/s (~7 s; ~2 min under the sanitizers),
+# and the dense sheared bed at 0.95 t_c/20 over 1e5 steps (288 spheres,
 # ~10 s in Release on one core). Under GRANAIR_SANITIZE (10-25x slower) the sheared bed would
 # take minutes; it runs a code path the others run too, so it is left out there (as the long
 # tests of tests/CMakeLists.txt).
 add_executable(dem_stability_tests dem_stability_test.cpp)
-target_link_libraries(dem_stability_tests PRIVATE dem_physics granair_geometry GTest::gtest_main
-                      granair_warnings)
+target_link_libraries(dem_stability_tests PRIVATE dem_physics granair_geometry test_geometry
+                      GTest::gtest_main granair_warnings)
 if(GRANAIR_SANITIZE)
   target_compile_definitions(dem_stability_tests PRIVATE GRANAIR_STABILITY_SHORT)
 endif()

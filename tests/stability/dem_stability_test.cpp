@@ -21,6 +21,7 @@
 #include "common/geometry/motion.hpp"
 #include "common/geometry/primitives.hpp"
 #include "dem-node/physics/dem_model.hpp"
+#include "tests/support/die_filling.hpp"
 
 namespace granair::dem {
 namespace {
@@ -437,6 +438,125 @@ TEST(DemStability, FastWallIntoAPackedBedGivesBoundedOverlapsAndNoEnergyOnceItSt
               << " J against " << scale_at_stop << " J kinetic + elastic then\n";
     EXPECT_LT(worst, bound);
     EXPECT_LE(worst_rise, 0.01 * scale_at_stop);
+}
+
+// ---- Edges and corners of composed walls at shoe speeds -------------------------------------
+
+// The die-filling walls (tests/support/die_filling.hpp: a table with a 4 mm die cut into it, each
+// a union of exact boxes, and an open-bottom shoe): 200 spheres of r = 0.2 mm resting on the
+// table inside the shoe are carried by it at `speed` across the die, fall in and land in its
+// edges and corners; the shoe stops past the die. e = 0.5, mu = 0.5, dt = t_c/50. The shoe
+// slides `gap` above the table.
+struct ShoeRun {
+    double deepest_overlap = 0;  // m, against the table or the shoe
+    double fastest = 0;          // m/s, the largest particle speed seen
+    double bound_speed = 0;      // m/s, 2 V + sqrt(2 g H)
+    int lost = 0;                // centres inside a wall's solid
+    int in_die = 0;              // centres below the table top at the end
+    bool finite = true;
+};
+ShoeRun shoe_over_die(double speed, double gap) {
+    constexpr double r = 0.2e-3, k = 1e3, e = 0.5;
+    const double m = 4.0 / 3.0 * kPi * r * r * r * kDensity;
+    const double dt = contact_time(k, m / 2, e) / 50;
+    const ContactParams cp(k, e, 0.5);
+    testing::DieFillingSpec spec;
+    spec.table_x_min = -0.02;
+    spec.table_x_max = 0.02;
+    spec.table_width = 0.01;
+    spec.table_thickness = 0.008;
+    spec.die_width = 0.004;
+    spec.die_length = 0.004;
+    spec.die_depth = 0.004;
+    spec.shoe_outer_size = Vec3(0.006, 0.006, 0.004);
+    spec.shoe_wall = 0.0005;
+    spec.shoe_start_x = -0.006;
+    spec.shoe_gap = gap;
+    const double travel = 0.012;  // the shoe's interior passes the whole die
+    spec.shoe_motion =
+        geometry::Motion::piecewise_linear({{0, Vec3(speed, 0, 0)},
+                                            {travel / speed, Vec3(speed, 0, 0)},
+                                            {travel / speed * (1 + 1e-9), Vec3::Zero()}});
+    // The walls as the test sees them (the shoe moved by its motion, for the checks), and the
+    // model's: the shoe at its t = 0 place with the motion as the Wall's own, as dem-node builds
+    // it (common/node/scene_walls.cpp). The model's neighbour lists track a wall's Motion; a
+    // shape that moves of itself (geometry::moving) with the Wall at rest would not be tracked:
+    // its contacts would appear only at the next rebuild (measured: 0.5 r overlaps, spheres
+    // thrown at 7 m/s by a shoe at 0.1 m/s).
+    const testing::DieFillingWalls walls = testing::die_filling_walls(spec);
+    testing::DieFillingSpec at_rest = spec;
+    at_rest.shoe_motion = geometry::Motion();
+    const testing::DieFillingWalls model_walls = testing::die_filling_walls(at_rest);
+    // A 10 x 10 x 2 lattice inside the shoe (interior x in [-8.5, -3.5] mm, |y| <= 2.5 mm),
+    // 0.05 mm apart, the bottom layer 0.01 mm above the table.
+    std::vector<Vec3> x;
+    for (int kz = 0; kz < 2; ++kz)
+        for (int j = 0; j < 10; ++j)
+            for (int i = 0; i < 10; ++i)
+                x.emplace_back(-0.0084 + r + i * (2 * r + 5e-5), -0.0024 + r + j * (2 * r + 5e-5),
+                               r + 1e-5 + kz * (2 * r + 5e-5));
+    DemParameters p;
+    p.dt = dt;
+    p.density = kDensity;
+    p.contacts = ContactSettings{cp, cp};
+    p.threads = 1;
+    DemModel model(
+        p, place(x, r),
+        {Wall{"table", model_walls.table, {}}, Wall{"shoe", model_walls.shoe, spec.shoe_motion}});
+    ShoeRun run;
+    const double drop = spec.shoe_outer_size.z() + spec.die_depth;  // the highest fall, m
+    run.bound_speed = 2 * speed + std::sqrt(2 * 9.81 * drop);
+    const auto steps = static_cast<std::int64_t>(std::ceil((travel / speed + 0.02) / dt));
+    for (std::int64_t s = 0; s < steps; ++s) {
+        model.step();
+        if (s % 20 != 0 && s + 1 != steps) continue;
+        if (!finite(model)) {
+            run.finite = false;
+            return run;
+        }
+        const double t = model.time();
+        for (Eigen::Index q = 0; q < model.size(); ++q) {
+            const Vec3 c = model.position().col(q);
+            const double phi = std::min(walls.table.distance(c, t), walls.shoe.distance(c, t));
+            if (phi < 0) ++run.lost;
+            run.deepest_overlap = std::max(run.deepest_overlap, r - phi);
+            run.fastest = std::max(run.fastest, model.velocity().col(q).norm());
+        }
+    }
+    for (Eigen::Index q = 0; q < model.size(); ++q)
+        if (model.position()(2, q) < 0) ++run.in_die;
+    std::cout << "[ shoe ] " << speed << " m/s: deepest wall overlap " << run.deepest_overlap / r
+              << " r, fastest " << run.fastest << " m/s (bound " << run.bound_speed << "), "
+              << run.in_die << " of 200 in the die, " << run.lost << " lost\n";
+    return run;
+}
+
+TEST(DemStability, ParticlesInTheEdgesAndCornersOfComposedWallsAtShoeSpeedsStayBounded) {
+    // Shoe speeds 0.1 and 1 m/s (the die-filling paper's range reaches 1 m/s). Pass:
+    //  - finite throughout; no particle lost (no centre inside the table or the shoe, checked
+    //    every 20 steps); the powder reaches the die (some centres below the table top);
+    //  - no particle faster than 2 V + sqrt(2 g H) (an elastic bounce off a wall moving at V
+    //    gives at most 2 V more than the speed before, and a fall from the shoe's top to the die
+    //    floor, H = 8 mm, gives sqrt(2 g H) = 0.40 m/s): energy bounded;
+    //  - the deepest wall overlap below that speed's impact overlap, v sqrt(m/k) (an undamped
+    //    sphere against a rigid wall; each contact of a sphere in an edge or corner acts along
+    //    its own normal), plus the weight of the two layers above it, 2 m g / k (1e-9 m).
+    // The shoe slides 0.5 mm (1.25 d) above the table. With a gap below d, a sphere straddling
+    // the die's far rim is pinched between the rim and the passing shoe wall, a gap closing to
+    // nothing that bounds no overlap: at gap 0 and 1 m/s it was thrown at 4.6 m/s with a
+    // 0.27 r overlap (at 0.1 m/s the bounds held). That is the geometry, not the scheme
+    // (docs/tests.md, "Stability at the extremes").
+    constexpr double r = 0.2e-3, k = 1e3;
+    const double m = 4.0 / 3.0 * kPi * r * r * r * kDensity;
+    for (double speed : {0.1, 1.0}) {
+        const ShoeRun run = shoe_over_die(speed, 0.5e-3);
+        ASSERT_TRUE(run.finite) << speed << " m/s";
+        EXPECT_EQ(run.lost, 0) << speed << " m/s";
+        EXPECT_GT(run.in_die, 0) << speed << " m/s";
+        EXPECT_LT(run.fastest, run.bound_speed) << speed << " m/s";
+        EXPECT_LT(run.deepest_overlap, run.bound_speed * std::sqrt(m / k) + 3 * m * 9.81 / k)
+            << speed << " m/s";
+    }
 }
 
 }  // namespace
