@@ -9,6 +9,12 @@ add_executable(drag_stability_tests drag_stability_test.cpp)
 target_link_libraries(drag_stability_tests PRIVATE cfd_physics GTest::gtest_main granair_warnings)
 gtest_discover_tests(drag_stability_tests PROPERTIES LABELS stability TIMEOUT 120)
 
+# The void fraction of an expanding FCC block from eps = 0.36 to ~1 (both models) and its drag.
+add_executable(void_fraction_stability_tests void_fraction_stability_test.cpp)
+target_link_libraries(void_fraction_stability_tests PRIVATE cfd_physics GTest::gtest_main
+                      granair_warnings)
+gtest_discover_tests(void_fraction_stability_tests PROPERTIES LABELS stability TIMEOUT 120)
+
 # The DEM through DemModel: restitution 0.01 to 1, friction 0 and >= 1, a fast wall into a packed
 # bed, the die-filling shoe over the die at 0.1 and 1 m/s (~7 s; ~2 min under the sanitizers),
 # and the dense sheared bed at 0.95 t_c/20 over 1e5 steps (288 spheres,
