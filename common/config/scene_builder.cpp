@@ -109,6 +109,33 @@ void check_parcels_fit(const Document& document, const ParticleSet& particles) {
              " or widen the region");
 }
 
+// dem.fluid_force: fixed holds each particle's gas force over the coupling interval T, computed
+// from its velocity at the interval's start: an explicit (Euler) step of m dv/dt = gamma (u - v),
+// which grows an error by |1 - T gamma / m| per interval and diverges for T > 2 m / gamma. The
+// smallest gamma any gas.drag law gives a particle is 0.96 times Stokes' 3 pi mu d (Di Felice's
+// Cd -> 23.04 / Re as Re -> 0, against Stokes' 24 / Re; the Ergun and Wen-Yu laws give more), so
+// T > 2 m / (0.96 x 3 pi mu d) = 2 tau_S / 0.96, tau_S = rho_p d^2 / (18 mu), is unstable for
+// the smallest particles whatever their cell. A parcel (dem.coarse_grain l) has l^3 the mass and
+// l^3 the gas force of one particle: the particle's tau.
+void check_fixed_force_interval(const Document& document, const Scene& scene) {
+    if (!scene.gas || scene.dem.fluid_force != FluidForce::fixed) return;
+    const ParticleSet& p = scene.dem.particles;
+    const double d = 2 * p.min_radius() / p.coarse_grain;  // of one particle of the powder
+    const double tau = p.density * d * d / (18 * scene.gas->viscosity);
+    const double limit = 2 * tau / 0.96;
+    const double interval = static_cast<double>(scene.coupling.interval) * scene.dem.dt;
+    if (interval <= limit) return;
+    const auto most = static_cast<std::int64_t>(std::floor(limit / scene.dem.dt));
+    fail(document.place_of_pair("coupling.interval", "dem.fluid_force"), "coupling.interval",
+         std::to_string(scene.coupling.interval) + " ticks = " + format_number(interval) +
+             " s with dem.fluid_force: fixed exceeds 2 tau / 0.96 = " + format_number(limit, 3) +
+             " s, tau = rho_p d^2 / (18 mu) = " + format_number(tau, 3) +
+             " s the relaxation time of the smallest particles in Stokes flow: the fixed force "
+             "is an explicit step of their drag over the interval and diverges beyond it; use "
+             "dem.fluid_force: per_substep (the drag in every DEM step) or at most " +
+             std::to_string(std::max<std::int64_t>(most, 1)) + " ticks");
+}
+
 ParticleSet build_particles(const Document& document, const Values& values) {
     ParticleSet particles;
     particles.count = values.integer("dem.particles.count");
@@ -528,6 +555,7 @@ Scene build_scene(const Document& document, const Values& values) {
 
     scene.coupling.interval = values.integer("coupling.interval");
     scene.coupling.order = values.choice<CouplingOrder>("coupling.order");
+    check_fixed_force_interval(document, scene);
 
     scene.output = build_output(document, values, dem.particles.count);
     scene.nodes = build_nodes(document, values);

@@ -185,7 +185,10 @@ std::vector<KeySpec> make_listed_keys() {
         {"dem.fluid_force",         T::choice,  "",       "per_substep",   any(),
          core::option_names<FluidForce>(),
          "per_substep: the gas force on each particle is recomputed every DEM step from the "
-         "gas fields of the interval; fixed: one force per particle over the coupling interval."},
+         "gas fields of the interval; fixed: one force per particle over the coupling interval, "
+         "an explicit step of the drag: with gas, coupling.interval x dem.dt must be at most "
+         "2 tau_S / 0.96, tau_S = rho_p d^2 / (18 mu) of the smallest particles, or it is "
+         "refused (beyond, it diverges)."},
         {"dem.coarse_grain",        T::number,  "",       "1",             closed(1, 20),        {},
          "Coarse-graining ratio l (Sakai & Koshizuka 2009; docs/coarse-graining.md): each parcel "
          "of radius l r and l^3 times the mass stands for l^3 particles of the powder that "

@@ -134,5 +134,45 @@ TEST(SceneStability, CoarseGrainUpToTheParcelThatFitsTheRegionLoadsBeyondIsRefus
     EXPECT_TRUE(has(load_error(top), "dem.coarse_grain")) << load_error(top);
 }
 
+// The settling sphere's scene (tests/support/settling_case.hpp: d = 100 um glass in air) with
+// dem.fluid_force: fixed and a coupling interval of `ticks` of 1e-4 s (one interval long).
+std::string fixed_force_scene(int ticks) {
+    std::ostringstream s;
+    s << "scene: {duration: " << ticks * 1e-4 << "}\n"
+      << "dem:\n  dt: 1.0e-4\n  fluid_force: fixed\n  contact:\n"
+      << "    particle_particle: {stiffness: 5.0e-4, restitution: 0.9, friction: 0.3}\n"
+      << "    particle_wall: {stiffness: 5.0e-4, restitution: 0.9, friction: 0.3}\n"
+      << "  particles: {count: 1, radius: 5.0e-5, density: 2500,\n"
+      << "              region: {min: [0.0145, 0.0145, 0.275], max: [0.0155, 0.0155, 0.285]}}\n"
+      << "gas:\n  density: 1.2\n  viscosity: 1.8e-5\n  dt: 0.01\n"
+      << "  grid: {cells: [3, 3, 30], min: [0, 0, 0], max: [0.03, 0.03, 0.3]}\n"
+      << "coupling: {interval: " << ticks << "}\n";
+    return s.str();
+}
+
+TEST(SceneStability, FixedFluidForceBeyondTwiceTheRelaxationTimeIsRefused) {
+    // The fixed force is an explicit step of the drag over the interval T: the error grows by
+    // |1 - T / tau| per interval, unstable for T > 2 tau. tau <= tau_S / 0.96 for every law
+    // (Stokes' drag is the least, but for Di Felice's 0.96 of it as Re -> 0), tau_S =
+    // rho_p d^2 / (18 mu) = 2500 x 1e-8 / 3.24e-4 = 77.16 ms: T > 160.8 ms is refused, naming
+    // the key, why and what to write. 1600 ticks (160 ms) load, 1700 (170 ms) do not.
+    // (The per_substep form, exact in every DEM step, is not bounded: the coupled case at
+    // T = tau, coupled_stability_test.cpp.)
+    EXPECT_NO_THROW(load_scene_text(fixed_force_scene(1600), "stability.yaml"));
+    std::string what;
+    try {
+        load_scene_text(fixed_force_scene(1700), "stability.yaml");
+        ADD_FAILURE() << "1700 ticks were taken";
+    } catch (const core::InputError& e) {
+        what = e.what();
+    }
+    EXPECT_TRUE(has(what, "coupling.interval")) << what;
+    EXPECT_TRUE(has(what, "dem.fluid_force: fixed")) << what;
+    EXPECT_TRUE(has(what, "explicit step")) << what;       // why
+    EXPECT_TRUE(has(what, "per_substep")) << what;         // what to write
+    EXPECT_TRUE(has(what, "at most 1607 ticks")) << what;  // or this
+    EXPECT_TRUE(has(what, "0.161 s")) << what;             // the bound
+}
+
 }  // namespace
 }  // namespace granair::config
