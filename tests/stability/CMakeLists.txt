@@ -15,12 +15,18 @@ target_link_libraries(void_fraction_stability_tests PRIVATE cfd_physics GTest::g
                       granair_warnings)
 gtest_discover_tests(void_fraction_stability_tests PROPERTIES LABELS stability TIMEOUT 120)
 
+# The gas at its CFL limit: every step advance(max_dt()), 300 steps of a 3456-cell duct.
+add_executable(gas_stability_tests gas_stability_test.cpp)
+target_link_libraries(gas_stability_tests PRIVATE cfd_physics granair_geometry GTest::gtest_main
+                      granair_warnings)
+gtest_discover_tests(gas_stability_tests PROPERTIES LABELS stability TIMEOUT 300)
+
 # The DEM through DemModel: restitution 0.01 to 1, friction 0 and >= 1, a fast wall into a packed
-# bed, the die-filling shoe over the die at 0.1 and 1 m/s (~7 s; ~2 min under the sanitizers),
-# and the dense sheared bed at 0.95 t_c/20 over 1e5 steps (288 spheres,
-# ~10 s in Release on one core). Under GRANAIR_SANITIZE (10-25x slower) the sheared bed would
-# take minutes; it runs a code path the others run too, so it is left out there (as the long
-# tests of tests/CMakeLists.txt).
+# bed, the die-filling shoe over the die at 0.1 and 1 m/s (~7 s unloaded, 16 s beside other
+# work), and the dense sheared bed at 0.95 t_c/20 over 1e5 steps (288 spheres, ~2-5 s). Under
+# GRANAIR_SANITIZE (10-25x slower) those two would take minutes; they run code paths the others
+# and the validation suite run too, so they are skipped there (as the long tests of
+# tests/CMakeLists.txt).
 add_executable(dem_stability_tests dem_stability_test.cpp)
 target_link_libraries(dem_stability_tests PRIVATE dem_physics granair_geometry test_geometry
                       GTest::gtest_main granair_warnings)

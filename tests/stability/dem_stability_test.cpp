@@ -546,6 +546,9 @@ TEST(DemStability, ParticlesInTheEdgesAndCornersOfComposedWallsAtShoeSpeedsStayB
     // nothing that bounds no overlap: at gap 0 and 1 m/s it was thrown at 4.6 m/s with a
     // 0.27 r overlap (at 0.1 m/s the bounds held). That is the geometry, not the scheme
     // (docs/tests.md, "Stability at the extremes").
+#ifdef GRANAIR_STABILITY_SHORT
+    GTEST_SKIP() << "~2e5 steps of 200 spheres against SDF unions: minutes under the sanitizers";
+#endif
     constexpr double r = 0.2e-3, k = 1e3;
     const double m = 4.0 / 3.0 * kPi * r * r * r * kDensity;
     for (double speed : {0.1, 1.0}) {
