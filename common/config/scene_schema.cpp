@@ -30,6 +30,12 @@ Range above(double lo) {
     return {lo, std::nullopt, true, false};
 }  // (lo, inf)
 
+// Why dem.contact.*.restitution stops above 0 (the message of a value out of range).
+constexpr std::string_view kRestitutionWhy =
+    "e = 0 (a perfectly plastic impact) has no linear spring-dashpot: the damping ratio of "
+    "eq. (5), -ln e / sqrt(pi^2 + ln^2 e), needs ln e, which diverges at 0; for a nearly "
+    "plastic impact write a small e such as 0.01";
+
 // The keys of the six faces of the gas domain, gas.boundaries.<face>.{type, speed, profile,
 // pressure} (their paths live in static storage: KeySpec holds string views).
 std::vector<KeySpec> boundary_keys() {
@@ -189,7 +195,10 @@ std::vector<KeySpec> make_listed_keys() {
         {"dem.fluid_force",         T::choice,  "",       "per_substep",   any(),
          core::option_names<FluidForce>(),
          "per_substep: the gas force on each particle is recomputed every DEM step from the "
-         "gas fields of the interval; fixed: one force per particle over the coupling interval."},
+         "gas fields of the interval; fixed: one force per particle over the coupling interval, "
+         "an explicit step of the drag: with gas, coupling.interval x dem.dt must be at most "
+         "2 tau_S / 0.96, tau_S = rho_p d^2 / (18 mu) of the smallest particles, or it is "
+         "refused (beyond, it diverges)."},
         {"dem.coarse_grain",        T::number,  "",       "1",             closed(1, 20),        {},
          "Coarse-graining ratio l (Sakai & Koshizuka 2009; docs/coarse-graining.md): each parcel "
          "of radius l r and l^3 times the mass stands for l^3 particles of the powder that "
@@ -218,7 +227,8 @@ std::vector<KeySpec> make_listed_keys() {
          "Normal stiffness k_n of a contact between two particles."},
         {"dem.contact.particle_particle.restitution", T::number, "", std::nullopt,
          open_closed(0, 1), {},
-         "Coefficient of restitution e of a particle-particle impact (1: elastic)."},
+         "Coefficient of restitution e of a particle-particle impact (1: elastic).", {}, {},
+         kRestitutionWhy},
         {"dem.contact.particle_particle.friction", T::number, "", std::nullopt, at_least(0), {},
          "Coulomb friction coefficient mu between two particles."},
         {"dem.contact.particle_particle.tangential_stiffness", T::number, "N/m", "0",
@@ -228,7 +238,8 @@ std::vector<KeySpec> make_listed_keys() {
          "Normal stiffness k_n of a contact between a particle and a wall."},
         {"dem.contact.particle_wall.restitution", T::number, "", std::nullopt,
          open_closed(0, 1), {},
-         "Coefficient of restitution e of a particle-wall impact (1: elastic)."},
+         "Coefficient of restitution e of a particle-wall impact (1: elastic).", {}, {},
+         kRestitutionWhy},
         {"dem.contact.particle_wall.friction", T::number, "", std::nullopt, at_least(0), {},
          "Coulomb friction coefficient mu between a particle and a wall."},
         {"dem.contact.particle_wall.tangential_stiffness", T::number, "N/m", "0",
@@ -377,7 +388,11 @@ std::vector<KeySpec> make_listed_keys() {
         {"gas.drag",                T::choice,  "",       "gidaspow",      any(),
          core::option_names<core::DragLaw>(),
          "Drag law: gidaspow (Yao et al. 2018, eq. 8-10: Ergun for eps <= 0.8, Wen-Yu with "
-         "Schiller-Naumann above) or di_felice (Di Felice 1994)."},
+         "Schiller-Naumann above; discontinuous at 0.8: Ergun / Wen-Yu there is 1.02-1.24 for "
+         "Re <= 30, 3.7 for Re >= 1000), di_felice (Di Felice "
+         "1994) or gidaspow_blended (Huilin & Gidaspow 2003: the two blended by the weight "
+         "phi = 1/2 + arctan(262.5 (eps - 0.8)) / pi, continuous at 0.8; phi < 0.0122 "
+         "below eps = 0.7 and > 0.9878 above 0.9)."},
         {"gas.void_fraction.model", T::choice,  "",       "kernel",        any(),
          core::option_names<core::VoidFractionModel>(),
          "How particles fill cells: kernel (smooth, a tent kernel at least one particle "
