@@ -95,6 +95,12 @@ v1::Ready CfdSolver::setup(const v1::Setup& setup, node::Progress& /*progress: q
     o.gravity = from_proto(c.gravity());
     o.immersed_forcing = from_proto(c.immersed_forcing());
     o.continuity = from_proto(c.continuity());
+    // 0: a coordinator before 1.9, which sends none; the solver's default (1e-10) stays.
+    core::check_input(
+        c.pressure_tolerance() == 0 || (c.pressure_tolerance() > 0 && c.pressure_tolerance() < 1),
+        "the CFD scene's pressure_tolerance must be in (0, 1) (or 0: 1e-10), got ",
+        c.pressure_tolerance());
+    if (c.pressure_tolerance() > 0) o.pressure_tolerance = c.pressure_tolerance();
     if (c.boundaries_size() > 0) {
         core::check_input(c.boundaries_size() == 6, "the gas needs 6 boundaries (",
                           "x-, x+, y-, y+, z-, z+), got ", c.boundaries_size());

@@ -109,6 +109,7 @@ void cfd_scene(const config::Scene& scene, v1::CfdScene* c) {
     c->set_drag_law(to_proto(gas.drag_law));
     c->set_void_fraction_model(to_proto(gas.void_fraction_model));
     c->set_void_fraction_floor(gas.void_fraction_floor);
+    c->set_pressure_tolerance(gas.pressure_tolerance);
     c->set_immersed_forcing(to_proto(gas.immersed_forcing));
     c->set_continuity(to_proto(gas.continuity));
     c->set_fluid_force(fluid_force_proto(scene.dem.fluid_force));

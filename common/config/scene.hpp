@@ -72,6 +72,9 @@ struct ContactScene {
     ContactPairing particle_particle;
     ContactPairing particle_wall;
     Dashpot dashpot = Dashpot::half_step;
+    // dem.contact.stiffness_scale, in (0, 1]: already applied to both pairings' stiffness and
+    // tangential_stiffness (as dem.coarse_grain's l), kept for messages.
+    double stiffness_scale = 1;
 };
 
 // A velocity knot of a wall's prescribed translation (geometry/motion.hpp).
@@ -124,11 +127,12 @@ struct NodeFiles {
 };
 
 struct DemScene {
-    double dt = 0;              // s, one tick (resolved when the file says auto)
-    bool dt_auto = false;       // the file said dt: auto (t_c / 50 of the lightest contact)
-    Vec3 gravity{0, 0, -9.81};  // m/s^2
-    std::int64_t threads = 1;   // 0: every core
-    double neighbor_skin = 0;   // m; 0: 0.1 x the largest diameter
+    double dt = 0;                  // s, one tick (resolved when the file says auto)
+    bool dt_auto = false;           // the file said dt: auto (t_c / N of the lightest contact)
+    double steps_per_contact = 50;  // N of dt: auto (dem.steps_per_contact), >= 20
+    Vec3 gravity{0, 0, -9.81};      // m/s^2
+    std::int64_t threads = 1;       // 0: every core
+    double neighbor_skin = 0;       // m; 0: 0.1 x the largest diameter
     FluidForce fluid_force = FluidForce::per_substep;
     LoadBalance load_balance = LoadBalance::speed;
     ThreadTeam thread_team = ThreadTeam::adaptive;
@@ -177,7 +181,8 @@ struct GasScene {
     // The model options (common/core/model_options.hpp); their defaults are the schema's.
     core::DragLaw drag_law = core::DragLaw::gidaspow;                               // gas.drag
     core::VoidFractionModel void_fraction_model = core::VoidFractionModel::kernel;  // .model
-    double void_fraction_floor = 0.1;  // gas.void_fraction.floor
+    double void_fraction_floor = 0.1;   // gas.void_fraction.floor
+    double pressure_tolerance = 1e-10;  // gas.pressure_tolerance: relative residual, in (0, 1)
     core::ImmersedForcing immersed_forcing = core::ImmersedForcing::sharp;
     core::ContinuityForm continuity = core::ContinuityForm::void_fraction_rate;  // gas.continuity
     std::array<GasBoundary, 6> boundaries{};  // x_min, x_max, y_min, y_max, z_min, z_max

@@ -326,6 +326,7 @@ GasScene build_gas(const Document& document, const Values& values) {
     gas.drag_law = values.choice<core::DragLaw>("gas.drag");
     gas.void_fraction_model = values.choice<core::VoidFractionModel>("gas.void_fraction.model");
     gas.void_fraction_floor = values.number("gas.void_fraction.floor");
+    gas.pressure_tolerance = values.number("gas.pressure_tolerance");
     gas.immersed_forcing = values.choice<core::ImmersedForcing>("gas.immersed_forcing");
     gas.continuity = values.choice<core::ContinuityForm>("gas.continuity");
     gas.boundaries = gas_boundaries(document, values);
@@ -493,14 +494,24 @@ Scene build_scene(const Document& document, const Values& values) {
     dem.contact.particle_particle = contact_pairing(values, "dem.contact.particle_particle");
     dem.contact.particle_wall = contact_pairing(values, "dem.contact.particle_wall");
     dem.contact.dashpot = values.choice<Dashpot>("dem.contact.dashpot");
+    dem.contact.stiffness_scale = values.number("dem.contact.stiffness_scale");
     dem.particles = build_particles(document, values);
-    // The parcels' contacts (docs/coarse-graining.md): k_n and k_t scale by l, e and mu stay.
+    // The softened contacts (dem.contact.stiffness_scale s) and the parcels' (docs/
+    // coarse-graining.md: l): k_n and k_t of both pairings scale by s l, e and mu stay; the
+    // time step below then follows the scaled stiffness.
     for (ContactPairing* c : {&dem.contact.particle_particle, &dem.contact.particle_wall}) {
+        c->stiffness *= dem.contact.stiffness_scale;
+        c->tangential_stiffness *= dem.contact.stiffness_scale;
         c->stiffness *= dem.particles.coarse_grain;
         c->tangential_stiffness *= dem.particles.coarse_grain;
     }
     dem.dt_auto = values.is_auto("dem.dt");
     if (!dem.dt_auto) dem.dt = values.number("dem.dt");
+    dem.steps_per_contact = static_cast<double>(values.integer("dem.steps_per_contact"));
+    if (!dem.dt_auto && document.written("dem.steps_per_contact"))
+        fail(document.place_of("dem.steps_per_contact"), "dem.steps_per_contact",
+             "only with dem.dt: auto (dem.dt = " + format_number(dem.dt) +
+                 " s sets the step itself)");
     resolve_time_step(document, scene);  // needs the particles and the contact law
     dem.walls = build_walls(document, values);
     dem.liggghts = read_liggghts_files(document, values);

@@ -161,7 +161,14 @@ std::vector<KeySpec> make_listed_keys() {
         {"dem.dt",                  T::number_or_auto, "s", std::nullopt,  open_closed(0, 0.01), {},
          "DEM time step: one tick, the unit of every interval below. At most t_c/20, t_c being "
          "the contact duration of the lightest particle (dem.particles.radius) against another "
-         "or a wall; auto: t_c/50 rounded down to 1, 2 or 5 x 10^k s (at most 0.01 s)."},
+         "or a wall; auto: t_c/N (N: dem.steps_per_contact, 50 by default) rounded down to 1, "
+         "2 or 5 x 10^k s (at most 0.01 s)."},
+        {"dem.steps_per_contact",   T::integer, "",       "50",            closed(20, 1e6),      {},
+         "With dem.dt: auto (refused with a number), N of dt = t_c/N: the DEM steps across the "
+         "shortest contact. At least 20, the limit dem.dt keeps to. Cost: the DEM steps per "
+         "simulated second are proportional to N (up to 2.5x more for the rounding); accuracy: a contact's restitution and "
+         "duration err by ~1/N with dem.contact.dashpot: half_step, ~1/N^2 with implicit (the "
+         "table under \"The time step and the schedule\"; bench/restitution.md)."},
         {"dem.gravity",             T::vec3,    "m/s^2",  "[0, 0, -9.81]", any(),                {},
          "Gravitational acceleration."},
         {"dem.threads",             T::integer, "",       "1",             closed(0, 1024),      {},
@@ -233,6 +240,14 @@ std::vector<KeySpec> make_listed_keys() {
         {"dem.contact.particle_wall.tangential_stiffness", T::number, "N/m", "0",
          at_least(0), {},
          "Tangential stiffness k_t; 0: 2/7 of the normal stiffness."},
+        {"dem.contact.stiffness_scale", T::number, "",    "1",             open_closed(0, 1),    {},
+         "A factor s on the stiffness and tangential_stiffness of both pairings, applied before "
+         "the time-step rule (dem.dt: auto follows it): contacts softer than the material's. "
+         "Cost: t_c and dem.dt: auto grow by s^-1/2, the DEM steps fall by s^1/2 (s = 0.01: "
+         "10x fewer). Accuracy: an impact's largest overlap (v sqrt(m_eff/k)) grows by s^-1/2, "
+         "a contact's overlap under a steady load (F/k) by 1/s, and each contact lasts s^-1/2 "
+         "as long; e and mu are kept. What that does to a bed or a fill is not yet measured. "
+         "1: the stiffness as written."},
         {"dem.contact.dashpot",     T::choice,  "",       "half_step",     any(),
          core::option_names<Dashpot>(),
          "The velocity the contact dashpots (eq. 4, 6) see, for both pairings. half_step: the "
@@ -395,6 +410,13 @@ std::vector<KeySpec> make_listed_keys() {
          {},
          "Smallest void fraction a cell gets (where particles overfill it); keeps the drag "
          "finite."},
+        {"gas.pressure_tolerance",  T::number,  "",       "1e-10",         Range{0, 1, true, true},
+         {},
+         "Relative residual ||M p - b|| / ||b|| to which the pressure solve of every CFD step "
+         "is converged (conjugate gradients, multigrid preconditioned): the gas continuity "
+         "equation then holds to this fraction of its source. Cost: the CG iterations of a "
+         "step (14-16 at 1e-10 from 32^3 to 128^3 cells, bench/gas_solver.md); a looser "
+         "tolerance takes fewer. Needs a gas node of protocol 1.9 (an older one keeps 1e-10)."},
         {"gas.immersed_forcing",    T::choice,  "",       "sharp",         any(),
          core::option_names<core::ImmersedForcing>(),
          "How the walls act on the gas (they are immersed in the grid as signed distance "

@@ -39,7 +39,7 @@ std::string tolerance_note() {
 std::string dt_text(const Scene& scene) {
     return "dem.dt = " + format_number(scene.dem.dt) + " s" +
            (scene.dem.dt_auto
-                ? " (auto: t_c/" + format_number(core::kDtAutoDivisor) + " rounded down)"
+                ? " (auto: t_c/" + format_number(scene.dem.steps_per_contact) + " rounded down)"
                 : "");
 }
 
@@ -78,7 +78,8 @@ void resolve_time_step(const Document& document, Scene& scene) {
     }
 
     if (scene.dem.dt_auto) {
-        scene.dem.dt = std::min(core::auto_time_step(t_c), largest_dt());
+        scene.dem.dt =
+            std::min(core::auto_time_step(t_c, scene.dem.steps_per_contact), largest_dt());
         if (!(scene.dem.dt > 0))
             fail(document.place_of("dem.dt"), "dem.dt",
                  "auto gives " + format_number(scene.dem.dt) +
@@ -102,6 +103,10 @@ void resolve_time_step(const Document& document, Scene& scene) {
              (p.coarse_grain > 1 ? ", the parcels of dem.coarse_grain " +
                                        format_number(p.coarse_grain) + " and their stiffness"
                                  : std::string()) +
+             (scene.dem.contact.stiffness_scale < 1
+                  ? ", the stiffness x dem.contact.stiffness_scale " +
+                        format_number(scene.dem.contact.stiffness_scale)
+                  : std::string()) +
              "); use at most " + bound + " s or 'auto' (t_c/" +
              format_number(core::kDtAutoDivisor) + ")");
 }

@@ -22,8 +22,10 @@ inline constexpr double kScheduleTolerance = 1e-9;
 // dem.dt against t_c, the shortest contact duration of the lightest particle: the one of
 // radius dem.particles.radius, mass m = 4/3 pi r^3 rho, against another one
 // (dem.contact.particle_particle) and a wall (dem.contact.particle_wall); core::shortest_contact.
-// Reads scene.dem.particles, scene.dem.contact and scene.dem.dt_auto. With dt_auto, sets
-// scene.dem.dt to core::auto_time_step(t_c) (t_c/50 rounded down to 1, 2 or 5 x 10^k s), at
+// Reads scene.dem.particles, scene.dem.contact (its stiffness already scaled by
+// stiffness_scale and coarse_grain), scene.dem.dt_auto and steps_per_contact. With dt_auto, sets
+// scene.dem.dt to core::auto_time_step(t_c, scene.dem.steps_per_contact) (t_c/N, N = 50 by
+// default, rounded down to 1, 2 or 5 x 10^k s), at
 // most dem.dt's largest value in the schema; else refuses scene.dem.dt (as written) above
 // core::max_time_step(t_c) = t_c/20 (core::within_time_step_limit), naming the limit, the
 // pairing and its numbers.

@@ -8,7 +8,8 @@
 //           t_pw = contact_duration(k_pw, m,   e_pw)   m_eff = m (a wall's mass is infinite)
 //           (contact_duration(): eq. 4-5, common/core/contact_time.hpp)
 //   limit: dt <= t_c / kDtLimitDivisor = t_c / 20 (to a relative 1e-9)
-//   auto:  dt  = t_c / kDtAutoDivisor  = t_c / 50, rounded down to 1, 2 or 5 x 10^k s
+//   auto:  dt  = t_c / N, N = dem.steps_per_contact (default kDtAutoDivisor = 50, at least
+//          kDtLimitDivisor = 20), rounded down to 1, 2 or 5 x 10^k s
 //
 // Why 20. The explicit central-difference scheme of Cundall & Strack (1979; velocity Verlet is
 // the same scheme) is stable on one undamped linear contact only for dt < 2 / omega0 =
@@ -99,10 +100,11 @@ inline double round_down_125(double x) {
     return std::strtod(text.c_str(), nullptr);
 }
 
-// The step dem.dt: auto takes for contact duration `t_c`: t_c / 50 rounded down to 1, 2 or
-// 5 x 10^k s (the scene loader then caps it at dem.dt's largest value).
-inline double auto_time_step(double t_c) {
-    return round_down_125(t_c / kDtAutoDivisor);
+// The step dem.dt: auto takes for contact duration `t_c` and `steps_per_contact` N (>= 20,
+// dem.steps_per_contact): t_c / N rounded down to 1, 2 or 5 x 10^k s (the scene loader then
+// caps it at dem.dt's largest value). At the default N = 50 the same double as before the key.
+inline double auto_time_step(double t_c, double steps_per_contact = kDtAutoDivisor) {
+    return round_down_125(t_c / steps_per_contact);
 }
 
 }  // namespace granair::core

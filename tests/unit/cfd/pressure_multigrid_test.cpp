@@ -362,5 +362,46 @@ TEST(PressureMultigrid, GasSolverPreconditionersAgree) {
     EXPECT_LT(iterations[1], iterations[0]);
 }
 
+// GasSolverOptions::pressure_tolerance (gas.pressure_tolerance, CfdScene.pressure_tolerance) is
+// what the solve stops at: on the same bed-like problem as above (multigrid), a loose 1e-4
+// leaves a relative residual above the tight 1e-10's and at most its own 1e-4, and takes fewer
+// CG iterations. The reference is the solver's own definition, ||M p - b|| / ||b|| <= tol
+// (Eigen's ConjugateGradient stops at the first iterate that meets it).
+TEST(PressureMultigrid, ALooserToleranceStopsEarlierWithinItself) {
+    GridShape grid;
+    grid.cells[0] = 16;
+    grid.cells[1] = 12;
+    grid.cells[2] = 20;
+    grid.spacing = Vec3::Constant(1e-3);
+    const double tolerances[2] = {1e-10, 1e-4};
+    double residual[2];
+    int iterations[2];
+    for (int which = 0; which < 2; ++which) {
+        GasSolverOptions o;
+        o.pressure_tolerance = tolerances[which];
+        o.boundaries[4] = BoundaryCondition::inlet(0.2);
+        o.boundaries[5] = BoundaryCondition::outlet(0.0);
+        GasSolver gas(grid, o);
+        std::mt19937_64 rng(5);
+        std::uniform_real_distribution<double> u(0.4, 0.9);
+        const auto nc = static_cast<std::size_t>(grid.count());
+        std::vector<double> eps(nc), beta(nc);
+        for (std::size_t c = 0; c < nc; ++c) {
+            eps[c] = c < nc / 2 ? u(rng) : 1.0;
+            beta[c] = c < nc / 2 ? 2e3 * (1 - eps[c]) / eps[c] : 0.0;
+        }
+        gas.reset_void_fraction(eps);
+        gas.set_exchange(beta, std::vector<double>(3 * nc, 0.0));
+        gas.advance(gas.max_dt());
+        residual[which] = gas.last_solve().relative_residual;
+        iterations[which] = gas.last_solve().iterations;
+        EXPECT_LE(residual[which], tolerances[which]);
+    }
+    std::cout << "1e-10: " << iterations[0] << " iterations, residual " << residual[0]
+              << "; 1e-4: " << iterations[1] << " iterations, residual " << residual[1] << "\n";
+    EXPECT_GT(residual[1], residual[0]);
+    EXPECT_LT(iterations[1], iterations[0]);
+}
+
 }  // namespace
 }  // namespace granair::cfd

@@ -863,8 +863,9 @@ INSTANTIATE_TEST_SUITE_P(
         SceneErrorCase{.name = "UnknownKeyWithoutCloseMatchListsTheSection",
                        .scene = kVacuum + "  time_step: 1\n",
                        .at = "time_step:",
-                       .message = "dem.time_step: unknown key (section 'dem' holds: dt, gravity, "
-                                  "threads, thread_team, load_balance, neighbor_skin, fluid_force, "
+                       .message = "dem.time_step: unknown key (section 'dem' holds: dt, "
+                                  "steps_per_contact, gravity, threads, thread_team, load_balance, "
+                                  "neighbor_skin, fluid_force, "
                                   "coarse_grain, periodic, contact, particles, liggghts)"},
         SceneErrorCase{.name = "UnknownKeyWithoutCloseMatchListsTheSection_Section",
                        .scene = kVacuum + "solver:\n  kind: x\n",

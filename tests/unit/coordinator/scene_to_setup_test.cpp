@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "common/config/scene_loader.hpp"
+#include "common/core/check.hpp"
 #include "coordinator/fault.hpp"
 #include "coordinator/scene_to_setup.hpp"
 
@@ -68,6 +70,7 @@ config::Scene full_scene() {
     gas.drag_law = core::DragLaw::di_felice;
     gas.void_fraction_model = core::VoidFractionModel::centre;
     gas.void_fraction_floor = 0.15;
+    gas.pressure_tolerance = 3e-7;
     gas.immersed_forcing = core::ImmersedForcing::blended;
     gas.continuity = core::ContinuityForm::solids_flux;
     gas.boundaries[0] = {
@@ -185,6 +188,7 @@ TEST(SceneToSetup, EveryCfdSceneFieldLandsInItsProtoField) {
     expect_vec(c.grid().origin(), {-1, 0, 2}, "grid origin");
     EXPECT_EQ(c.max_dt_s(), 5e-6);
     EXPECT_EQ(c.void_fraction_floor(), 0.15);
+    EXPECT_EQ(c.pressure_tolerance(), 3e-7);
     EXPECT_EQ(c.fluid_force(), v1::FIXED);
     ASSERT_EQ(c.boundaries_size(), 6);  // x-, x+, y-, y+, z-, z+
     EXPECT_EQ(c.boundaries(0).type(), v1::GasBoundary::INLET);
@@ -202,6 +206,42 @@ TEST(SceneToSetup, EveryCfdSceneFieldLandsInItsProtoField) {
     EXPECT_EQ(c.walls(0).name(), "floor");
     ASSERT_EQ(c.particle_walls_size(), 1);
     EXPECT_EQ(c.particle_walls(0).name(), "dry");
+}
+
+// gas.pressure_tolerance from a scene file to the CfdScene: the default is the gas solver's own
+// 1e-10 (GasSolverOptions), so a scene that does not name the key runs as before it existed;
+// a value written reaches the node unchanged; 0 and 1 (no solve at all) are refused, naming the
+// key.
+TEST(SceneToSetup, ThePressureToleranceReachesTheCfdSceneFromTheFile) {
+    const std::string scene = R"(scene: {duration: 0.001}
+dem:
+  dt: 1.0e-5
+  contact:
+    particle_particle: {stiffness: 10, restitution: 0.5, friction: 0.3}
+    particle_wall: {stiffness: 10, restitution: 0.5, friction: 0.3}
+  particles: {count: 1, radius: 5.0e-4, density: 2500,
+              region: {min: [0.004, 0.004, 0.004], max: [0.006, 0.006, 0.006]}}
+gas:
+  dt: 1.0e-5
+  grid: {cells: [5, 5, 5], min: [0, 0, 0], max: [0.01, 0.01, 0.01]}
+)";
+    const auto tolerance = [&](const std::vector<std::string>& overrides) {
+        return setup_for(config::load_scene_text(scene, "scene.yaml", overrides), v1::ROLE_CFD)
+            .cfd()
+            .pressure_tolerance();
+    };
+    EXPECT_EQ(tolerance({}), 1e-10);
+    EXPECT_EQ(tolerance({"gas.pressure_tolerance=1e-6"}), 1e-6);
+    for (const char* bad : {"0", "1", "-1e-6"}) {
+        try {
+            config::load_scene_text(scene, "scene.yaml",
+                                    {std::string("gas.pressure_tolerance=") + bad});
+            ADD_FAILURE() << "gas.pressure_tolerance " << bad << " loaded";
+        } catch (const core::InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("gas.pressure_tolerance"), std::string::npos)
+                << e.what();
+        }
+    }
 }
 
 TEST(SceneToSetup, GasModelOptionsTravelAsTheProtocolsEnums) {
