@@ -213,6 +213,31 @@ are not zero; a wall's motion knots have strictly increasing times; a probe's `i
 `dem.particles.count`; `nodes.heartbeat_timeout` exceeds `nodes.heartbeat_interval`;
 `nodes.endpoint` is set when `nodes.launch` is `external`.
 
+## Speed against accuracy: the knobs
+
+Each knob is a key of the tables below, with its default. One row per knob: what it changes
+in the result and in the cost, with the figures measured so far and where. The figures come from
+different scenes and machines (each write-up says which) and are not comparable across rows;
+"not yet measured" marks what the trade study (issue 25, point 2) is to measure.
+
+| Knob | Key (default) | Accuracy | Cost | Measured |
+|---|---|---|---|---|
+| DEM step as a fraction of the contact duration | `dem.steps_per_contact` N (50), with `dem.dt: auto`; or `dem.dt` as a number, at most t_c/20 | a contact's restitution and duration err by ~1/N (`dem.contact.dashpot: half_step`) or ~1/N^2 (`implicit`): e within 3.9e-2, 1.6e-2, 8.0e-3 at N = 20, 50, 100 (half_step) | DEM steps per simulated second ~N | the table above, `bench/restitution.md` (single contacts; a packing's response: not yet measured) |
+| Stiffness softened below the physical value | `dem.contact.stiffness_scale` s (1), on k_n and k_t of both pairings | an impact's largest overlap (v sqrt(m_eff/k)) x s^-1/2, a loaded contact's (F/k) x 1/s, each contact s^-1/2 as long; e and mu kept | t_c and `dem.dt: auto` x s^-1/2: DEM steps x s^1/2 | not yet measured |
+| Coupling interval | `coupling.interval` n (1) | the particles' forces and the gas's exchange fields are held over n DEM steps; bubbling bed (DEM step 2.5e-6 s): bed pressure drop / weight 0.975 at n = 200, 0.972 at n = 100 | bubbling bed: coupled / DEM-only wall time 1.08x at n = 200, 1.19x at n = 100; gas + coupling + messages 14 % and 26 % of it (timings vary by +-20 %) | `bench/bubbling_bed.md` |
+| Gas cell size against the particle (parcel) diameter | `gas.grid.cells` (required), with the particles' d | the drag closures average over many particles: valid for dx >= d (kernel) or dx >= 3 d (centre), warned below; coarse cells smear steep eps | one CFD step (multigrid, 1e-10): 0.0215 s at 32^3 cells, 0.228 s at 64^3, 2.87 s at 128^3 | `docs/references.md` "Gas cell size and the void fraction" (the rule), `bench/gas_solver.md` (cost); a bed's result against dx: not yet measured |
+| Void-fraction model | `gas.void_fraction.model` (`kernel`) | `kernel`: eps smooth as particles cross faces, valid down to dx = d; `centre`: eps jumps by a particle's volume at a face crossing, valid for dx >= 3 d | `kernel` spreads a particle over up to 27 cells, `centre` over one | the rule: `docs/references.md`; cost and a bed's difference: not yet measured |
+| Drag law | `gas.drag` (`gidaspow`) | `gidaspow` jumps at eps = 0.8, as published (x1.21 for d = 1 mm at 0.5 m/s slip in air); `di_felice` is smooth | a closed form per particle either way | the laws: `docs/references.md` "Drag laws"; a bed's difference and the cost: not yet measured |
+| Coupling order | `coupling.order` (`serial`) | `parallel`: the gas runs one interval behind the particles; a sphere settling through the nodes reaches its terminal velocity within 0.02 % in either | bubbling bed on 2 cores: coupled / DEM-only 0.78x parallel, 1.08x serial | `bench/bubbling_bed.md`, `docs/architecture.md` (the sphere); a bed's difference: not yet measured |
+| Fluid force per substep or fixed | `dem.fluid_force` (`per_substep`) | `per_substep`: the drag follows each particle's velocity every DEM step; `fixed`: one force per particle over the interval; the settling sphere within 0.02 % in both | `fixed`: one array per particle each interval (the force) instead of three (drag coefficient, gas velocity, pressure gradient) | the sphere: `docs/architecture.md`; a bed's difference and the cost: not yet measured |
+| Coarse-grain ratio | `dem.coarse_grain` l (1) | the 3-D die (10 mm, shoe at 0.15 m/s) fills in air to 0.767, 0.698, 0.653 +- 0.015 at l = 1, 2, 3; an orifice's discharge falls as Beverloo's law with the parcel's diameter (-38 %, -66 % at l = 2, 3 through an orifice of 15 d) | ~l^-4 of the DEM: the die at l = 1 took 9.7x the CPU time of l = 2; the hopper's DEM costs 16x (l = 2) and 66x (l = 3) less than at l = 1 | `docs/coarse-graining.md`, `bench/die_filling.md`, `bench/coarse_grain.md` |
+| DEM threads | `dem.threads` (1), `dem.thread_team` (`adaptive`) | 1: a run is reproducible bit for bit; more: runs differ at round-off (bit for bit at a given count with `dem.load_balance: work`, `dem.thread_team: fixed`) | 2 threads: 1.94x the particle-steps per second of one on the 20k pour; on a shared machine `fixed` can be slower than one thread, which `adaptive` avoids | `bench/dem_pour.md`; `fixed` on a shared machine: not in a write-up yet |
+| Pressure solver's tolerance | `gas.pressure_tolerance` (1e-10) | the gas continuity equation holds to this fraction of its source each CFD step | 14-16 CG iterations per step at 1e-10 from 32^3 to 128^3 cells; fewer for a looser one | `bench/gas_solver.md` (at 1e-10 only); a looser tolerance's saving and its effect on a run: not yet measured |
+
+Being added on other branches, to join the table: `coupling.feedback: two_way|one_way` and
+`coupling.forces.drag` / `coupling.forces.pressure_gradient` (models a scene can switch off),
+and `gas.drag: gidaspow_blended` (the Ergun/Wen-Yu switch blended).
+
 ## Keys
 )";
 }
