@@ -28,6 +28,8 @@ class CfdSolver final : public node::NodeSolver {
     std::string state_format() const override;
     std::string save_state() const override;
     void restore_state(const std::string& state, std::int64_t tick) override;
+    // The gas solver setup() built (nullptr before): what the node made of the CfdScene.
+    const GasSolver* gas() const { return gas_.get(); }
 
   private:
     void map_particles();

@@ -225,6 +225,7 @@ class GasSolver {
     // drag on the particles (f of eq. 13 integrated), up to the face averaging of u.
     const Vec3& momentum_source() const { return momentum_source_; }
     const PressureSolveInfo& last_solve() const { return solve_info_; }
+    const GasSolverOptions& options() const { return opt_; }
     // Last substep: max over cells of |(eps^{n+1} - eps^n)/dt + div(eps_f u)| (s^-1).
     double continuity_residual() const { return continuity_residual_; }
 
