@@ -170,9 +170,11 @@ lightest particle, the one of radius `dem.particles.radius` (mass m = 4/3 pi r^3
 another such particle (`dem.contact.particle_particle`, m_eff = m/2) and against a wall
 (`dem.contact.particle_wall`, m_eff = m); t_c is the shorter of the two. A number larger than
 t_c/)" << format_number(core::kDtLimitDivisor)
-        << R"( is refused, naming the limit; `dem.dt: auto` takes t_c/)"
-        << format_number(core::kDtAutoDivisor) << R"( rounded down to 1, 2
-or 5 x 10^k s (at most 0.01 s).
+        << R"( is refused, naming the limit; `dem.dt: auto` takes t_c/N, N = `dem.steps_per_contact`
+()" << format_number(core::kDtAutoDivisor)
+        << R"( unless set, at least )" << format_number(core::kDtLimitDivisor)
+        << R"(), rounded down to 1, 2 or 5 x 10^k s (at most 0.01 s). The
+contact law is taken with `dem.contact.stiffness_scale` and `dem.coarse_grain` applied.
 
 What a step gives. The effective restitution and contact time of one head-on impact (particle-wall
 and particle-particle alike) against eq. 5 and t_c, the worst over e = 0.1 ... 1 and over where
