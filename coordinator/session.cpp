@@ -376,6 +376,7 @@ class Session {
         d.scene_includes = scene_.included_files;
         d.scene_warnings = scene_.warnings;
         d.models = models_of(scene_);
+        d.knobs_json = knobs_of(scene_);
         d.sim_time_target_s = scene_.duration;
         d.ticks_reached = sim_ticks_reached_ ? sim_ticks_reached_ : last_completed_tick();
         d.sim_time_reached_s = static_cast<double>(d.ticks_reached) * scene_.dem.dt;

@@ -7,10 +7,12 @@
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "common/config/scene_choices.hpp"
 #include "common/core/check.hpp"
+#include "common/core/time_step.hpp"
 #include "common/messaging/names.hpp"
 
 namespace granair::coordinator {
@@ -52,6 +54,42 @@ std::vector<std::pair<std::string, std::string>> models_of(const config::Scene& 
         if (scene.dem.periodic[a].on) axes += "xyz"[a];
     if (!axes.empty()) m.emplace_back("periodic", axes);
     return m;
+}
+
+std::string knobs_of(const config::Scene& scene) {
+    using nlohmann::json;
+    const auto name = [](auto option) { return std::string(core::option_name(option)); };
+    const config::DemScene& dem = scene.dem;
+    const config::ParticleSet& p = dem.particles;
+    const double r = p.min_radius();
+    const double m = 4.0 / 3.0 * std::numbers::pi * r * r * r * p.density;
+    const config::ContactPairing& pp = dem.contact.particle_particle;
+    const config::ContactPairing& pw = dem.contact.particle_wall;
+    const double t_c =
+        core::shortest_contact({pp.stiffness, pp.restitution}, {pw.stiffness, pw.restitution}, m)
+            .duration;
+    json k;
+    k["dem.dt"] = dem.dt;
+    k["dem.dt_over_contact_duration"] = dem.dt / t_c;
+    if (dem.dt_auto) k["dem.steps_per_contact"] = dem.steps_per_contact;
+    k["dem.contact.stiffness_scale"] = dem.contact.stiffness_scale;
+    k["dem.coarse_grain"] = p.coarse_grain;
+    k["dem.threads"] = dem.threads;
+    k["dem.thread_team"] = dem.load_balance == config::LoadBalance::work
+                               ? name(config::ThreadTeam::fixed)
+                               : name(dem.thread_team);
+    k["coupling.interval"] = scene.coupling.interval;
+    k["coupling.order"] = name(scene.coupling.order);
+    if (scene.gas) {
+        const config::GasScene& gas = *scene.gas;
+        k["dem.fluid_force"] = name(dem.fluid_force);
+        k["gas.grid.cells"] = {gas.grid.cells[0], gas.grid.cells[1], gas.grid.cells[2]};
+        k["gas.cell_over_diameter"] = gas.grid.spacing().minCoeff() / (2 * p.max_radius());
+        k["gas.void_fraction.model"] = name(gas.void_fraction_model);
+        k["gas.drag"] = name(gas.drag_law);
+        k["gas.pressure_tolerance"] = gas.pressure_tolerance;
+    }
+    return k.dump();
 }
 
 void write_summary_json(const std::string& path, const SummaryData& d) {
@@ -123,6 +161,7 @@ void write_summary_json(const std::string& path, const SummaryData& d) {
     j["models"] = json::object();
     for (const auto& [model, what] : d.models)
         j["models"][model] = what;
+    j["knobs"] = d.knobs_json.empty() ? json::object() : json::parse(d.knobs_json);
     j["scene_warnings"] = json::array();
     for (const config::SceneWarning& w : d.scene_warnings)
         j["scene_warnings"].push_back({{"rule", w.rule}, {"keys", w.keys}, {"message", w.message}});

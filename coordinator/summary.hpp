@@ -13,6 +13,8 @@
 //   probes,
 //   fill_ratio {value, die_mass_kg, die_volume_m3, bulk_density_kg_m3} (with output.fill_ratio),
 //   models {<model>: <what ran>}: the models of the resolved scene (models_of below),
+//   knobs {<scene key>: <resolved value>}: every speed-against-accuracy knob as it ran
+//   (knobs_of below),
 //   scene_warnings [{rule, keys [...], message}]: the rules the scene passed with a warning at
 //   load (config::SceneWarning; [] when none),
 //   coordinator {messages_sent, messages_received, bytes_sent, bytes_received, messaging_s,
@@ -80,6 +82,7 @@ struct SummaryData {
     LostSummary lost_particles;
     std::vector<config::SceneWarning> scene_warnings;         // Scene::warnings
     std::vector<std::pair<std::string, std::string>> models;  // models_of(scene)
+    std::string knobs_json;                                   // knobs_of(scene), a JSON object
 };
 
 // The models a run of `scene` runs, in this order (summary.json's object lists them by name),
@@ -97,6 +100,16 @@ struct SummaryData {
 //   particle_walls   the number of walls with gas: false (when any)
 //   coarse_grain     l (when above 1); periodic: the periodic axes, "x", "xy", ... (when any)
 std::vector<std::pair<std::string, std::string>> models_of(const config::Scene& scene);
+
+// The knobs of docs/scene.md ("Speed against accuracy: the knobs") as the run resolved them, as
+// the text of a JSON object keyed by scene key: dem.dt (s) and dem.dt_over_contact_duration
+// (dt / t_c of the lightest contact), dem.steps_per_contact (with dem.dt: auto),
+// dem.contact.stiffness_scale, dem.coarse_grain, dem.threads and dem.thread_team ("fixed"
+// where dem.load_balance: work fixes it), coupling.interval, coupling.order; with gas also
+// dem.fluid_force, gas.grid.cells, gas.cell_over_diameter (the smallest cell edge over the
+// largest particle or parcel diameter), gas.void_fraction.model, gas.drag and
+// gas.pressure_tolerance.
+std::string knobs_of(const config::Scene& scene);
 
 // Writes atomically (temp file + rename). Throws core::Error naming the path.
 void write_summary_json(const std::string& path, const SummaryData& data);

@@ -272,7 +272,8 @@ class DemModel {
     int threads_ = 1;
     int max_threads_ = 1;
     // neighbor_build.cpp: the ranges, histories and force-pass scratch for a team of `threads`
-    // (their contents start empty: a rebuild or a restored state fills them).
+    // (their contents start empty: a rebuild or a restored state fills them); threads_ is the
+    // caller's to set.
     void resize_team(int threads);
 };
 

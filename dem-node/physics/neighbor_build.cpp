@@ -32,6 +32,12 @@ void DemModel::rebuild_neighbors(double wall_time) {
     detail::RebuildScratch& scratch = m.rebuild;
     m.sweep.reach = -1;  // the lists change
     const auto n = particles_.count();
+    // A new team (TeamChoice) takes over at this build, which draws the ranges anew anyway. The
+    // build itself runs on the smaller of the two teams: a probe of more threads on a core that
+    // another process holds would otherwise stall at each of the build's parallel passes.
+    const int next_team = m.team.team();
+    const bool new_team = next_team != threads_;
+    threads_ = std::min(threads_, next_team);
 
     // (In parallel: on several threads the serial parts of a build would hold the speed-up of
     // the whole step back.)
@@ -63,8 +69,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
     // The histories of the pairs in contact back into the list's per-pair array (the old
     // list's ranges), for the search to carry over.
     detail::expand_histories(m.histories, m.ranges.first, lists.pairs, threads_);
-    // A new team (TeamChoice) takes over here, where the ranges are drawn anew anyway.
-    if (m.team.team() != threads_) resize_team(m.team.team());
+    if (new_team) resize_team(next_team);
 
     // The old lists and histories move to the scratch (swap: both keep their storage).
     detail::PairList& pairs = lists.pairs;
@@ -101,6 +106,7 @@ void DemModel::rebuild_neighbors(double wall_time) {
     m.ranges.balance(pairs, walls, n, params_.balance_by_speed, threads_);
     m.ranges.find_heads(pairs, threads_);
     detail::compress_histories(pairs, m.ranges.first, m.histories, threads_);
+    threads_ = next_team;
     ++counters_.neighbor_builds;
     counters_.pairs = pairs.row_start[n];
     counters_.distance_checks = search.checks;
@@ -108,7 +114,6 @@ void DemModel::rebuild_neighbors(double wall_time) {
 
 void DemModel::resize_team(int threads) {
     Impl& m = *impl_;
-    threads_ = threads;
     const int ranges = threads > 1 ? detail::kRangesPerThread * threads : 1;
     m.ranges = detail::ThreadRanges(ranges);
     m.histories.assign(static_cast<std::size_t>(ranges), {});

@@ -139,8 +139,10 @@ void DemModel::restore_state(const std::string& bytes) {
     // A model that chooses its team (adaptive_threads) may have saved on either of its teams.
     if (params_.adaptive_threads && threads != threads_ &&
         (threads == 1 || threads == max_threads_) &&
-        ranges == (threads > 1 ? detail::kRangesPerThread * threads : 1))
+        ranges == (threads > 1 ? detail::kRangesPerThread * threads : 1)) {
         resize_team(threads);
+        threads_ = threads;
+    }
     core::check_input(
         ranges == static_cast<std::int32_t>(impl_->histories.size()) && threads == threads_,
         "the DEM state was saved on ", threads, " threads (", ranges,

@@ -13,7 +13,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -449,6 +452,41 @@ TEST(ModelSwitches, SummaryModelsFollowTheScene) {
                                     {"immersed_walls", "1"},
                                     {"immersed_forcing", "sharp"},
                                     {"particle_walls", "1"}}));
+}
+
+// summary.json's knobs: each resolved value of the scene, and dt over the contact duration
+// written out from eq. (4)-(5) (t_c = pi / (omega0 sqrt(1 - zeta^2)), the particle pairing's
+// m_eff = m / 2 being the shorter), to round-off (1e-12: a few operations on doubles).
+TEST(Knobs, SummaryKnobsAreTheResolvedScene) {
+    const nlohmann::json vacuum =
+        nlohmann::json::parse(knobs_of(config::load_scene_text(kBase, "scene.yaml")));
+    const double m = 4.0 / 3.0 * std::numbers::pi * 1e-9 * 2500;
+    const double zeta = -std::log(0.5) / std::sqrt(std::numbers::pi * std::numbers::pi +
+                                                   std::log(0.5) * std::log(0.5));
+    const double t_c = std::numbers::pi / (std::sqrt(10 / (m / 2)) * std::sqrt(1 - zeta * zeta));
+    EXPECT_EQ(vacuum["dem.dt"].get<double>(), 1e-4);
+    EXPECT_NEAR(vacuum["dem.dt_over_contact_duration"].get<double>(), 1e-4 / t_c, 1e-12);
+    EXPECT_FALSE(vacuum.contains("dem.steps_per_contact"));  // a number, not auto
+    EXPECT_EQ(vacuum["dem.contact.stiffness_scale"].get<double>(), 1);
+    EXPECT_EQ(vacuum["dem.threads"].get<int>(), 1);
+    EXPECT_EQ(vacuum["dem.thread_team"], "adaptive");
+    EXPECT_EQ(vacuum["coupling.interval"].get<int>(), 1);
+    EXPECT_FALSE(vacuum.contains("gas.drag"));  // no gas: no gas knob
+    const nlohmann::json gas = nlohmann::json::parse(knobs_of(config::load_scene_text(
+        kBase + kStillGas, "scene.yaml",
+        {"dem.dt=auto", "dem.steps_per_contact=100", "dem.threads=2", "dem.load_balance=work",
+         "coupling.interval=5", "scene.duration=0.001", "gas.drag=di_felice",
+         "gas.pressure_tolerance=1e-6"})));
+    EXPECT_EQ(gas["dem.steps_per_contact"].get<double>(), 100);
+    // auto: t_c/100 rounded down to 1, 2 or 5 x 10^k: 2e-5 s, t_c being 2.33e-3 s.
+    EXPECT_EQ(gas["dem.dt"].get<double>(), 2e-5);
+    EXPECT_EQ(gas["dem.thread_team"], "fixed");  // balanced by work: a fixed team
+    EXPECT_EQ(gas["coupling.interval"].get<int>(), 5);
+    EXPECT_EQ(gas["gas.drag"], "di_felice");
+    EXPECT_EQ(gas["gas.pressure_tolerance"].get<double>(), 1e-6);
+    EXPECT_EQ(gas["gas.grid.cells"], nlohmann::json({4, 4, 4}));
+    // 0.01 m / 4 cells over d = 2 mm.
+    EXPECT_NEAR(gas["gas.cell_over_diameter"].get<double>(), 1.25, 1e-12);
 }
 
 }  // namespace
