@@ -29,6 +29,13 @@ bool TeamChoice::record(std::int64_t steps, double seconds) {
     }
     seconds_ += seconds;
     if (!probing_) since_ += seconds;
+    if (warming_) {
+        warming_ = false;
+        if (probing_) probe_cost_ += seconds;
+        steps_ = 0;
+        seconds_ = 0;
+        return false;
+    }
     const auto steps_done = static_cast<double>(steps_);
     const int before = team();
     // Losing: these steps took clearly longer than the other team's would have.
@@ -51,6 +58,7 @@ bool TeamChoice::record(std::int64_t steps, double seconds) {
             ++stats_.switches;
         } else {
             probe_cost_ += std::max(0.0, steps_done * (measured - home_pace));
+            warming_ = true;
         }
         return team() != before;
     }
@@ -59,6 +67,7 @@ bool TeamChoice::record(std::int64_t steps, double seconds) {
     last = measured;
     if (!losing && !(slowed && since_ >= wait() / 8) && since_ < wait()) return false;
     probing_ = true;
+    warming_ = true;
     probe_cost_ = 0;
     since_ = 0;
     ++stats_.probes;

@@ -49,7 +49,8 @@ class TeamChoice {
     // The team the next steps run on.
     int team() const { return probing_ ? rival(home_) : home_; }
     // Records `steps` steps that took `seconds` of wall time on team(); returns true where
-    // team() changed.
+    // team() changed. The first steps after a change are not measured (the new team's threads
+    // wake and fill their caches): a probe's they count towards its cost.
     bool record(std::int64_t steps, double seconds);
     // Records the wall time of the rebuild that took a new team up (a cost of the probe).
     void switched(double seconds) { probe_cost_ += seconds; }
@@ -72,6 +73,7 @@ class TeamChoice {
     std::int64_t switch_every_;
     int home_;
     bool probing_ = false;
+    bool warming_ = false;    // the next step is the first on a new team: not measured
     bool last_won_ = true;    // the last probe took over (or none ran yet)
     double probe_cost_ = 0;   // seconds the last probe lost
     double since_ = 0;        // seconds on the home team since the last probe
