@@ -15,8 +15,8 @@ dem:
   dt: 8.0e-7               # s (t_c/20 = 8.8e-7 s at k = 20 N/m for one particle; a parcel's t_c
                            # is 2 times longer: t_c/44 at coarse_grain 2)
   gravity: [0, 0, -9.81]
-  threads: 1               # one DEM thread: on a machine that runs anything else (the cfd-node
-                           # beside it included), two threads lose 3-13x at their per-step barrier
+  threads: 2               # at most: dem.thread_team: adaptive (the default) runs one thread
+                           # while another process holds a core (bench/dem_pour.md)
   coarse_grain: 2          # a parcel of radius 2 r stands for 8 particles (1: every particle)
   contact:                 # soft (20 N/m, scaled by the coarse-grain ratio for a parcel):
     particle_particle: {stiffness: 20, restitution: 0.5, friction: 0.5}  # overlaps ~1% of r at
