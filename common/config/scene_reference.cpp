@@ -220,7 +220,7 @@ are not zero; a wall's motion knots have strictly increasing times; a probe's `i
 Each knob is a key of the tables below, with its default. One row per knob: what it changes
 in the result and in the cost, with the figures measured so far and where. The figures come from
 different scenes and machines (each write-up says which) and are not comparable across rows;
-"not yet measured" marks what the trade study (issue 25, point 2) is to measure.
+"not yet measured" marks what no run has measured yet.
 
 | Knob | Key (default) | Accuracy | Cost | Measured |
 |---|---|---|---|---|

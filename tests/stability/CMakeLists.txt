@@ -1,4 +1,4 @@
-# Stability at the extremes (issue 25, point 4; docs/tests.md, "Stability"). CTest label:
+# Stability at the extremes (docs/tests.md, "Stability at the extremes"). CTest label:
 # stability. Each case probes a numerical extreme against an independent reference: no NaN,
 # energy bounded, no particle lost, the documented accuracy; what the method cannot handle is
 # refused before the run with a message naming the key.

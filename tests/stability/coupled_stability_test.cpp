@@ -1,4 +1,4 @@
-// The coupling interval at the extremes (issue 25, point 4), through the real coordinator,
+// The coupling interval at the extremes, through the real coordinator,
 // dem-node and cfd-node: the settling sphere of tests/support/settling_case.hpp (d = 100 um glass
 // in air: Schiller-Naumann v_t = 0.55 m/s, Re_t = 3.7, relaxation time tau = m / gamma = 56 ms at
 // v_t) with a coupling interval of the order of tau instead of tau/57, and gas.dt equal to the

@@ -1,4 +1,4 @@
-// Stability of the DEM at the extremes (issue 25, point 4), through the real DemModel
+// Stability of the DEM at the extremes, through the real DemModel
 // (dem-node/physics/dem_model.hpp): restitution from 0.01 to 1, friction 0 and >= 1, a dense
 // sheared bed at a step just under the limit t_c/20 over 1e5 steps (and a step just over it
 // refused), and a fast wall driven into a packed bed. The references (the damped oscillator of

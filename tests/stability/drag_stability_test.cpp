@@ -1,4 +1,4 @@
-// Stability of the drag laws at the extremes (issue 25, point 4): particle Reynolds numbers from
+// Stability of the drag laws at the extremes: particle Reynolds numbers from
 // 1e-8 to 1e4 and void fractions from the random close packing (~0.36) to 1, for every law
 // gas.drag offers; and the Ergun/Wen-Yu switch at eps = 0.8 with and without the smoothing blend
 // (gas.drag: gidaspow_blended, Huilin & Gidaspow 2003). The references are the published

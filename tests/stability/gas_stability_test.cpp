@@ -1,4 +1,4 @@
-// The gas step at its CFL limit (issue 25, point 4), through the gas solver
+// The gas step at its CFL limit, through the gas solver
 // (cfd-node/physics/gas_solver.hpp): the sphere in a duct of the validation suite
 // (cfd_validation_test.cpp, GasSolverImmersedWalls.SphereInADuctIsStableAndConservative), but
 // every step exactly at the solver's limit, advance(max_dt()): |u| dt / h at cfl = 0.5 together

@@ -1,4 +1,4 @@
-// The scene loader at the extremes (issue 25, point 4): what the method cannot handle is refused
+// The scene loader at the extremes: what the method cannot handle is refused
 // before the run, with a message that names the key, says why and what to change; the values
 // just inside the limits load. The loader is the real one (config::load_scene_text), on a
 // vacuum scene written here.

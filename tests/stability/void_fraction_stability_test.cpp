@@ -1,4 +1,4 @@
-// The void fraction from the packing limit to 1 in a moving scene (issue 25, point 4), through the
+// The void fraction from the packing limit to 1 in a moving scene, through the
 // gas side's own void fraction (cfd-node/physics/void_fraction.hpp) and drag: a block of 864
 // spheres (d = 1 mm) in face-centred cubic order at a solid fraction of 0.64 (eps = 0.36, the
 // random close packing) expands homogeneously about its centre, 2.6 times in every direction

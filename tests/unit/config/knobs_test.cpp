@@ -1,4 +1,4 @@
-// The speed-against-accuracy knobs of the DEM as the scene loader applies them (issue 25, the
+// The speed-against-accuracy knobs of the DEM as the scene loader applies them (the
 // section "Speed against accuracy: the knobs" of docs/scene.md): dem.steps_per_contact, the N of
 // dem.dt: auto = t_c/N rounded down to 1, 2 or 5 x 10^k s, and dem.contact.stiffness_scale s,
 // a factor on k_n and k_t of both pairings applied before the time-step rule. The references
