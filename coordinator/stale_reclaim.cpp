@@ -73,8 +73,12 @@ bool process_dead(long pid) {
     if (::kill(static_cast<pid_t>(pid), 0) != 0) return errno == ESRCH;
     // A zombie has ended (its parent has not reaped it yet, and its pid cannot be reused
     // until then): "pid (comm) Z ..." in /proc/<pid>/stat, the state after the last ')'.
+    // getline, not an istreambuf_iterator: a process that ends between the kill and the read
+    // makes read(2) fail with ESRCH, which getline turns into a failed stream and the iterator
+    // into an uncaught std::ios_base::failure.
     std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    std::string text;
+    if (!std::getline(stat, text)) return ::kill(static_cast<pid_t>(pid), 0) != 0;
     const auto close = text.rfind(')');
     return close != std::string::npos && close + 2 < text.size() && text[close + 2] == 'Z';
 }

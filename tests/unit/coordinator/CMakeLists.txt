@@ -10,7 +10,7 @@ gtest_discover_tests(probe_unit_tests PROPERTIES LABELS unit TIMEOUT 60)
 add_executable(coordinator_unit_tests node_test.cpp scene_to_setup_test.cpp handshake_test.cpp
                                       schedule_test.cpp recorder_test.cpp input_checks_test.cpp
                                       split_scene_test.cpp node_command_test.cpp scene_keys_test.cpp
-                                      lost_particles_test.cpp)
+                                      lost_particles_test.cpp stale_reclaim_test.cpp)
 target_link_libraries(coordinator_unit_tests PRIVATE coordinator_lib granair_io test_support
                       nlohmann_json::nlohmann_json GTest::gmock GTest::gtest_main granair_warnings)
 gtest_discover_tests(coordinator_unit_tests PROPERTIES LABELS unit TIMEOUT 60)
