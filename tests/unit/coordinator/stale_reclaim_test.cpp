@@ -51,7 +51,8 @@ TEST(ProcessDead, AProcessReapedWhileBeingAskedAboutIsAnAnswerNotACrash) {
         const pid_t pid = child_that_sleeps();
         ASSERT_GT(pid, 0);
         std::thread asker([pid] {
-            for (int i = 0; i < 200; ++i) (void)process_dead(pid);
+            for (int i = 0; i < 200; ++i)
+                (void)process_dead(pid);
         });
         ::kill(pid, SIGKILL);
         int status = 0;
