@@ -16,6 +16,7 @@ PACKAGES=(cmake ninja-build g++ pkg-config libzmq3-dev cppzmq-dev libprotobuf-de
           nlohmann-json3-dev libxxhash-dev googletest libgtest-dev libgmock-dev clang-format
           clang libclang-rt-14-dev
           python3-zmq python3-protobuf python3-numpy  # python-dem-node (docs/python-node.md)
+          python3-h5py python3-matplotlib  # bench/trade_study.py --quick (a system test)
           libliggghts-dev libopenmpi-dev openmpi-bin)  # liggghts-node, run under mpirun
 JOBS=$(nproc 2>/dev/null || echo 2)
 

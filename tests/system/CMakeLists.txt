@@ -121,3 +121,21 @@ if(GRANAIR_PYTHON_NODE)
 endif()
 gtest_discover_tests(scene_keys_system_tests PROPERTIES LABELS system TIMEOUT 300
                      DISCOVERY_TIMEOUT 30)
+
+# bench/trade_study.py --quick (docs/tests.md): the study's quick mode through the real nodes,
+# its CSV, table and plot, and its reference settings against Schiller-Naumann and Ergun.
+# Needs Debian's python3-h5py, python3-numpy and python3-matplotlib (tools/granair.sh installs
+# them). ~30 s.
+execute_process(COMMAND /usr/bin/python3 -c "import h5py, numpy, matplotlib"
+                RESULT_VARIABLE trade_study_modules OUTPUT_QUIET ERROR_QUIET)
+if(trade_study_modules EQUAL 0)
+  add_test(NAME TradeStudy.QuickModeRunsAndHoldsAgainstTheReferences
+           COMMAND /usr/bin/python3 ${GRANAIR_ROOT}/tests/system/trade_study_quick_test.py
+                   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  set_tests_properties(TradeStudy.QuickModeRunsAndHoldsAgainstTheReferences PROPERTIES
+                       LABELS system TIMEOUT 600 PASS_REGULAR_EXPRESSION "PASSED"
+                       FAIL_REGULAR_EXPRESSION "FAILED")
+else()
+  message(STATUS "TradeStudy.QuickMode: left out (/usr/bin/python3 lacks h5py, numpy or "
+                 "matplotlib)")
+endif()
