@@ -17,12 +17,13 @@ Scenes (each generated here as a scene file and run through the real coordinator
 Each knob's settings are listed finest first; a setting's error is against the knob's finest
 run (the converged reference) and, where there is one, the analytic value. The reference
 setting of every scene is its first knob-default run (one run per scene, shared by the knobs).
-The die also runs a second seed: the spread of one realization, below which a die's error is
-noise.
+The hopper and the die also run a second seed of their packing: the spread of one
+realization, below which an error is noise. A rerun with the same --work keeps the runs whose
+command is unchanged (WORK/<run>.json) and runs the others.
 
 Writes OUT/trade_study[_quick]_latest.{csv,md,json,png}. --quick (CI, ~2 min): the settling
 sphere and the packed bed, three knobs. Before each run it waits (up to --wait s) for the
-1-minute load to fall below 0.5, so the wall times compare.
+cores to be idle (< 10 % busy over 2 s), so the wall times compare.
 
 Usage: /usr/bin/python3 bench/trade_study.py [--bin build/ci/bin] [--out bench/results]
        [--quick] [--cases settling,packed,fluidized,hopper,die] [--work DIR] [--wait 600]
@@ -401,6 +402,7 @@ CASES = {
             ("DEM threads", "dem.threads", [
                 ("1", [], "d"), ("2", ["dem.threads=2"], "")]),
         ],
+        "scatter": ["dem.particles.seed=2"],
     },
     "die": {
         "title": "die filling in air (W = 5 mm, l = 2): fill ratio",
@@ -447,23 +449,45 @@ def write(work, name, text):
     return path
 
 
+def busy_fraction(seconds=2.0):
+    """The fraction of all cores' time spent busy over `seconds` (/proc/stat)."""
+    def sample():
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+        return sum(v), v[3] + v[4]  # total, idle + iowait
+    t0, i0 = sample()
+    time.sleep(seconds)
+    t1, i1 = sample()
+    return 1 - (i1 - i0) / max(t1 - t0, 1)
+
+
 def wait_idle(limit):
+    """Waits (up to `limit` s) until the cores are < 10 % busy over 2 s: nothing else runs
+    (the 1-minute load average would also count this study's own last run). Returns the busy
+    fraction it started at."""
     t0 = time.monotonic()
-    while os.getloadavg()[0] >= 0.5 and time.monotonic() - t0 < limit:
-        time.sleep(5)
-    return os.getloadavg()[0]
+    busy = busy_fraction()
+    while busy >= 0.1 and time.monotonic() - t0 < limit:
+        busy = busy_fraction()
+    return busy
 
 
 def run_one(args, case, scene, sets, tag):
     """One coordinator run: its metrics, wall time, the CPU time of every process it started
     (user + sys of the reaped children) and the argv."""
     out = os.path.join(args.work, tag)
-    shutil.rmtree(out, ignore_errors=True)
     argv = [os.path.join(args.bin, "coordinator"), scene, "--out", out, "--progress", "never",
             "--quiet"]
     for s in sets + args.set:
         argv += ["--set", s]
-    load = wait_idle(args.wait)
+    saved = os.path.join(args.work, tag + ".json")
+    if os.path.exists(saved):  # a run of this --work with the same command: kept
+        with open(saved) as f:
+            kept = json.load(f)
+        if kept.get("argv") == " ".join(argv):
+            return kept
+    shutil.rmtree(out, ignore_errors=True)
+    busy = wait_idle(args.wait)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
     p = subprocess.run(argv, capture_output=True, text=True)
@@ -473,7 +497,7 @@ def run_one(args, case, scene, sets, tag):
     if p.returncode != 0:
         return {"tag": tag, "sets": sets, "error": "exit %d: %s" % (p.returncode,
                                                                    p.stderr.strip()[-600:]),
-                "wall_s": wall, "cpu_s": cpu, "load": load}
+                "wall_s": wall, "cpu_s": cpu, "busy_before": busy}
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
     metrics = case["measure"](out, summary)
@@ -481,8 +505,11 @@ def run_one(args, case, scene, sets, tag):
         for name in ("results.h5", "results.xdmf"):
             if os.path.exists(os.path.join(out, name)):
                 os.remove(os.path.join(out, name))
-    return {"tag": tag, "sets": sets, "metrics": metrics, "wall_s": wall, "cpu_s": cpu,
-            "load": load, "argv": " ".join(argv), "knobs": summary.get("knobs", {})}
+    r = {"tag": tag, "sets": sets, "metrics": metrics, "wall_s": wall, "cpu_s": cpu,
+         "busy_before": busy, "argv": " ".join(argv), "knobs": summary.get("knobs", {})}
+    with open(saved, "w") as f:
+        json.dump(r, f)
+    return r
 
 
 def expand(case_name, sets, work):
@@ -534,9 +561,9 @@ def report(name, knob, label, r):
     if "error" in r:
         print("  %-10s %-22s %-22s FAILED %s" % (name, knob, label, r["error"]), flush=True)
     else:
-        print("  %-10s %-22s %-22s %s  wall %.1f s  cpu %.1f s  load %.2f" % (
+        print("  %-10s %-22s %-22s %s  wall %.1f s  cpu %.1f s  busy before %.2f" % (
             name, knob, label, {k: v for k, v in r["metrics"].items() if not k.startswith("_")},
-            r["wall_s"], r["cpu_s"], r["load"]), flush=True)
+            r["wall_s"], r["cpu_s"], r["busy_before"]), flush=True)
 
 
 def rel(value, reference):
@@ -558,7 +585,7 @@ def tabulate(name, case, data):
         for label, flags, r in done:
             row = {"scene": name, "knob": knob, "key": key, "setting": label,
                    "default": "d" in flags, "finest": r is finest,
-                   "wall_s": r["wall_s"], "cpu_s": r["cpu_s"], "load": r["load"],
+                   "wall_s": r["wall_s"], "cpu_s": r["cpu_s"], "busy_before": r["busy_before"],
                    "sets": " ".join("--set " + s for s in r["sets"])}
             if "metrics" not in r or "metrics" not in finest:
                 row["error"] = r.get("error", finest.get("error", "reference failed"))
@@ -582,7 +609,7 @@ def tabulate(name, case, data):
 
 
 # A setting is "nearly free" when it runs >= 1.2x faster than the reference setting with an
-# error against the knob's finest run below TOL (or the die's one-realization scatter, if that
+# error against the knob's finest run below TOL (or the scene's one-realization scatter, if that
 # is larger), "dear" when its error exceeds it.
 TOL = 0.02
 
@@ -607,7 +634,7 @@ def write_outputs(args, rows, runs, stem, uptime):
     with open(os.path.join(args.out, stem + ".csv"), "w", newline="") as f:
         cols = ["scene", "knob", "key", "setting", "default", "finest", "value", "vs_finest",
                 "analytic", "vs_analytic", "die_mass_rms_vs_finest", "scatter", "wall_s",
-                "cpu_s", "speed_up", "cpu_speed_up", "load", "sets", "error"]
+                "cpu_s", "speed_up", "cpu_speed_up", "busy_before", "sets", "error"]
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
         for r in rows:
@@ -617,7 +644,7 @@ def write_outputs(args, rows, runs, stem, uptime):
     lines = ["# Speed against accuracy: the trade study" + (" (quick)" if args.quick else ""),
              "", "Command: `/usr/bin/python3 bench/trade_study.py --bin %s%s`" % (
                  args.bin, " --quick" if args.quick else ""), "",
-             "Load: " + uptime, "",
+             "Load (uptime before and after): " + uptime, "",
              "Each knob swept alone from the scene's reference setting (marked **d**, the "
              "default's choice). Error: against the knob's finest setting (first row of each "
              "knob) and the analytic value. Speed-up: the reference setting's wall time over "
@@ -647,7 +674,7 @@ def write_outputs(args, rows, runs, stem, uptime):
         lines.append("")
     lines += ["## Nearly free and dear", "",
               "Nearly free: a setting >= 1.2x faster than the reference setting within %g %% of "
-              "the knob's finest (or the die's one-realization spread, if larger); dear: a "
+              "the knob's finest (or the scene's one-realization spread, if larger); dear: a "
               "setting whose error exceeds that." % (100 * TOL), "",
               "| scene | knob | nearly free | dear |", "|---|---|---|---|"]
     for (scene, knob), v in verdicts(rows).items():
@@ -666,8 +693,12 @@ def plot(rows, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
-    fig, axes = plt.subplots(1, len(scenes), figsize=(5.2 * len(scenes), 4.6), squeeze=False)
-    for ax, name in zip(axes[0], scenes):
+    cols = min(3, len(scenes))
+    nrows = (len(scenes) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(6.0 * cols, 5.0 * nrows), squeeze=False)
+    for ax in axes.flat[len(scenes):]:
+        ax.set_visible(False)
+    for ax, name in zip(axes.flat, scenes):
         sel = [r for r in rows if r["scene"] == name and "value" in r]
         floor = 1e-5
         for knob in dict.fromkeys(r["knob"] for r in sel):
@@ -702,11 +733,19 @@ def main():
     ap.add_argument("--cases", default=None, help="comma-separated among " + ", ".join(CASES))
     ap.add_argument("--work", default=None, help="run folders (default: a temporary one)")
     ap.add_argument("--wait", type=float, default=600,
-                    help="seconds to wait for load < 0.5 before each run (0: do not wait)")
+                    help="seconds to wait for idle cores before each run (0: do not wait)")
     ap.add_argument("--keep", action="store_true", help="keep each run's results.h5")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a --set added to every run (after the study's own)")
+    ap.add_argument("--rewrite", action="store_true",
+                    help="write the CSV, table and plot again from OUT's .json (no runs)")
     args = ap.parse_args()
+    if args.rewrite:
+        stem = "trade_study" + ("_quick" if args.quick else "") + "_latest"
+        with open(os.path.join(args.out, stem + ".json")) as f:
+            saved = json.load(f)
+        write_outputs(args, saved["rows"], None, stem, saved["uptime"])
+        return 0
     names = (args.cases.split(",") if args.cases else
              (["settling", "packed"] if args.quick else list(CASES)))
     for n in names:

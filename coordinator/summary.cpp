@@ -69,6 +69,7 @@ std::string knobs_of(const config::Scene& scene) {
         core::shortest_contact({pp.stiffness, pp.restitution}, {pw.stiffness, pw.restitution}, m)
             .duration;
     json k;
+    k["scene.fidelity"] = name(scene.fidelity);
     k["dem.dt"] = dem.dt;
     k["dem.dt_over_contact_duration"] = dem.dt / t_c;
     if (dem.dt_auto) k["dem.steps_per_contact"] = dem.steps_per_contact;

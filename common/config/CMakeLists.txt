@@ -5,6 +5,6 @@
 add_library(granair_config STATIC
             format.cpp schema.cpp document.cpp suggestions.cpp validation.cpp
             scene_schema.cpp schedule.cpp positions_file.cpp node_files.cpp scene_builder.cpp scene_periodic.cpp scene_loader.cpp
-            cell_size_rule.cpp radius_words.cpp
+            cell_size_rule.cpp radius_words.cpp fidelity.cpp
             scene_reference.cpp)
 target_link_libraries(granair_config PUBLIC granair_core PRIVATE yaml-cpp granair_warnings)

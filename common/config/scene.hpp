@@ -248,6 +248,9 @@ struct Nodes {
 // (scene.on_lost_particles, coordinator/lost_particles.hpp).
 enum class OnLostParticles { warn, fail };
 
+// The preset of knobs a scene leaves out (scene.fidelity, common/config/fidelity.hpp).
+enum class Fidelity { quick, design, reference };
+
 // A rule the scene passes with a warning (common/config/cell_size_rule.hpp): the coordinator
 // logs it at load and lists it in summary.json (scene_warnings).
 struct SceneWarning {
@@ -259,6 +262,7 @@ struct SceneWarning {
 struct Scene {
     std::string name;
     OnLostParticles on_lost_particles = OnLostParticles::warn;
+    Fidelity fidelity = Fidelity::design;
     std::string source;  // the scene file's path, for messages
     // The sections kept in files of their own (`dem: {file: dem.yaml}`), in the order the
     // scene names them: section name and the file's path (relative to the working directory).

@@ -563,6 +563,7 @@ Scene build_scene(const Document& document, const Values& values) {
     scene.name = values.text("scene.name");
     scene.duration = values.number("scene.duration");
     scene.on_lost_particles = values.choice<OnLostParticles>("scene.on_lost_particles");
+    scene.fidelity = values.choice<Fidelity>("scene.fidelity");
 
     DemScene& dem = scene.dem;
     dem.gravity = values.vec("dem.gravity");

@@ -13,6 +13,7 @@
 //   coupling.order           CouplingOrder       nodes.shared_memory     AutoSwitch
 //   coupling.feedback        Feedback
 //   scene.on_lost_particles  OnLostParticles
+//   scene.fidelity           Fidelity
 #include <array>
 
 #include "common/config/scene.hpp"
@@ -32,6 +33,13 @@ template <>
 struct OptionNames<config::OnLostParticles> {
     static constexpr std::array<OptionName<config::OnLostParticles>, 2> all{
         {{config::OnLostParticles::warn, "warn"}, {config::OnLostParticles::fail, "fail"}}};
+};
+template <>
+struct OptionNames<config::Fidelity> {
+    static constexpr std::array<OptionName<config::Fidelity>, 3> all{
+        {{config::Fidelity::quick, "quick"},
+         {config::Fidelity::design, "design"},
+         {config::Fidelity::reference, "reference"}}};
 };
 template <>
 struct OptionNames<config::FluidForce> {

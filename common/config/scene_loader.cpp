@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "common/config/document.hpp"
+#include "common/config/fidelity.hpp"
 #include "common/config/scene_builder.hpp"
 #include "common/config/scene_schema.hpp"
 #include "common/config/validation.hpp"
@@ -32,7 +33,13 @@ Scene load_scene_text(const std::string& text, const std::string& source,
         Document document = Document::parse(text, source, scene_schema(), reader);
         for (const std::string& override_text : overrides)
             document.apply_override(override_text);
-        const Values values = validate(document);
+        // scene.fidelity's preset supplies the defaults of the knobs it names; a word that is
+        // no preset supplies none and is refused, by name, when the key is typed.
+        const Document::Leaf* fidelity = document.leaf("scene.fidelity");
+        const Values values =
+            validate(document, fidelity_defaults(fidelity && fidelity->value.IsScalar()
+                                                     ? fidelity->value.Scalar()
+                                                     : std::string("design")));
         return build_scene(document, values);
     } catch (const core::InputError&) {
         throw;

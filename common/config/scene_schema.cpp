@@ -163,6 +163,13 @@ std::vector<KeySpec> make_listed_keys() {
          "solid (it passed through), counted in every particle state the coordinator records "
          "(output and probe ticks, the end) and reported in summary.json. warn: logged; fail: "
          "the run stops at the first."},
+        {"scene.fidelity",          T::choice,  "",       "design",        any(),
+         core::option_names<Fidelity>(),
+         "Preset of the speed-against-accuracy knobs the scene does not write (docs/scene.md, "
+         "\"Presets\"; bench/trade_study.md): quick: dem.steps_per_contact 20, "
+         "gas.pressure_tolerance 1e-6, coupling.order parallel; design: the defaults "
+         "(50, 1e-10, serial); reference: 100, 1e-12, serial. A key the scene writes, or a "
+         "--set, overrides its preset value; summary.json's knobs give what ran."},
 
         {"dem.dt",                  T::number_or_auto, "s", std::nullopt,  open_closed(0, 0.01), {},
          "DEM time step: one tick, the unit of every interval below. At most t_c/20, t_c being "

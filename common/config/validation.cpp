@@ -168,7 +168,7 @@ std::string conditional_names(const Schema& schema, const KeySpec& spec, const s
 // Types key `path` (concrete) of schema key `spec` into `values`: as written, else its default,
 // else (a required key) an error. A conditional key is typed after its `when_key` sibling.
 void type_key(const Document& document, const KeySpec& spec, const std::string& path,
-              Values& values) {
+              Values& values, const DefaultOverrides& defaults) {
     const Document::Leaf* leaf = document.leaf(path);
     const bool written = leaf != nullptr;
     if (spec.conditional()) {
@@ -201,6 +201,9 @@ void type_key(const Document& document, const KeySpec& spec, const std::string& 
                       ? std::string()
                       : std::string(is_item(enclosing) ? " (in item '" : " (in section '") +
                             enclosing + "')"));
+    } else if (const auto preset = defaults.values.find(path); preset != defaults.values.end()) {
+        values.add(path,
+                   parse_value(spec, path, YAML::Load(preset->second), Place{defaults.place, 0}));
     } else {
         // Defaults come from the schema; a unit test checks that each one is valid.
         values.add(path, parse_value(spec, path, YAML::Load(std::string(*spec.default_yaml)),
@@ -210,7 +213,7 @@ void type_key(const Document& document, const KeySpec& spec, const std::string& 
 
 }  // namespace
 
-Values validate(const Document& document) {
+Values validate(const Document& document, const DefaultOverrides& defaults) {
     const Schema& schema = document.schema();
     Values values;
     for (const KeySpec& spec : schema.keys()) {
@@ -219,7 +222,7 @@ Values validate(const Document& document) {
         std::string top(top_section(path));
         const SectionSpec* section = schema.find_section(top);
         if (section && section->optional && !document.has_section(top)) continue;
-        type_key(document, spec, path, values);
+        type_key(document, spec, path, values, defaults);
     }
     // Each list written (nested ones too: walls[0].motion), item by item, key by key in schema
     // order. Sorted paths put a list before the lists inside its items.
@@ -231,7 +234,7 @@ Values validate(const Document& document) {
                 if (spec.path.substr(0, prefix.size()) != prefix) continue;
                 const std::string rest(spec.path.substr(prefix.size()));
                 if (rest.find('[') != std::string::npos) continue;  // a nested list's key
-                type_key(document, spec, item + "." + rest, values);
+                type_key(document, spec, item + "." + rest, values, defaults);
             }
         }
     }

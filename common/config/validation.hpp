@@ -10,14 +10,16 @@
 //   - written: parsed as its type (a number is finite; an integer is whole, written 100 or 1e6,
 //     within +-2^53 when written as a real; a choice is one of its words, else with the closest
 //     as a suggestion), and every component checked against the range;
-//   - not written: its default, or "required key is missing" naming the enclosing section or
-//     item that is present;
+//   - not written: its default (from `defaults` where it names the key, else the schema's), or
+//     "required key is missing" naming the enclosing section or item that is present;
 //   - conditional (KeySpec::when_key): required where its sibling choice is one of when_values,
 //     refused where it is not, naming the keys that choice takes.
 // Every error is a core::InputError "<where>: <key>: <what>", <where> being where the value was
 // written (document.hpp), and <key> the concrete path ("walls[2].radius").
 #include <cstdint>
+#include <map>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "common/config/document.hpp"
@@ -25,7 +27,15 @@
 
 namespace granair::config {
 
-Values validate(const Document& document);
+// Defaults that replace the schema's for keys not written (a preset of the scene's, e.g.
+// scene.fidelity): key path -> the value as YAML text, typed and range-checked as if written,
+// an error placed at `place`.
+struct DefaultOverrides {
+    std::map<std::string, std::string> values;
+    std::string place;  // e.g. "(scene.fidelity: quick)"
+};
+
+Values validate(const Document& document, const DefaultOverrides& defaults = {});
 
 // A finite real, the whole text ("1e-5", "+3"; not "1e400", "nan", "0x1p3" or " 1"), or nullopt.
 std::optional<double> parse_number(std::string_view text);

@@ -20,7 +20,9 @@
 #include <sstream>
 #include <string>
 
+#include "common/config/fidelity.hpp"
 #include "common/config/scene_loader.hpp"
+#include "common/config/scene_schema.hpp"
 #include "common/core/check.hpp"
 #include "common/messaging/names.hpp"
 #include "coordinator/scene_to_setup.hpp"
@@ -487,6 +489,84 @@ TEST(Knobs, SummaryKnobsAreTheResolvedScene) {
     EXPECT_EQ(gas["gas.grid.cells"], nlohmann::json({4, 4, 4}));
     // 0.01 m / 4 cells over d = 2 mm.
     EXPECT_NEAR(gas["gas.cell_over_diameter"].get<double>(), 1.25, 1e-12);
+}
+
+// ---- scene.fidelity --------------------------------------------------------------------------
+
+// kBase with gas and dem.dt: auto (t_c = 2.33e-3 s: t_c/20, /50, /100 round down to 1e-4, 2e-5,
+// 2e-5 s), 5 ticks a coupling interval (a whole number of gas steps at each).
+config::Scene preset_scene(const std::vector<std::string>& sets, const std::string& extra = "") {
+    std::vector<std::string> all{"dem.dt=auto", "coupling.interval=5"};
+    all.insert(all.end(), sets.begin(), sets.end());
+    return config::load_scene_text(kBase + kStillGas + extra, "scene.yaml", all);
+}
+
+// `design` is the schema's defaults (the independent reference: each key's default in the
+// schema table), so a scene without scene.fidelity runs as before.
+TEST(Fidelity, DesignIsTheSchemasDefaultsAndTheDefault) {
+    for (const config::FidelityKnob& k : config::fidelity_knobs()) {
+        const config::KeySpec* spec = config::scene_schema().find_key(k.key);
+        ASSERT_NE(spec, nullptr) << k.key;
+        ASSERT_TRUE(spec->default_yaml.has_value()) << k.key;
+        EXPECT_EQ(*spec->default_yaml, k.design) << k.key;
+    }
+    const nlohmann::json plain = nlohmann::json::parse(knobs_of(preset_scene({})));
+    const nlohmann::json design =
+        nlohmann::json::parse(knobs_of(preset_scene({"scene.fidelity=design"})));
+    EXPECT_EQ(plain, design);
+    EXPECT_EQ(plain["scene.fidelity"], "design");
+    EXPECT_EQ(plain["dem.steps_per_contact"].get<double>(), 50);
+}
+
+// Each preset sets every knob it names that the scene leaves out, as if the scene wrote it:
+// the run equals the one with those keys written out.
+TEST(Fidelity, APresetSetsEachKnobItNamesAsIfWritten) {
+    for (const std::string word : {"quick", "reference"}) {
+        std::vector<std::string> written;
+        for (const config::FidelityKnob& k : config::fidelity_knobs())
+            written.push_back(std::string(k.key) + "=" +
+                              std::string(word == "quick" ? k.quick : k.reference));
+        nlohmann::json by_preset =
+            nlohmann::json::parse(knobs_of(preset_scene({"scene.fidelity=" + word})));
+        nlohmann::json by_keys = nlohmann::json::parse(knobs_of(preset_scene(written)));
+        EXPECT_EQ(by_preset["scene.fidelity"], word);
+        by_preset.erase("scene.fidelity");
+        by_keys.erase("scene.fidelity");
+        EXPECT_EQ(by_preset, by_keys) << word;
+    }
+    const config::Scene quick = preset_scene({"scene.fidelity=quick"});
+    EXPECT_EQ(quick.dem.steps_per_contact, 20);
+    EXPECT_EQ(quick.dem.dt, 1e-4);  // t_c/20 = 1.17e-4 s rounded down
+    EXPECT_EQ(quick.gas->pressure_tolerance, 1e-6);
+    EXPECT_EQ(quick.coupling.order, config::CouplingOrder::parallel);
+    const config::Scene reference = preset_scene({"scene.fidelity=reference"});
+    EXPECT_EQ(reference.dem.steps_per_contact, 100);
+    EXPECT_EQ(reference.gas->pressure_tolerance, 1e-12);
+    EXPECT_EQ(reference.coupling.order, config::CouplingOrder::serial);
+}
+
+// A key the scene writes, or a --set, wins over the preset; the preset keeps the others. A
+// numeric dem.dt is the scene's own step: the preset's dem.steps_per_contact does not apply and
+// is not refused (a written one is).
+TEST(Fidelity, WrittenKeysAndSetsOverrideThePreset) {
+    const config::Scene s = preset_scene({"scene.fidelity=quick", "coupling.order=serial"},
+                                         "  pressure_tolerance: 1.0e-8\n");
+    EXPECT_EQ(s.gas->pressure_tolerance, 1e-8);
+    EXPECT_EQ(s.coupling.order, config::CouplingOrder::serial);
+    EXPECT_EQ(s.dem.steps_per_contact, 20);
+    const config::Scene numeric = config::load_scene_text(
+        kBase + kStillGas, "scene.yaml", {"scene.fidelity=quick", "scene.duration=0.001"});
+    EXPECT_EQ(numeric.dem.dt, 1e-4);
+    EXPECT_EQ(numeric.gas->pressure_tolerance, 1e-6);
+    EXPECT_THAT(load_error(kBase + kStillGas, {"scene.fidelity=quick", "dem.steps_per_contact=20"}),
+                HasSubstr("dem.steps_per_contact"));
+}
+
+TEST(Fidelity, AnUnknownWordIsRefusedNamingTheKeyAndTheWords) {
+    const std::string e = load_error(kBase, {"scene.fidelity=fast"});
+    EXPECT_THAT(e, HasSubstr("scene.fidelity"));
+    EXPECT_THAT(e, HasSubstr("quick"));
+    EXPECT_THAT(e, HasSubstr("reference"));
 }
 
 }  // namespace
