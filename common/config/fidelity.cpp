@@ -13,7 +13,7 @@ namespace {
 // model, cell size, coarse-grain ratio) are not in them.
 constexpr std::array<FidelityKnob, 3> kKnobs{{
     // t_c/N with dem.dt: auto (a numeric dem.dt is the scene's own choice and stays).
-    {"dem.steps_per_contact", "20", "50", "100"},
+    {"dem.steps_per_contact", "20", "50", "200"},
     {"gas.pressure_tolerance", "1e-6", "1e-10", "1e-12"},
     {"coupling.order", "parallel", "serial", "serial"},
 }};

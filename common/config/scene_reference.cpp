@@ -219,22 +219,24 @@ are not zero; a wall's motion knots have strictly increasing times; a probe's `i
 
 Each knob is a key of the tables below, with its default. One row per knob: what it changes
 in the result and in the cost, with the figures measured so far and where. The figures come from
-different scenes and machines (each write-up says which) and are not comparable across rows;
-"not yet measured" marks what no run has measured yet.
+different scenes and machines (each write-up says which) and are not comparable across rows.
+"Trade study" is `bench/trade_study.md`: each knob swept alone on five reference scenes, the error
+against the knob's finest setting and the speed-up against the scene's reference setting (one
+realization's spread: 8.8 % on its hopper, 1.1 % on its die; below that an error is noise).
 
 | Knob | Key (default) | Accuracy | Cost | Measured |
 |---|---|---|---|---|
-| DEM step as a fraction of the contact duration | `dem.steps_per_contact` N (50), with `dem.dt: auto`; or `dem.dt` as a number, at most t_c/20 | a contact's restitution and duration err by ~1/N (`dem.contact.dashpot: half_step`) or ~1/N^2 (`implicit`): e within 3.9e-2, 1.6e-2, 8.0e-3 at N = 20, 50, 100 (half_step) | DEM steps per simulated second ~N | the table above, `bench/restitution.md` (single contacts; a packing's response: not yet measured) |
-| Stiffness softened below the physical value | `dem.contact.stiffness_scale` s (1), on k_n and k_t of both pairings | an impact's largest overlap (v sqrt(m_eff/k)) x s^-1/2, a loaded contact's (F/k) x 1/s, each contact s^-1/2 as long; e and mu kept | t_c and `dem.dt: auto` x s^-1/2: DEM steps x s^1/2 | not yet measured |
-| Coupling interval | `coupling.interval` n (1) | the particles' forces and the gas's exchange fields are held over n DEM steps; bubbling bed (DEM step 2.5e-6 s): bed pressure drop / weight 0.975 at n = 200, 0.972 at n = 100 | bubbling bed: coupled / DEM-only wall time 1.08x at n = 200, 1.19x at n = 100; gas + coupling + messages 14 % and 26 % of it (timings vary by +-20 %) | `bench/bubbling_bed.md` |
-| Gas cell size against the particle (parcel) diameter | `gas.grid.cells` (required), with the particles' d | the drag closures average over many particles: valid for dx >= d (kernel) or dx >= 3 d (centre), warned below; coarse cells smear steep eps | one CFD step (multigrid, 1e-10): 0.0215 s at 32^3 cells, 0.228 s at 64^3, 2.87 s at 128^3 | `docs/references.md` "Gas cell size and the void fraction" (the rule), `bench/gas_solver.md` (cost); a bed's result against dx: not yet measured |
-| Void-fraction model | `gas.void_fraction.model` (`kernel`) | `kernel`: eps smooth as particles cross faces, valid down to dx = d; `centre`: eps jumps by a particle's volume at a face crossing, valid for dx >= 3 d | `kernel` spreads a particle over up to 27 cells, `centre` over one | the rule: `docs/references.md`; cost and a bed's difference: not yet measured |
-| Drag law | `gas.drag` (`gidaspow`) | `gidaspow` jumps at eps = 0.8, as published (x1.21 for d = 1 mm at 0.5 m/s slip in air); `gidaspow_blended` (an arctan blend, Huilin & Gidaspow 2003) and `di_felice` are continuous | a closed form per particle either way | the laws: `docs/references.md` "Drag laws"; a bed's difference and the cost: not yet measured |
-| Coupling order | `coupling.order` (`serial`) | `parallel`: the gas runs one interval behind the particles; a sphere settling through the nodes reaches its terminal velocity within 0.02 % in either | bubbling bed on 2 cores: coupled / DEM-only 0.78x parallel, 1.08x serial | `bench/bubbling_bed.md`, `docs/architecture.md` (the sphere); a bed's difference: not yet measured |
-| Fluid force per substep or fixed | `dem.fluid_force` (`per_substep`) | `per_substep`: the drag follows each particle's velocity every DEM step; `fixed`: one force per particle over the interval; the settling sphere within 0.02 % in both | `fixed`: one array per particle each interval (the force) instead of three (drag coefficient, gas velocity, pressure gradient) | the sphere: `docs/architecture.md`; a bed's difference and the cost: not yet measured |
-| Coarse-grain ratio | `dem.coarse_grain` l (1) | the 3-D die (10 mm, shoe at 0.15 m/s) fills in air to 0.767, 0.698, 0.653 +- 0.015 at l = 1, 2, 3; an orifice's discharge falls as Beverloo's law with the parcel's diameter (-38 %, -66 % at l = 2, 3 through an orifice of 15 d) | ~l^-4 of the DEM: the die at l = 1 took 9.7x the CPU time of l = 2; the hopper's DEM costs 16x (l = 2) and 66x (l = 3) less than at l = 1 | `docs/coarse-graining.md`, `bench/die_filling.md`, `bench/coarse_grain.md` |
-| DEM threads | `dem.threads` (1), `dem.thread_team` (`adaptive`) | 1: a run is reproducible bit for bit; more: runs differ at round-off (bit for bit at a given count with `dem.load_balance: work`, `dem.thread_team: fixed`) | the 20k pour on 2 threads against 1, idle: `fixed` 1.81x, `adaptive` 1.71x; beside a busy process (nice 19, its own session) `fixed` 0.05x, `adaptive` 1.00x; beside a running cfd-node `fixed` 0.10x, `adaptive` 0.99x. The default die filling (shortened) on `dem.threads: 2` against 1: 1.39x idle, 0.98x and 0.99x in the other two | `bench/dem_pour.md` "Two DEM threads on a shared machine" |
-| Pressure solver's tolerance | `gas.pressure_tolerance` (1e-10) | the gas continuity equation holds to this fraction of its source each CFD step | 14-16 CG iterations per step at 1e-10 from 32^3 to 128^3 cells; fewer for a looser one | `bench/gas_solver.md` (at 1e-10 only); a looser tolerance's saving and its effect on a run: not yet measured |
+| DEM step as a fraction of the contact duration | `dem.steps_per_contact` N (50), with `dem.dt: auto`; or `dem.dt` as a number, at most t_c/20 | a contact's restitution and duration err by ~1/N (`dem.contact.dashpot: half_step`) or ~1/N^2 (`implicit`): e within 3.9e-2, 1.6e-2, 8.0e-3 at N = 20, 50, 100 (half_step) | DEM steps per simulated second ~N | the table above, `bench/restitution.md` (single contacts); trade study: a hopper at N = 20 (t_c/22) 3.74x faster than N = 50 at +0.8 % against N = 200, the die at t_c/21 1.37x faster than t_c/44 at +0.6 % against t_c/88, a packed bed unchanged |
+| Stiffness softened below the physical value | `dem.contact.stiffness_scale` s (1), on k_n and k_t of both pairings | an impact's largest overlap (v sqrt(m_eff/k)) x s^-1/2, a loaded contact's (F/k) x 1/s, each contact s^-1/2 as long; e and mu kept | t_c and `dem.dt: auto` x s^-1/2: DEM steps x s^1/2 | trade study: the die at s = 0.25 (dt doubled) 1.34x at -0.7 %; dear at s <= 0.1: a hopper's discharge +11.9 % (0.1) and +48 % (0.01), a packed bed's drop -12.6 % (0.1, the bed compresses) |
+| Coupling interval | `coupling.interval` n (1) | the particles' forces and the gas's exchange fields are held over n DEM steps; bubbling bed (DEM step 2.5e-6 s): bed pressure drop / weight 0.975 at n = 200, 0.972 at n = 100 | bubbling bed: coupled / DEM-only wall time 1.08x at n = 200, 1.19x at n = 100; gas + coupling + messages 14 % and 26 % of it (timings vary by +-20 %) | `bench/bubbling_bed.md`; trade study: a packed bed at n = 100 (1e-3 s) 1.73x at +1.8 %, a fluidized bed at n = 50 (1e-3 s) 1.65x at -1.4 %, the die at 5e-4 s 1.12x at -1.5 % |
+| Gas cell size against the particle (parcel) diameter | `gas.grid.cells` (required), with the particles' d | the drag closures average over many particles: valid for dx >= d (kernel) or dx >= 3 d (centre), warned below; coarse cells smear steep eps | one CFD step (multigrid, 1e-10): 0.0215 s at 32^3 cells, 0.228 s at 64^3, 2.87 s at 128^3 | `docs/references.md` "Gas cell size and the void fraction" (the rule), `bench/gas_solver.md` (cost); trade study: a packed bed's drop -0.6, -1.7, -3.9 % at dx = 2, 4, 8 d against dx = d; the die at 2 mm cells (5 d) in x and z fills 27.7 % less than at 1 mm |
+| Void-fraction model | `gas.void_fraction.model` (`kernel`) | `kernel`: eps smooth as particles cross faces, valid down to dx = d; `centre`: eps jumps by a particle's volume at a face crossing, valid for dx >= 3 d | `kernel` spreads a particle over up to 27 cells, `centre` over one | the rule: `docs/references.md`; trade study: `centre` a packed bed's drop -0.8 % (1.2x), a fluidized bed at dx = d -16.9 % and twice as tall, the die +3.6 % |
+| Drag law | `gas.drag` (`gidaspow`) | `gidaspow` jumps at eps = 0.8, as published (x1.21 for d = 1 mm at 0.5 m/s slip in air); `gidaspow_blended` (an arctan blend, Huilin & Gidaspow 2003) and `di_felice` are continuous | a closed form per particle either way | the laws: `docs/references.md` "Drag laws"; trade study, against `gidaspow`: `gidaspow_blended` within 0.4 % on all five scenes; `di_felice` -7.7 % (settling sphere), -17.9 % (packed bed), -3.7 % (fluidized bed), +4.5 % (die); the cost the same within 4 % |
+| Coupling order | `coupling.order` (`serial`) | `parallel`: the gas runs one interval behind the particles; a sphere settling through the nodes reaches its terminal velocity within 0.02 % in either | bubbling bed on 2 cores: coupled / DEM-only 0.78x parallel, 1.08x serial | `bench/bubbling_bed.md`, `docs/architecture.md` (the sphere); trade study: `parallel` 1.25x (packed bed) and 1.37x (fluidized bed) within 0.2 %; the die 1.01x at -1.3 % (its two DEM threads then share the cores with the gas) |
+| Fluid force per substep or fixed | `dem.fluid_force` (`per_substep`) | `per_substep`: the drag follows each particle's velocity every DEM step; `fixed`: one force per particle over the interval; the settling sphere within 0.02 % in both | `fixed`: one array per particle each interval (the force) instead of three (drag coefficient, gas velocity, pressure gradient) | the sphere: `docs/architecture.md`; trade study: `fixed` within 1 % on the beds and the die, and no faster (0.98-1.04x) |
+| Coarse-grain ratio | `dem.coarse_grain` l (1) | the 3-D die (10 mm, shoe at 0.15 m/s) fills in air to 0.767, 0.698, 0.653 +- 0.015 at l = 1, 2, 3; an orifice's discharge falls as Beverloo's law with the parcel's diameter (-38 %, -66 % at l = 2, 3 through an orifice of 15 d) | ~l^-4 of the DEM: the die at l = 1 took 9.7x the CPU time of l = 2; the hopper's DEM costs 16x (l = 2) and 66x (l = 3) less than at l = 1 | `docs/coarse-graining.md`, `bench/die_filling.md`, `bench/coarse_grain.md`; trade study: a packed bed at l = 2, 3, 4 6.4x, 9.9x, 14.5x at +0.8, +0.3, +4.3 %; the die (5 mm wide) at l = 3 2.02x faster than l = 2 at -8.4 % |
+| DEM threads | `dem.threads` (1), `dem.thread_team` (`adaptive`) | 1: a run is reproducible bit for bit; more: runs differ at round-off (bit for bit at a given count with `dem.load_balance: work`, `dem.thread_team: fixed`) | the 20k pour on 2 threads against 1, idle: `fixed` 1.81x, `adaptive` 1.71x; beside a busy process (nice 19, its own session) `fixed` 0.05x, `adaptive` 1.00x; beside a running cfd-node `fixed` 0.10x, `adaptive` 0.99x. The default die filling (shortened) on `dem.threads: 2` against 1: 1.39x idle, 0.98x and 0.99x in the other two | `bench/dem_pour.md` "Two DEM threads on a shared machine"; trade study: a hopper on 2 threads 1.58x, the die on 1 thread 0.70x of its 2 |
+| Pressure solver's tolerance | `gas.pressure_tolerance` (1e-10) | the gas continuity equation holds to this fraction of its source each CFD step | 14-16 CG iterations per step at 1e-10 from 32^3 to 128^3 cells; fewer for a looser one | `bench/gas_solver.md` (at 1e-10); trade study: no measurable effect or saving, 1e-3 to 1e-12 on a packed bed (the same drop to 1e-9) and 1e-6 on the die (1.00x, -0.06 %) |
 
 Models a scene can leave out, and pay nothing for: `coupling.feedback: one_way` (the gas moves
 the particles, they do not act back), `coupling.forces.drag` / `coupling.forces.pressure_gradient`
@@ -242,6 +244,37 @@ the particles, they do not act back), `coupling.forces.drag` / `coupling.forces.
 all (no cfd-node); what each saves on the wire is in `bench/models.md`. `gas.drag:
 gidaspow_blended` blends the Ergun/Wen-Yu switch at eps = 0.8 (docs/references.md). summary.json
 lists the `models` that ran and the `knobs` as they resolved.
+
+### Presets: `scene.fidelity`
+
+`scene.fidelity: quick | design | reference` (default `design`) sets the knobs below where the
+scene does not write them; a key the scene writes, or a `--set`, wins over its preset value.
+summary.json's `knobs` give the preset and every knob as it resolved. The values come from the
+trade study: `quick` takes the settings it found nearly free, `reference` the finest each knob
+was swept at. The knobs a scene must choose by its physics (drag law, void-fraction model, gas
+cells, coarse-grain ratio, stiffness) are in no preset.
+
+| Knob | `quick` | `design` | `reference` |
+|---|---|---|---|
+| `dem.steps_per_contact` (with `dem.dt: auto`) | 20 | 50 | 200 |
+| `gas.pressure_tolerance` | 1e-6 | 1e-10 | 1e-12 |
+| `coupling.order` | `parallel` | `serial` | `serial` |
+
+Measured (`/usr/bin/python3 bench/fidelity_presets.py`, 2026-12-24, idle;
+`bench/results/fidelity_presets_latest.md`), error against `reference`, speed-up against `design`:
+
+| Scene | `quick` | `design` | `reference` |
+|---|---|---|---|
+| the default die filling in air (`configs/die_filling.yaml`): fill ratio, wall time | 0.6886 (-1.15 %), 289 s, 0.95x | 0.6954 (-0.17 %), 275 s | 0.6966, 295 s, 0.93x |
+| the trade study's hopper (`dem.dt: auto`): discharge rate, wall time | 6.36e-3 kg/s (+0.83 %), 20.3 s, 3.76x | 6.20e-3 kg/s (-1.68 %), 76.3 s | 6.31e-3 kg/s, 147 s, 0.52x |
+
+The default die filling writes its own `dem.dt`, `coupling.interval` and `dem.coarse_grain`, so
+there the presets change only the coupling order and the pressure tolerance: no preset changes
+its wall time beyond the ~7 % spread of one run's here, and the fill ratios differ by less
+than one realization's spread (1.1 %). The die's own knobs the trade study found nearly free
+are its DEM step (`dem.dt` at t_c/21 with `coupling.interval` 60: 1.37x at +0.6 %) and the
+stiffness softened with it (0.25: 1.34x at -0.7 %). In a scene with `dem.dt: auto` (the
+hopper) `quick`'s coarser step gives 3.76x, within one realization's spread (8.8 %).
 
 ## Keys
 )";

@@ -168,7 +168,7 @@ std::vector<KeySpec> make_listed_keys() {
          "Preset of the speed-against-accuracy knobs the scene does not write (docs/scene.md, "
          "\"Presets\"; bench/trade_study.md): quick: dem.steps_per_contact 20, "
          "gas.pressure_tolerance 1e-6, coupling.order parallel; design: the defaults "
-         "(50, 1e-10, serial); reference: 100, 1e-12, serial. A key the scene writes, or a "
+         "(50, 1e-10, serial); reference: 200, 1e-12, serial. A key the scene writes, or a "
          "--set, overrides its preset value; summary.json's knobs give what ran."},
 
         {"dem.dt",                  T::number_or_auto, "s", std::nullopt,  open_closed(0, 0.01), {},

@@ -493,10 +493,10 @@ TEST(Knobs, SummaryKnobsAreTheResolvedScene) {
 
 // ---- scene.fidelity --------------------------------------------------------------------------
 
-// kBase with gas and dem.dt: auto (t_c = 2.33e-3 s: t_c/20, /50, /100 round down to 1e-4, 2e-5,
-// 2e-5 s), 5 ticks a coupling interval (a whole number of gas steps at each).
+// kBase with gas and dem.dt: auto (t_c = 2.33e-3 s: t_c/20, /50, /200 round down to 1e-4, 2e-5,
+// 1e-5 s), 10 ticks a coupling interval (a whole number of gas steps at each).
 config::Scene preset_scene(const std::vector<std::string>& sets, const std::string& extra = "") {
-    std::vector<std::string> all{"dem.dt=auto", "coupling.interval=5"};
+    std::vector<std::string> all{"dem.dt=auto", "coupling.interval=10"};
     all.insert(all.end(), sets.begin(), sets.end());
     return config::load_scene_text(kBase + kStillGas + extra, "scene.yaml", all);
 }
@@ -540,7 +540,8 @@ TEST(Fidelity, APresetSetsEachKnobItNamesAsIfWritten) {
     EXPECT_EQ(quick.gas->pressure_tolerance, 1e-6);
     EXPECT_EQ(quick.coupling.order, config::CouplingOrder::parallel);
     const config::Scene reference = preset_scene({"scene.fidelity=reference"});
-    EXPECT_EQ(reference.dem.steps_per_contact, 100);
+    EXPECT_EQ(reference.dem.steps_per_contact, 200);
+    EXPECT_EQ(reference.dem.dt, 1e-5);  // t_c/200 = 1.17e-5 s rounded down
     EXPECT_EQ(reference.gas->pressure_tolerance, 1e-12);
     EXPECT_EQ(reference.coupling.order, config::CouplingOrder::serial);
 }
