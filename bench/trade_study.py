@@ -485,7 +485,7 @@ def run_one(args, case, scene, sets, tag):
         with open(saved) as f:
             kept = json.load(f)
         if kept.get("argv") == " ".join(argv):
-            return kept
+            return dict(kept, kept=True)
     shutil.rmtree(out, ignore_errors=True)
     busy = wait_idle(args.wait)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -593,6 +593,11 @@ def tabulate(name, case, data):
                 continue
             v = r["metrics"][metric]
             row["value"] = v
+            # The scene's other figures (the fluidized bed's height, the hopper's bulk
+            # density), each against the knob's finest run.
+            row["others"] = "; ".join(
+                "%s %.5g (%+.2f %%)" % (k, x, 100 * rel(x, finest["metrics"][k]))
+                for k, x in r["metrics"].items() if k != metric and not k.startswith("_"))
             row["vs_finest"] = rel(v, finest["metrics"][metric])
             if case["analytic"] is not None:
                 a = case["analytic"](r)
@@ -633,7 +638,7 @@ def verdicts(rows):
 def write_outputs(args, rows, runs, stem, uptime):
     with open(os.path.join(args.out, stem + ".csv"), "w", newline="") as f:
         cols = ["scene", "knob", "key", "setting", "default", "finest", "value", "vs_finest",
-                "analytic", "vs_analytic", "die_mass_rms_vs_finest", "scatter", "wall_s",
+                "analytic", "vs_analytic", "die_mass_rms_vs_finest", "others", "scatter", "wall_s",
                 "cpu_s", "speed_up", "cpu_speed_up", "busy_before", "sets", "error"]
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
@@ -657,7 +662,8 @@ def write_outputs(args, rows, runs, stem, uptime):
         if sc:
             lines += ["One realization's spread (seed 2 against seed 1): %.2f %%." %
                       (100 * sc[0]["scatter"]), ""]
-        extra = " die mass RMS |" if name == "die" else ""
+        extra = {"die": " die mass RMS vs finest |", "fluidized": " bed height vs finest |",
+                 "hopper": " bulk density vs finest |"}.get(name, "")
         lines += ["| knob | setting | value | vs finest | vs analytic |" + extra +
                   " wall s | CPU s | speed-up |",
                   "|---|---|---|---|---|" + ("---|" if extra else "") + "---|---|---|"]
@@ -669,7 +675,8 @@ def write_outputs(args, rows, runs, stem, uptime):
                 continue
             lines.append("| %s | %s | %.5g | %s | %s |%s %.1f | %.1f | %.2f |" % (
                 r["knob"], s, r["value"], pct(r["vs_finest"]), pct(r.get("vs_analytic")),
-                (" %.2f %% |" % (100 * r["die_mass_rms_vs_finest"])) if extra else "",
+                ((" %.2f %% |" % (100 * r["die_mass_rms_vs_finest"])) if name == "die" else
+                 (" %s |" % r["others"].split(" ", 1)[-1]) if extra else ""),
                 r["wall_s"], r["cpu_s"], r["speed_up"]))
         lines.append("")
     lines += ["## Nearly free and dear", "",
@@ -765,6 +772,13 @@ def main():
     uptime += "; after %.0f s: %s" % (time.monotonic() - t0, subprocess.run(
         ["uptime"], capture_output=True, text=True).stdout.strip())
     stem = "trade_study" + ("_quick" if args.quick else "") + "_latest"
+    previous = os.path.join(args.out, stem + ".json")
+    fresh = [r for c in runs.values() for r in [c["reference"]] + [x for _, _, d in c["knobs"]
+                                                                   for _, _, x in d]
+             if not r.get("kept")]
+    if not fresh and os.path.exists(previous):  # every run kept from WORK: its study's load
+        with open(previous) as f:
+            uptime = json.load(f)["uptime"]
     write_outputs(args, rows, runs, stem, uptime)
     if tmp:
         shutil.rmtree(tmp, ignore_errors=True)
