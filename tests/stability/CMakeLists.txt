@@ -43,7 +43,8 @@ target_link_libraries(scene_stability_tests PRIVATE granair_config GTest::gtest_
 gtest_discover_tests(scene_stability_tests PROPERTIES LABELS stability TIMEOUT 60)
 
 # The coupling interval of the order of the particle's relaxation time, through the coordinator
-# and both nodes (the settling sphere): two runs of a few seconds each.
+# and both nodes (the settling sphere): two runs of a few seconds each; and a bed at the packing
+# limit blown apart (eps 0.36 to 1 in a moving coupled scene): ~5 s.
 add_executable(coupled_stability_tests coupled_stability_test.cpp)
 target_link_libraries(coupled_stability_tests PRIVATE test_support granair_io GTest::gtest_main
                       granair_warnings)
