@@ -21,7 +21,7 @@ The hopper and the die also run a second seed of their packing: the spread of on
 realization, below which an error is noise. A rerun with the same --work keeps the runs whose
 command is unchanged (WORK/<run>.json) and runs the others.
 
-Writes OUT/trade_study[_quick]_latest.{csv,md,json,png}. --quick (CI, ~2 min): the settling
+Writes OUT/trade_study[_quick]_latest.{csv,md,json,png}. --quick (CI, ~10 s here): the settling
 sphere and the packed bed, three knobs. Before each run it waits (up to --wait s) for the
 cores to be idle (< 10 % busy over 2 s), so the wall times compare.
 
