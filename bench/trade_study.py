@@ -242,11 +242,10 @@ def hopper_measure(out, summary):
         t = f["series/below/time"][:]
         m = f["series/below/mass"][:]
         bulk = float(f["series/bulk/mass"][0]) / (0.014 * 0.014 * 0.006)
-    total = float(summary["particles"]["mass_kg"]) if "mass_kg" in summary.get(
-        "particles", {}) else None
-    if total is None:
-        mean_r3 = (5.5e-4 ** 4 - 4.5e-4 ** 4) / (4 * 1e-4)
-        total = HOPPER_N * HOPPER_RHO * 4 / 3 * math.pi * mean_r3
+    # The powder's mass: the count times the mean of rho 4/3 pi r^3 over r uniform in
+    # [0.45, 0.55] mm.
+    mean_r3 = (5.5e-4 ** 4 - 4.5e-4 ** 4) / (4 * 1e-4)
+    total = HOPPER_N * HOPPER_RHO * 4 / 3 * math.pi * mean_r3
     sel = (m >= 0.05 * total) & (m <= 0.3 * total)
     if sel.sum() < 3:
         return {"discharge_kg_s": 0.0, "bulk_density_kg_m3": bulk}
@@ -635,7 +634,7 @@ def verdicts(rows):
     return out
 
 
-def write_outputs(args, rows, runs, stem, uptime):
+def write_outputs(args, rows, stem, uptime):
     with open(os.path.join(args.out, stem + ".csv"), "w", newline="") as f:
         cols = ["scene", "knob", "key", "setting", "default", "finest", "value", "vs_finest",
                 "analytic", "vs_analytic", "die_mass_rms_vs_finest", "others", "scatter", "wall_s",
@@ -751,7 +750,7 @@ def main():
         stem = "trade_study" + ("_quick" if args.quick else "") + "_latest"
         with open(os.path.join(args.out, stem + ".json")) as f:
             saved = json.load(f)
-        write_outputs(args, saved["rows"], None, stem, saved["uptime"])
+        write_outputs(args, saved["rows"], stem, saved["uptime"])
         return 0
     names = (args.cases.split(",") if args.cases else
              (["settling", "packed"] if args.quick else list(CASES)))
@@ -779,7 +778,7 @@ def main():
     if not fresh and os.path.exists(previous):  # every run kept from WORK: its study's load
         with open(previous) as f:
             uptime = json.load(f)["uptime"]
-    write_outputs(args, rows, runs, stem, uptime)
+    write_outputs(args, rows, stem, uptime)
     if tmp:
         shutil.rmtree(tmp, ignore_errors=True)
     failed = [r for r in rows if "value" not in r]

@@ -1,7 +1,10 @@
 #include "common/config/fidelity.hpp"
 
 #include <array>
+#include <optional>
 #include <string>
+
+#include "common/config/scene_choices.hpp"
 
 namespace granair::config {
 
@@ -26,13 +29,14 @@ std::span<const FidelityKnob> fidelity_knobs() {
 
 DefaultOverrides fidelity_defaults(std::string_view word) {
     DefaultOverrides out;
-    std::string_view FidelityKnob::*which = nullptr;
-    if (word == "quick") which = &FidelityKnob::quick;
-    if (word == "design") which = &FidelityKnob::design;
-    if (word == "reference") which = &FidelityKnob::reference;
-    if (which == nullptr) return out;
-    for (const FidelityKnob& k : kKnobs)
-        out.values.emplace(std::string(k.key), std::string(k.*which));
+    const std::optional<Fidelity> preset = core::parse_option<Fidelity>(word);  // the words
+    if (!preset) return out;                                                    // of the schema
+    for (const FidelityKnob& k : kKnobs) {
+        const std::string_view value = *preset == Fidelity::quick    ? k.quick
+                                       : *preset == Fidelity::design ? k.design
+                                                                     : k.reference;
+        out.values.emplace(std::string(k.key), std::string(value));
+    }
     out.place = "(scene.fidelity: " + std::string(word) + ")";
     return out;
 }
